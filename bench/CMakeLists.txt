@@ -1,0 +1,1 @@
+# Benchmarks: programs run on demand, never part of ctest.

@@ -1,0 +1,248 @@
+// See H5File.hpp.
+#include "common/hdf5/H5File.hpp"
+
+#include "common/errors/InputError.hpp"
+
+namespace needle::h5 {
+
+Handle& Handle::operator=(Handle&& o) noexcept {
+  if (this != &o) {
+    reset();
+    id_ = o.id_;
+    closer_ = o.closer_;
+    o.id_ = H5I_INVALID_HID;
+  }
+  return *this;
+}
+
+void Handle::reset() {
+  if (id_ >= 0 && closer_) closer_(id_);
+  id_ = H5I_INVALID_HID;
+}
+
+void quietErrors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+namespace {
+Handle stringType() {
+  Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(t.get(), H5T_VARIABLE);
+  H5Tset_cset(t.get(), H5T_CSET_UTF8);
+  return t;
+}
+
+std::string join(const std::string& parent, const std::string& name) {
+  return parent == "/" ? "/" + name : parent + "/" + name;
+}
+}  // namespace
+
+void Group::fail(const std::string& what) const {
+  throw ComputationError(file_ + ": " + path_ + ": " + what);
+}
+
+Group Group::subgroup(const std::string& name) const {
+  auto h = std::make_shared<Handle>(H5Gcreate2(id_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  if (!h->valid()) fail("cannot create group " + name);
+  Group g(h->get(), file_, join(path_, name));
+  g.owned_.push_back(h);
+  return g;
+}
+
+void Group::annotate(hid_t dataset, const std::string& name, const std::string& units,
+                     const std::string& description) const {
+  Group d(dataset, file_, join(path_, name));
+  d.attribute("units", units);
+  if (!description.empty()) d.attribute("description", description);
+}
+
+void Group::column(const std::string& name, std::span<const double> values, const std::string& units,
+                   const std::string& description) const {
+  hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle ds(H5Dcreate2(id_, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!ds.valid()) fail("cannot create dataset " + name);
+  if (n > 0 && H5Dwrite(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+    fail("cannot write dataset " + name);
+  annotate(ds.get(), name, units, description);
+}
+
+void Group::column(const std::string& name, std::span<const long long> values, const std::string& units,
+                   const std::string& description) const {
+  hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle ds(H5Dcreate2(id_, name.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!ds.valid()) fail("cannot create dataset " + name);
+  if (n > 0 && H5Dwrite(ds.get(), H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+    fail("cannot write dataset " + name);
+  annotate(ds.get(), name, units, description);
+}
+
+void Group::matrix(const std::string& name, std::span<const double> row_major, std::size_t rows,
+                   std::size_t cols, const std::string& units, const std::string& description) const {
+  if (row_major.size() != rows * cols) fail("matrix " + name + ": size does not match its shape");
+  hsize_t dims[2] = {rows, cols};
+  Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose);
+  Handle ds(H5Dcreate2(id_, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!ds.valid()) fail("cannot create dataset " + name);
+  if (rows * cols > 0 && H5Dwrite(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, row_major.data()) < 0)
+    fail("cannot write dataset " + name);
+  annotate(ds.get(), name, units, description);
+}
+
+void Group::text(const std::string& name, const std::string& value) const {
+  Handle type = stringType();
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle ds(H5Dcreate2(id_, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!ds.valid()) fail("cannot create dataset " + name);
+  const char* p = value.c_str();
+  if (H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p) < 0) fail("cannot write dataset " + name);
+}
+
+void Group::attribute(const std::string& name, const std::string& value) const {
+  Handle type = stringType();
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  if (H5Aexists(id_, name.c_str()) > 0) H5Adelete(id_, name.c_str());
+  Handle a(H5Acreate2(id_, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  const char* p = value.c_str();
+  if (!a.valid() || H5Awrite(a.get(), type.get(), &p) < 0) fail("cannot write attribute " + name);
+}
+
+void Group::attribute(const std::string& name, double value) const {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  if (H5Aexists(id_, name.c_str()) > 0) H5Adelete(id_, name.c_str());
+  Handle a(H5Acreate2(id_, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.valid() || H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &value) < 0) fail("cannot write attribute " + name);
+}
+
+void Group::attribute(const std::string& name, long long value) const {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  if (H5Aexists(id_, name.c_str()) > 0) H5Adelete(id_, name.c_str());
+  Handle a(H5Acreate2(id_, name.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.valid() || H5Awrite(a.get(), H5T_NATIVE_LLONG, &value) < 0) fail("cannot write attribute " + name);
+}
+
+Writer::Writer(const std::filesystem::path& final_path) : output_(final_path) {
+  quietErrors();
+  // Strong close: closing the file closes any group a caller still holds, so commit()
+  // always leaves a complete file before it is renamed.
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG);
+  file_ = Handle(H5Fcreate(output_.temporaryPath().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+  if (!file_.valid())
+    throw InputError(final_path.string() + ": cannot create the HDF5 output (" +
+                     output_.temporaryPath().string() + ")");
+  root_ = std::make_unique<Group>(file_.get(), final_path.string(), "/");
+}
+
+void Writer::commit() {
+  root_.reset();
+  if (H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) < 0)
+    throw ComputationError(output_.finalPath().string() + ": cannot flush the HDF5 output");
+  if (H5Fclose(file_.get()) < 0)
+    throw ComputationError(output_.finalPath().string() + ": cannot close the HDF5 output");
+  file_ = Handle();
+  output_.commit();
+}
+
+Reader::Reader(const std::filesystem::path& file) : file_(file.string()) {
+  quietErrors();
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw InputError(file_ + ": file not found");
+  if (H5Fis_hdf5(file.c_str()) <= 0) throw InputError(file_ + ": not an HDF5 file");
+  handle_ = Handle(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!handle_.valid()) throw InputError(file_ + ": cannot open the HDF5 file");
+}
+
+void Reader::fail(const std::string& object_path, const std::string& what) const {
+  throw InputError(file_ + ": " + object_path + ": " + what);
+}
+
+bool Reader::exists(const std::string& object_path) const {
+  // Check each link along the path, as H5Lexists requires.
+  std::string partial;
+  std::size_t pos = 0;
+  while (pos < object_path.size()) {
+    std::size_t next = object_path.find('/', pos + 1);
+    if (next == std::string::npos) next = object_path.size();
+    partial = object_path.substr(0, next);
+    if (partial != "/" && !partial.empty() && H5Lexists(handle_.get(), partial.c_str(), H5P_DEFAULT) <= 0) return false;
+    pos = next;
+  }
+  return true;
+}
+
+Handle Reader::openDataset(const std::string& dataset) const {
+  if (!exists(dataset)) fail(dataset, "dataset not found");
+  Handle ds(H5Dopen2(handle_.get(), dataset.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!ds.valid()) fail(dataset, "is not a dataset");
+  return ds;
+}
+
+std::vector<hsize_t> Reader::shape(const std::string& dataset) const {
+  Handle ds = openDataset(dataset);
+  Handle space(H5Dget_space(ds.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(rank > 0 ? rank : 0);
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+std::vector<double> Reader::doubles(const std::string& dataset) const {
+  Handle ds = openDataset(dataset);
+  Handle type(H5Dget_type(ds.get()), H5Tclose);
+  const H5T_class_t cls = H5Tget_class(type.get());
+  if (cls != H5T_FLOAT && cls != H5T_INTEGER) fail(dataset, "must hold numbers");
+  Handle space(H5Dget_space(ds.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  std::vector<double> out(n > 0 ? n : 0);
+  if (n > 0 && H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    fail(dataset, "cannot be read as numbers");
+  return out;
+}
+
+std::vector<long long> Reader::integers(const std::string& dataset) const {
+  Handle ds = openDataset(dataset);
+  Handle type(H5Dget_type(ds.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_INTEGER) fail(dataset, "must hold integers");
+  Handle space(H5Dget_space(ds.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  std::vector<long long> out(n > 0 ? n : 0);
+  if (n > 0 && H5Dread(ds.get(), H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    fail(dataset, "cannot be read as integers");
+  return out;
+}
+
+Matrix Reader::matrix(const std::string& dataset) const {
+  const auto dims = shape(dataset);
+  if (dims.size() != 2) fail(dataset, "must be a 2-D dataset, has rank " + std::to_string(dims.size()));
+  Matrix m;
+  m.rows = dims[0];
+  m.cols = dims[1];
+  m.values = doubles(dataset);
+  return m;
+}
+
+std::string Reader::text(const std::string& dataset) const {
+  Handle ds = openDataset(dataset);
+  Handle type = stringType();
+  char* p = nullptr;
+  if (H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p) < 0 || !p)
+    fail(dataset, "cannot be read as a string");
+  std::string out(p);
+  H5free_memory(p);
+  return out;
+}
+
+std::string Reader::stringAttribute(const std::string& object_path, const std::string& name) const {
+  if (!exists(object_path)) fail(object_path, "not found");
+  if (H5Aexists_by_name(handle_.get(), object_path.c_str(), name.c_str(), H5P_DEFAULT) <= 0)
+    fail(object_path, "has no attribute '" + name + "'");
+  Handle a(H5Aopen_by_name(handle_.get(), object_path.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  Handle type = stringType();
+  char* p = nullptr;
+  if (H5Aread(a.get(), type.get(), &p) < 0 || !p) fail(object_path, "attribute '" + name + "' is not a string");
+  std::string out(p);
+  H5free_memory(p);
+  return out;
+}
+
+}  // namespace needle::h5

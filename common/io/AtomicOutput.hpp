@@ -1,0 +1,32 @@
+// An output file written under a temporary name and renamed into place only when complete,
+// so a failed or interrupted run never leaves a file that looks finished.
+#pragma once
+#include <filesystem>
+
+namespace needle {
+
+class AtomicOutput {
+ public:
+  // Creates the parent folder if needed. Nothing is written yet.
+  explicit AtomicOutput(std::filesystem::path final_path);
+  AtomicOutput(const AtomicOutput&) = delete;
+  AtomicOutput& operator=(const AtomicOutput&) = delete;
+  ~AtomicOutput();  // removes the temporary file unless commit() succeeded
+
+  const std::filesystem::path& temporaryPath() const { return temporary_; }
+  const std::filesystem::path& finalPath() const { return final_; }
+  void commit();  // rename the temporary file to the final name
+
+ private:
+  std::filesystem::path final_;
+  std::filesystem::path temporary_;
+  int slot_ = -1;
+  bool committed_ = false;
+};
+
+// Installs SIGINT/SIGTERM/SIGHUP handlers that delete every uncommitted temporary output and
+// exit with status 128 + signal. Programs with their own graceful-stop logic (the DEM
+// checkpoint on SIGTERM) install theirs after this one.
+void removePartialOutputsOnSignal();
+
+}  // namespace needle

@@ -1,0 +1,100 @@
+// needle-pbm: population-balance predictions from saved breakage kernels (thin CLI over needle_pbm).
+#include <CLI/CLI.hpp>
+#include <gsl/gsl_version.h>
+#include <sundials/sundials_config.h>
+
+#include <Eigen/Core>
+#include <iostream>
+
+#include "common/errors/InputError.hpp"
+#include "common/io/AtomicOutput.hpp"
+#include "common/log/Log.hpp"
+#include "pbm/run/PbmRun.hpp"
+
+using namespace needle;
+using namespace needle::pbm;
+
+namespace {
+
+struct Inputs {
+  std::string kernels, config, out = "run/pbm.h5";
+  int verbose = 0;
+  bool quiet = false;
+};
+
+void addInputs(CLI::App* cmd, Inputs& in) {
+  cmd->add_option("-k,--kernels", in.kernels, "kernels JSON (rate law + daughter distribution), e.g. data/kernels/paper-2019.json")
+      ->required();
+  cmd->add_option("-c,--config", in.config, "run JSON (grid, initial distribution, operating conditions, output times, solver)")
+      ->required();
+  cmd->add_flag("-v,--verbose", in.verbose, "more detail (repeat for trace)");
+  cmd->add_flag("-q,--quiet", in.quiet, "warnings and errors only");
+}
+
+int runCommand(const Inputs& in, bool write, int argc, char** argv) {
+  const KernelsFile kernels = KernelsFile::load(in.kernels);
+  const RunConfig run = RunConfig::load(in.config);
+  const BreakageModel model = buildModel(run, kernels);
+  spdlog::info("grid: {} classes of {} from {} to {}; rate {} ({}), daughters {}", run.grid.size(),
+               toString(run.grid.variable), run.grid.edges.front(), run.grid.edges.back(), model.rateLaw().form(),
+               toString(model.rateLaw().per()), model.daughters().source);
+  if (run.work)
+    spdlog::info("W = omega t sigma_lid/sigma_Y with omega = {} rad/s, sigma_lid/sigma_Y = {}: W({} s) = {:.4g}",
+                 run.work->omega_rad_s, run.work->stress_ratio, run.times.back(), run.work->work(run.times.back()));
+  if (!write) {
+    std::cout << "ok: " << in.kernels << " and " << in.config << " are valid (" << run.grid.size() << " classes, "
+              << run.times.size() << " output times)\n";
+    return 0;
+  }
+  const PbmResult result = solvePbm(model, run.initial.N, run.times, run.fit_times, run.solver);
+  const auto& st = result.trajectory.stats;
+  spdlog::info("solved to t = {} s in {:.3g} ms: {} steps, {} RHS, {} Jacobians, {} linear setups ({})", run.times.back(),
+               1e3 * st.wall_seconds, st.steps, st.rhs_evals, st.jac_evals, st.lin_setups, st.linear_solver);
+  double drift = 0;
+  for (double d : result.length_drift) drift = std::max(drift, std::abs(d));
+  spdlog::info("total length conserved to {:.2e} (relative); smallest N {:.3g}; mean size {:.4g} -> {:.4g}", drift,
+               *std::min_element(result.min_N.begin(), result.min_N.end()), result.mean.front(), result.mean.back());
+  for (std::size_t k = 0; k < result.fits.size(); ++k) {
+    const auto& f = result.fits[k];
+    spdlog::info("log-normal fit at t = {} s: a = {:.4f} +- {:.2g}, b = {:.4f} +- {:.2g}, R^2 = {:.5f}", result.fit_times[k],
+                 f.a, f.a_se, f.b, f.b_se, f.r2);
+  }
+  Provenance prov("needle-pbm", argc, argv);
+  prov.addJsonInput("kernels", kernels.path, kernels.json);
+  prov.addJsonInput("run", run.path, run.json);
+  for (const auto& f : run.initial.input_files) prov.addFileInput("initial_histogram", f);
+  prov.setLibrary("sundials", SUNDIALS_VERSION);
+  prov.setLibrary("gsl", GSL_VERSION);
+  prov.setLibrary("eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                               std::to_string(EIGEN_MINOR_VERSION));
+  writePbm(in.out, model, result, run.solver, prov);
+  spdlog::info("wrote {}", in.out);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"needle-pbm: population balance predictions of needle breakage from saved kernels.\n"
+               "Solves dN_i/dt = -S_i N_i + sum_j b_ij S_j N_j (paper Eq. 5) with SUNDIALS CVODE and fits the\n"
+               "log-normal of Eq. 13. Units: SI; time in s; omega in rad/s; W = omega t sigma_lid/sigma_Y."};
+  app.require_subcommand(1);
+  Inputs in;
+  auto* run = app.add_subcommand("run", "solve the population balance and write pbm.h5");
+  addInputs(run, in);
+  run->add_option("-o,--out", in.out, "output HDF5 file (written atomically)")->capture_default_str();
+  auto* validate = app.add_subcommand("validate", "check the kernels and run files and build the discretisation; write nothing");
+  addInputs(validate, in);
+  CLI11_PARSE(app, argc, argv);
+  setupLogging("needle-pbm", in.quiet ? -1 : in.verbose);
+  removePartialOutputsOnSignal();
+  try {
+    return runCommand(in, run->parsed(), argc, argv);
+  } catch (const InputError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,26 @@
+# Catch2 v2 tests, run by ctest. Each test program links the stage libraries it checks;
+# the oracles (analytic and exact solutions) are a separate library that knows nothing of them.
+add_library(needle_oracles STATIC oracles/ZiffMcGrady.cpp oracles/ReidSolution.cpp)
+target_include_directories(needle_oracles PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(needle_oracles PUBLIC GSL::gsl)
+
+add_library(needle_catch_main STATIC catch_main.cpp)
+target_link_libraries(needle_catch_main PUBLIC Catch2::Catch2)
+
+include(Catch)
+
+function(needle_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE needle_catch_main needle_oracles needle_pbm)
+  target_compile_definitions(${name} PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+endfunction()
+
+needle_test(test_common common/test_json_input.cpp common/test_h5_file.cpp common/test_provenance.cpp)
+needle_test(test_pbm_oracles pbm/test_ziff_mcgrady.cpp pbm/test_reid.cpp pbm/test_time_dependent.cpp)
+needle_test(test_pbm_model pbm/test_fixed_pivot.cpp pbm/test_conservation.cpp pbm/test_jacobian.cpp
+            pbm/test_lognormal_fit.cpp)
+needle_test(test_pbm_cli pbm/test_cli.cpp)
+target_compile_definitions(test_pbm_cli PRIVATE NEEDLE_PBM_EXE="$<TARGET_FILE:needle-pbm>")
+add_dependencies(test_pbm_cli needle-pbm)

@@ -1,0 +1,41 @@
+// S_i(t) = k(t) s_i: the run in t must equal the autonomous run (rates s_i) at τ = ∫ k dt.
+// For S = A W^p exp(c x) per unit W with W = ω σ t: k = (ωσ)^{p+1} t^p, τ = (ωσ t)^{p+1}/(p+1).
+// Also checks S = 0 at t = 0.
+#include <catch2/catch.hpp>
+
+#include "pbm/PbmTestSupport.hpp"
+
+using namespace needle;
+using namespace needle::pbm;
+using namespace needle::pbm::test;
+
+TEST_CASE("time-dependent rates equal the autonomous run in tau", "[pbm][oracle]") {
+  const SizeGrid g = SizeGrid::uniform(SizeVariable::AspectRatio, 0.9, 20.9, 50);
+  const nlohmann::json daughters = {{"form", "gaussian"}, {"mean", 0.5}, {"sd", 0.11}, {"min_fragment", 1.0}};
+  const WorkRate work{4.71238898038469, 4.38e-4};
+  for (double p : {0.5, 1.0, 2.0}) {
+    const BreakageModel timed = makeModel(
+        kernelsJson({{"form", "work_power_exp"}, {"A", 0.055}, {"p", p}, {"c", 0.5}}, daughters, "aspect_ratio"), g, work);
+    const BreakageModel autonomous = makeModel(
+        kernelsJson({{"form", "work_power_exp"}, {"A", 0.055}, {"p", 0.0}, {"c", 0.5}}, daughters, "aspect_ratio"), g,
+        WorkRate{1.0, 1.0});
+    std::vector<double> S(50);
+    timed.rates(0.0, S);
+    CHECK(*std::max_element(S.begin(), S.end()) == 0.0);  // no breakage before work is done
+    std::vector<double> N0(50);
+    for (std::size_t i = 0; i < 50; ++i) N0[i] = 100 * std::exp(-0.5 * std::pow((g.pivots[i] - 12) / 2, 2));
+    const std::vector<double> t{0, 10, 50, 150, 400, 750};
+    std::vector<double> tau;
+    for (double ti : t) tau.push_back(std::pow(work.work(ti), p + 1) / (p + 1));
+    SolverOptions o;
+    o.rtol = 1e-10;
+    o.atol = 1e-14 * total(N0);
+    const auto a = integrate(timed, N0, t, o);
+    const auto b = integrate(autonomous, N0, tau, o);
+    double err = 0;
+    for (std::size_t k = 0; k < t.size(); ++k)
+      for (std::size_t i = 0; i < 50; ++i) err = std::max(err, std::abs(a.N(k, i) - b.N(k, i)));
+    INFO("p = " << p << ": max difference " << err / total(N0) << " of the total");
+    CHECK(err / total(N0) < 1e-7);
+  }
+}
