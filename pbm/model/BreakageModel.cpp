@@ -20,9 +20,9 @@ void BreakageModel::rates(double t, std::span<double> S) const {
 
 void BreakageModel::rhs(double t, const double* N, double* dNdt) const {
   rates(t, std::span<double>(S_.data(), S_.size()));
-  const Eigen::Map<const Eigen::VectorXd> n(N, size());
+  const Eigen::Map<const Eigen::VectorXd> n(N, static_cast<Eigen::Index>(size()));
   z_ = S_.cwiseProduct(n);  // breaks per second in each class
-  Eigen::Map<Eigen::VectorXd>(dNdt, size()).noalias() = net_.triangularView<Eigen::Upper>() * z_;
+  Eigen::Map<Eigen::VectorXd>(dNdt, static_cast<Eigen::Index>(size())).noalias() = net_.triangularView<Eigen::Upper>() * z_;
 }
 
 }  // namespace needle::pbm

@@ -60,13 +60,18 @@ SolverOptions readSolver(const JsonInput& j) {
 }  // namespace
 
 RunConfig RunConfig::load(const std::filesystem::path& path) {
+  return fromJson(JsonInput::parseFile(path), path.string(), path.parent_path());
+}
+
+RunConfig RunConfig::fromJson(nlohmann::json json, const std::string& name, const std::filesystem::path& folder) {
   RunConfig c;
-  c.path = path;
-  c.json = JsonInput::parseFile(path);
-  const JsonInput r(c.json, path.string(), "");
+  c.path = name;
+  c.json = std::move(json);
+  const std::filesystem::path& path = c.path;
+  const JsonInput r(c.json, name, "");
   r.allowOnly({"description", "notes", "grid", "initial", "operating", "output", "solver", "fragments_below_grid"});
   c.grid = SizeGrid::fromJson(r.at("grid"));
-  c.initial = makeInitialDistribution(r.at("initial"), c.grid, path.parent_path().string());
+  c.initial = makeInitialDistribution(r.at("initial"), c.grid, folder.string());
   if (auto op = r.find("operating")) c.work = WorkRate::fromJson(*op);
   const JsonInput out = r.at("output");
   out.allowOnly({"times", "lognormal_fit_times"});

@@ -28,6 +28,8 @@ struct RunConfig {
   BelowGrid below_grid = BelowGrid::KeepLength;
 
   static RunConfig load(const std::filesystem::path& path);
+  // `name` stands for the file in messages; relative paths inside resolve against `folder`.
+  static RunConfig fromJson(nlohmann::json json, const std::string& name, const std::filesystem::path& folder);
 };
 
 struct PbmResult {

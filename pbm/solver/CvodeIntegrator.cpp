@@ -2,6 +2,7 @@
 #include "pbm/solver/CvodeIntegrator.hpp"
 
 #include <cvode/cvode.h>
+#include <cvode/cvode_proj.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -25,6 +26,10 @@ struct Session {
   std::vector<double> S;                   // rates at the Jacobian's time
   std::vector<sunindextype> colptr, rows;  // CSC pattern of J (KLU only)
   std::string last_error;
+  // Length projection: w = pivots, L0 = w·N(0), ewt = scratch vector.
+  N_Vector ewt = nullptr;
+  const double* w = nullptr;
+  double L0 = 0;
 };
 
 void check(int flag, const char* call, const Session& s) {
@@ -91,6 +96,34 @@ extern "C" int sparseJacFn(sunrealtype t, N_Vector, N_Vector, SUNMatrix J, void*
   return 0;
 }
 
+// After each step, the projection onto w·N = L0 that changes each class by the least relative
+// amount: c_i = −r w_i m_i / Σ_j w_j² m_j with r = w·N − L0 and m_i = max(N_i, 0)². Empty or
+// clipped classes (N_i <= 0) are not touched, so the projection never undoes positivity, and
+// |c_i / N_i| <= |r| / L0-ish, round-off-sized. CVODE's projection interface (cvode_proj.h);
+// the error estimate is projected onto the tangent space with the same weights.
+extern "C" int projectLength(sunrealtype, N_Vector ycur, N_Vector corr, sunrealtype, N_Vector err, void* user) {
+  auto* s = static_cast<Session*>(user);
+  const sunindextype n = N_VGetLength(ycur);
+  const double* y = N_VGetArrayPointer(ycur);
+  double* m = N_VGetArrayPointer(s->ewt);  // scratch for the weights
+  double* c = N_VGetArrayPointer(corr);
+  double r = -s->L0, q = 0;
+  for (sunindextype i = 0; i < n; ++i) {
+    r += s->w[i] * y[i];
+    m[i] = y[i] > 0 ? y[i] * y[i] : 0.0;
+    q += s->w[i] * s->w[i] * m[i];
+  }
+  if (!(q > 0)) return -1;  // nothing left to carry the length: cannot happen for N(0) != 0
+  for (sunindextype i = 0; i < n; ++i) c[i] = -r * s->w[i] * m[i] / q;
+  if (err) {
+    double* er = N_VGetArrayPointer(err);
+    double re = 0;
+    for (sunindextype i = 0; i < n; ++i) re += s->w[i] * er[i];
+    for (sunindextype i = 0; i < n; ++i) er[i] -= re * s->w[i] * m[i] / q;
+  }
+  return 0;
+}
+
 }  // namespace
 
 Trajectory integrate(const BreakageModel& model, std::span<const double> N0, std::span<const double> times,
@@ -103,7 +136,7 @@ Trajectory integrate(const BreakageModel& model, std::span<const double> N0, std
       throw ComputationError("integrate: output times must be >= 0 and increase strictly");
   double total = 0;
   for (double v : N0) total += v;
-  const double atol = o.atol > 0 ? o.atol : 1e-15 * std::max(total, 1e-300);
+  const double atol = o.atol > 0 ? o.atol : 1e-12 * std::max(total, 1e-300);
   const std::string solver = o.linear_solver == "auto" ? "triangular" : o.linear_solver;
 
   Session session;
@@ -125,7 +158,9 @@ Trajectory integrate(const BreakageModel& model, std::span<const double> N0, std
     N_Vector y = nullptr, constraints = nullptr;
     SUNMatrix A = nullptr;
     SUNLinearSolver LS = nullptr;
+    N_Vector ewt = nullptr;
     ~Free() {
+      if (ewt) N_VDestroy(ewt);
       if (cvode) CVodeFree(&cvode);
       if (LS) SUNLinSolFree(LS);
       if (A) SUNMatDestroy(A);
@@ -134,6 +169,8 @@ Trajectory integrate(const BreakageModel& model, std::span<const double> N0, std
     }
   } f;
   f.y = checkNew(N_VNew_Serial(static_cast<sunindextype>(n), ctx), "a vector");
+  // Fused vector operations: CVODE updates the Nordsieck history in one pass instead of q.
+  check(N_VEnableFusedOps_Serial(f.y, SUNTRUE), "N_VEnableFusedOps_Serial", session);
   std::copy(N0.begin(), N0.end(), N_VGetArrayPointer(f.y));
   f.cvode = checkNew(CVodeCreate(CV_BDF, ctx), "the CVODE solver");
   check(CVodeSetErrHandlerFn(f.cvode, errorHandler, &session), "CVodeSetErrHandlerFn", session);
@@ -165,6 +202,19 @@ Trajectory integrate(const BreakageModel& model, std::span<const double> N0, std
     check(CVodeSetJacFn(f.cvode, sparseJacFn), "CVodeSetJacFn", session);
   }
 
+  // Project onto constant total length only where the discretisation itself keeps it (the
+  // keep_count rule creates length below the grid on purpose).
+  double worst_leak = 0;
+  for (double l : model.daughters().length_leak) worst_leak = std::max(worst_leak, std::abs(l));
+  const bool project = o.conserve_length && worst_leak <= 1e-12;
+  if (project) {
+    f.ewt = checkNew(N_VClone(f.y), "a vector");
+    session.ewt = f.ewt;
+    session.w = model.grid().pivots.data();
+    for (std::size_t i = 0; i < n; ++i) session.L0 += model.grid().pivots[i] * N0[i];
+    check(CVodeSetProjFn(f.cvode, projectLength), "CVodeSetProjFn", session);
+  }
+
   Trajectory out;
   out.time.assign(times.begin(), times.end());
   out.N.resize(static_cast<Eigen::Index>(times.size()), static_cast<Eigen::Index>(n));
@@ -187,6 +237,8 @@ Trajectory integrate(const BreakageModel& model, std::span<const double> N0, std
 
   SolverStats& s = out.stats;
   s.linear_solver = solver;
+  s.length_projection = project;
+  if (project) check(CVodeGetNumProjEvals(f.cvode, &s.projections), "CVodeGetNumProjEvals", session);
   s.atol = atol;
   check(CVodeGetNumSteps(f.cvode, &s.steps), "CVodeGetNumSteps", session);
   check(CVodeGetNumRhsEvals(f.cvode, &s.rhs_evals), "CVodeGetNumRhsEvals", session);

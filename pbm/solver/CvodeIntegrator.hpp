@@ -15,21 +15,24 @@ namespace needle::pbm {
 
 struct SolverOptions {
   double rtol = 1e-8;
-  // Absolute tolerance on N; < 0: 1e-15 x the initial total number. With positivity on, CVODE
-  // sets components that undershoot zero by less than the local tolerance to zero, which adds
-  // that much length: at 1e-14 this let the total length drift by 1e-10 on stiff runs, at 1e-15
-  // it stays below 1e-11 (tests/pbm/test_conservation.cpp). Without constraints the length is
-  // kept to round-off and N dips to about −atol instead.
+  // Absolute tolerance on N; < 0: 1e-12 x the initial total number. CVODE keeps N >= 0 by
+  // zeroing components that undershoot by less than the local tolerance, which adds length;
+  // the length projection below takes it out again (drift ~1e-15 instead of up to 1e-10).
   double atol = -1;
   std::string linear_solver = "auto";  // "auto" (= "triangular") | "triangular" | "dense" | "klu"
   long max_steps = 500000;           // per output interval
   int max_order = 5;
   double initial_step = 0;           // 0: CVODE's estimate
   bool positivity = true;            // CVodeSetConstraints(N >= 0)
+  // Project each step onto constant total length (CVodeSetProjFn) when the discretisation
+  // conserves length; removes the length CVODE's positivity correction adds.
+  bool conserve_length = true;
 };
 
 struct SolverStats {
   std::string linear_solver;
+  bool length_projection = false;
+  long projections = 0;
   long steps = 0, rhs_evals = 0, jac_evals = 0, lin_setups = 0, error_test_fails = 0;
   long nonlinear_iters = 0, nonlinear_conv_fails = 0, rhs_evals_jac = 0;
   int last_order = 0;

@@ -22,8 +22,9 @@ struct Content {
 SUNLinearSolver_Type getType(SUNLinearSolver) { return SUNLINEARSOLVER_MATRIX_EMBEDDED; }
 SUNLinearSolver_ID getId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
 
-// Column sweep: x_j = r_j / (1 − γ J_jj), then r_i += γ J_ij x_j for i < j, with
-// J_ij = (b_ij − δ_ij) S_j read from the model's net matrix (column-major, contiguous in i).
+// Back-substitution by columns, from the largest class down (net = B − I, column-major):
+//   x_j = r_j / (1 − γ net_jj S_j),  then  r_i += γ net_ij S_j x_j  for i < j,
+// each update a contiguous axpy.
 int solve(SUNLinearSolver LS, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
   auto* c = static_cast<Content*>(LS->content);
   sunrealtype tcur = 0, gamma = 0, rl1 = 0;
@@ -33,13 +34,17 @@ int solve(SUNLinearSolver LS, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
     return SUNLS_MEM_FAIL;
   c->model->rates(tcur, c->S);
   const Eigen::MatrixXd& net = c->model->net();
-  const Eigen::Index n = net.rows();
-  Eigen::Map<Eigen::VectorXd> r(N_VGetArrayPointer(x), n);
-  r = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n);
-  for (Eigen::Index j = n - 1; j >= 0; --j) {
+  const std::size_t n = static_cast<std::size_t>(net.rows());
+  double* r = N_VGetArrayPointer(x);
+  const double* bv = N_VGetArrayPointer(b);
+  std::copy(bv, bv + n, r);
+  for (std::size_t j = n; j-- > 0;) {
+    const double* col = net.data() + j * n;
     const double gs = gamma * c->S[j];
-    r[j] /= 1.0 - gs * net(j, j);  // net_jj = b_jj − 1 <= 0: the pivot is >= 1
-    if (j > 0) r.head(j) += (gs * r[j]) * net.col(j).head(j);
+    r[j] /= 1.0 - gs * col[j];  // net_jj = b_jj − 1 <= 0: the pivot is >= 1
+    const double a = gs * r[j];
+    if (a == 0.0) continue;
+    for (std::size_t i = 0; i < j; ++i) r[i] += a * col[i];
   }
   return SUNLS_SUCCESS;
 }
