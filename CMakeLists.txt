@@ -18,6 +18,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 add_subdirectory(common)
 add_subdirectory(pbm)
+add_subdirectory(coupling)
 
 enable_testing()
 add_subdirectory(tests)

@@ -24,3 +24,16 @@ needle_test(test_pbm_model pbm/test_fixed_pivot.cpp pbm/test_conservation.cpp pb
 needle_test(test_pbm_cli pbm/test_cli.cpp)
 target_compile_definitions(test_pbm_cli PRIVATE NEEDLE_PBM_EXE="$<TARGET_FILE:needle-pbm>")
 add_dependencies(test_pbm_cli needle-pbm)
+
+add_library(needle_synthetic STATIC synthetic/SyntheticBreakage.cpp)
+target_include_directories(needle_synthetic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(needle_synthetic PUBLIC needle_common GSL::gsl)
+
+needle_test(test_coupling coupling/test_extraction.cpp)
+target_link_libraries(test_coupling PRIVATE needle_coupling needle_synthetic)
+
+needle_test(test_coupling_cli coupling/test_extract_cli.cpp)
+target_link_libraries(test_coupling_cli PRIVATE needle_synthetic)
+target_compile_definitions(test_coupling_cli PRIVATE NEEDLE_EXTRACT_EXE="$<TARGET_FILE:needle-extract>"
+                                                     NEEDLE_PBM_EXE="$<TARGET_FILE:needle-pbm>")
+add_dependencies(test_coupling_cli needle-extract needle-pbm)

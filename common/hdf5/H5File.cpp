@@ -245,4 +245,20 @@ std::string Reader::stringAttribute(const std::string& object_path, const std::s
   return out;
 }
 
+bool Reader::hasAttribute(const std::string& object_path, const std::string& name) const {
+  return exists(object_path) &&
+         H5Aexists_by_name(handle_.get(), object_path.c_str(), name.c_str(), H5P_DEFAULT) > 0;
+}
+
+double Reader::numberAttribute(const std::string& object_path, const std::string& name) const {
+  if (!hasAttribute(object_path, name)) fail(object_path, "has no attribute '" + name + "'");
+  Handle a(H5Aopen_by_name(handle_.get(), object_path.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(a.get()), H5Tclose);
+  const H5T_class_t cls = H5Tget_class(type.get());
+  double v = 0;
+  if ((cls != H5T_FLOAT && cls != H5T_INTEGER) || H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v) < 0)
+    fail(object_path, "attribute '" + name + "' is not a number");
+  return v;
+}
+
 }  // namespace needle::h5

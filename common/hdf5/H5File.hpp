@@ -96,6 +96,8 @@ class Reader {
   std::vector<hsize_t> shape(const std::string& dataset) const;
   std::string text(const std::string& dataset) const;                  // scalar string dataset
   std::string stringAttribute(const std::string& object_path, const std::string& name) const;
+  double numberAttribute(const std::string& object_path, const std::string& name) const;
+  bool hasAttribute(const std::string& object_path, const std::string& name) const;
   const std::string& file() const { return file_; }
 
  private:

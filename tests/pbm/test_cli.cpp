@@ -8,25 +8,14 @@
 #include <fstream>
 
 #include "common/hdf5/H5File.hpp"
+#include "support/RunCommand.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
-struct Result {
-  int status;
-  std::string output;
-};
+using Result = needle::test::CommandResult;
 
-Result runPbm(const std::string& args) {
-  const std::string cmd = std::string(NEEDLE_PBM_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p);
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int rc = pclose(p);
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
-}
+Result runPbm(const std::string& args) { return needle::test::runCommand(std::string(NEEDLE_PBM_EXE) + " " + args); }
 
 fs::path scratch(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("needle-pbm-cli-" + name);

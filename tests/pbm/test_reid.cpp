@@ -53,12 +53,14 @@ TEST_CASE("Reid exact solution: S = exp(0.5 AR), stiffness ratio above 1e8", "[p
   N0.back() = 1000.0;
   N0[30] = 500.0;
   const std::vector<double> times{0, 1e-6, 1e-3, 1, 10, 1e2, 1e3, 1e4, 1e5};
-  for (double rtol : {1e-6, 1e-8, 1e-10}) {
-    SolverOptions o;
-    o.rtol = rtol;
-    o.atol = 1e-14 * total(N0);
-    const double err = maxError(m, N0, times, o);
-    INFO("rtol = " << rtol << ", error = " << err);
-    CHECK(err < 100 * rtol);  // global error a small multiple of the local tolerance
-  }
+  for (const char* solver : {"triangular", "dense", "klu"})
+    for (double rtol : {1e-6, 1e-8, 1e-10}) {
+      SolverOptions o;
+      o.rtol = rtol;
+      o.atol = 1e-14 * total(N0);
+      o.linear_solver = solver;
+      const double err = maxError(m, N0, times, o);
+      INFO(solver << ", rtol = " << rtol << ", error = " << err);
+      CHECK(err < 100 * rtol);  // global error a small multiple of the local tolerance
+    }
 }

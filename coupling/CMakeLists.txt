@@ -1,0 +1,12 @@
+# needle_coupling: DEM breakage events -> breakage kernels (library) and needle-extract.
+add_library(needle_coupling STATIC
+  demfile/DemBreakageLog.cpp
+  occupancy/ClassOccupancy.cpp
+  fit/RateFit.cpp
+  fit/DaughterFit.cpp
+  extraction/Extraction.cpp)
+# Links needle_pbm only for the kernels schema (the writer checks its output with the reader).
+target_link_libraries(needle_coupling PUBLIC needle_common needle_pbm Eigen3::Eigen GSL::gsl)
+
+add_executable(needle-extract app/main.cpp)
+target_link_libraries(needle-extract PRIVATE needle_coupling CLI11::CLI11)

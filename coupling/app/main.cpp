@@ -1,0 +1,82 @@
+// needle-extract: breakage kernels from a DEM run (thin CLI over needle_coupling).
+#include <CLI/CLI.hpp>
+#include <gsl/gsl_version.h>
+
+#include <Eigen/Core>
+
+#include "common/errors/InputError.hpp"
+#include "common/io/AtomicOutput.hpp"
+#include "common/log/Log.hpp"
+#include "coupling/extraction/Extraction.hpp"
+
+using namespace needle;
+using namespace needle::coupling;
+
+int main(int argc, char** argv) {
+  CLI::App app{"needle-extract: specific breakage rates S_i and daughter distributions b_ij from a DEM's\n"
+               "breakage events (paper Eqs. 6, 7, 12), fitted with GSL, written as kernels.json for needle-pbm.\n"
+               "W is counted from the start of breakage; the size variable is the aspect ratio L/D."};
+  std::string dem, out = "run/kernels.json", sidecar;
+  ExtractionOptions o;
+  double fix_c = NAN, work_max = NAN;
+  int verbose = 0;
+  bool quiet = false;
+  app.add_option("dem", dem, "dem.h5 with /events and /histograms")->required();
+  app.add_option("-o,--out", out, "kernels JSON (written atomically)")->capture_default_str();
+  app.add_option("--sidecar", sidecar, "HDF5 with the raw tables (default: the output with .h5)");
+  app.add_option("--class-edges", o.class_edges, "aspect-ratio class edges for the tables, a subset of the histogram's (default: the histogram's)")
+      ->delimiter(',');
+  app.add_option("--interval-outputs", o.outputs_per_interval, "histogram outputs per rate interval")->capture_default_str();
+  app.add_option("--work-min", o.work_min, "use only intervals from this W on (W from breakage start)")->capture_default_str();
+  app.add_option("--work-max", work_max, "use only intervals up to this W");
+  app.add_option("--fix-c", fix_c, "fit A and p with c fixed at this value, and write that fit");
+  app.add_option("--min-fragment", o.min_fragment_ar, "smallest possible daughter, in AR (a sphere is 1)")->capture_default_str();
+  app.add_option("--min-events", o.min_events, "fewer events than this is an error (see --allow-sparse)")->capture_default_str();
+  app.add_flag("--allow-sparse", o.allow_sparse, "write fits from too little data, flagged");
+  app.add_option("--daughters", o.daughters_form, "daughter form to write: gaussian or fraction_table")
+      ->check(CLI::IsMember({"gaussian", "fraction_table"}))
+      ->capture_default_str();
+  app.add_option("--fraction-bins", o.fraction_bins, "bins of the daughter fraction histogram")->capture_default_str();
+  app.add_flag("-v,--verbose", verbose, "more detail");
+  app.add_flag("-q,--quiet", quiet, "warnings and errors only");
+  CLI11_PARSE(app, argc, argv);
+  setupLogging("needle-extract", quiet ? -1 : verbose);
+  removePartialOutputsOnSignal();
+  if (!std::isnan(fix_c)) o.fixed_c = fix_c;
+  if (!std::isnan(work_max)) o.work_max = work_max;
+  if (sidecar.empty()) sidecar = std::filesystem::path(out).replace_extension(".h5").string();
+  try {
+    const DemBreakageLog log = DemBreakageLog::read(dem);
+    Provenance prov("needle-extract", argc, argv);
+    prov.addFileInput("dem", dem, log.provenance_json);
+    if (!log.scene_sha256.empty()) prov.setNote("dem_scene_sha256", log.scene_sha256);
+    prov.setLibrary("gsl", GSL_VERSION);
+    prov.setLibrary("eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                                 std::to_string(EIGEN_MINOR_VERSION));
+    spdlog::info("{}: {} events, {} histogram outputs, {} classes; breakage from W = {}", dem, log.events.size(),
+                 log.outputs(), log.classes(), log.enabled_work);
+    const Extraction x = extract(log, o, prov);
+    if (x.fine.max_mismatch > 0.5)
+      spdlog::warn("replaying the events does not reproduce the histograms (worst class off by {}): particles left the "
+                   "classes other than by breakage", x.fine.max_mismatch);
+    const RateFit& r = o.fixed_c ? x.rate_fixed_c : x.rate;
+    spdlog::info("rate: S = A W^p exp(c AR), A = {:.4g} +- {:.2g}, p = {:.4g} +- {:.2g}, c = {:.4g} +- {:.2g}{} ({} events, "
+                 "chi2/dof = {:.3g})", r.A, r.A_se, r.p, r.p_se, r.c, r.c_se, r.c_fixed ? " (fixed)" : "", r.events,
+                 r.dof > 0 ? r.pearson_chi2 / r.dof : 0.0);
+    spdlog::info("daughters: mean {:.4f} +- {:.2g}, sd {:.4f} +- {:.2g} (max. likelihood); histogram fit {:.4f}, {:.4f}",
+                 x.daughters_mle.mean, x.daughters_mle.mean_se, x.daughters_mle.sd, x.daughters_mle.sd_se,
+                 x.daughters_histogram.mean, x.daughters_histogram.sd);
+    for (const auto& f : r.flags) spdlog::warn("rate fit: {}", f);
+    for (const auto& f : x.daughters_mle.flags) spdlog::warn("daughter fit: {}", f);
+    writeSidecar(sidecar, x, prov);
+    writeKernelsJson(out, x.kernels);
+    spdlog::info("wrote {} and {}", out, sidecar);
+    return 0;
+  } catch (const InputError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

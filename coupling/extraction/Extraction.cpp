@@ -1,0 +1,163 @@
+// See Extraction.hpp.
+#include "coupling/extraction/Extraction.hpp"
+
+#include <cmath>
+#include <fstream>
+
+#include "common/errors/InputError.hpp"
+#include "common/hdf5/H5File.hpp"
+#include "common/io/AtomicOutput.hpp"
+#include "pbm/kernels/Kernels.hpp"
+
+namespace needle::coupling {
+
+namespace {
+
+nlohmann::json rateJson(const RateFit& f, double reference_c) {
+  nlohmann::json fit = {{"method", "Poisson maximum likelihood on (interval, class) event counts with exact exposures, GSL BFGS"},
+                        {"covariance_A_p_c", f.covariance},
+                        {"events", f.events},
+                        {"cells", f.cells},
+                        {"classes_with_events", f.classes_with_events},
+                        {"pearson_chi2", f.pearson_chi2},
+                        {"deviance", f.deviance},
+                        {"dof", f.dof},
+                        {"dispersion", f.dispersion},
+                        {"p_value", f.p_value},
+                        {"converged", f.converged},
+                        {"c_fixed", f.c_fixed},
+                        {"flags", f.flags}};
+  if (f.c_fixed) fit["c_fixed_at"] = reference_c;
+  nlohmann::json se = {{"A", f.A_se}, {"p", f.p_se}};
+  if (!f.c_fixed) se["c"] = f.c_se;
+  return {{"form", "work_power_exp"}, {"A", f.A}, {"p", f.p}, {"c", f.c}, {"standard_errors", se}, {"fit", fit}};
+}
+
+nlohmann::json gaussianFitJson(const GaussianFit& g, const std::string& method) {
+  return {{"method", method}, {"mean", g.mean}, {"sd", g.sd}, {"mean_se", g.mean_se}, {"sd_se", g.sd_se},
+          {"cov_mean_sd", g.cov}, {"events", g.events}, {"log_likelihood", g.log_likelihood}, {"chi2", g.chi2},
+          {"dof", g.dof}, {"converged", g.converged}, {"flags", g.flags}};
+}
+
+}  // namespace
+
+Extraction extract(const DemBreakageLog& log, const ExtractionOptions& o, const Provenance& provenance) {
+  Extraction x;
+  const OccupancyOptions oo{o.work_min, o.work_max, o.outputs_per_interval};
+  x.fine = reconstructOccupancy(log, analysisGrid(log, {}), oo);
+  x.tables = reconstructOccupancy(log, analysisGrid(log, o.class_edges), oo);
+  if (x.fine.intervals() == 0)
+    throw InputError(log.path.string() + ": no output interval lies inside the work window [" + std::to_string(o.work_min) +
+                     ", " + std::to_string(o.work_max) + "] (W counted from the start of breakage)");
+  RateFitOptions ro;
+  ro.min_parent = 2.0 * o.min_fragment_ar;
+  ro.min_events = o.min_events;
+  ro.allow_sparse = o.allow_sparse;
+  RateFitOptions fixed = ro;
+  fixed.fixed_c = o.fixed_c.value_or(o.reference_c);
+  x.rate_fixed_c = fitWorkPowerExp(x.fine, fixed);
+  if (!o.fixed_c) x.rate = fitWorkPowerExp(x.fine, ro);
+  const RateFit& primary = o.fixed_c ? x.rate_fixed_c : x.rate;
+
+  x.daughters_mle = fitTruncatedGaussian(x.fine.fractions, x.fine.fraction_parent_ar, o.min_fragment_ar, o.min_events, o.allow_sparse);
+  x.fractions = fractionHistogram(x.fine.fractions, o.fraction_bins);
+  x.daughters_histogram = fitGaussianToHistogram(x.fractions);
+
+  nlohmann::json daughters;
+  if (o.daughters_form == "fraction_table") {
+    std::vector<double> density(x.fractions.counts.size());
+    for (std::size_t k = 0; k < density.size(); ++k)
+      density[k] = x.fractions.counts[k] / (x.fractions.edges[k + 1] - x.fractions.edges[k]);
+    daughters = {{"form", "fraction_table"}, {"edges", x.fractions.edges}, {"density", density},
+                 {"counts", x.fractions.counts}, {"min_fragment", o.min_fragment_ar}};
+  } else {
+    daughters = {{"form", "gaussian"},
+                 {"mean", x.daughters_mle.mean},
+                 {"sd", x.daughters_mle.sd},
+                 {"min_fragment", o.min_fragment_ar},
+                 {"standard_errors", {{"mean", x.daughters_mle.mean_se}, {"sd", x.daughters_mle.sd_se}}}};
+  }
+  daughters["fit"] = {
+      {"maximum_likelihood", gaussianFitJson(x.daughters_mle, "truncated normal, one daughter per event, bounds [1/AR, 1-1/AR]")},
+      {"histogram", gaussianFitJson(x.daughters_histogram, "least squares against the fraction histogram of both daughters, weights 1/count")}};
+  nlohmann::json rate = rateJson(primary, fixed.fixed_c.value());
+  rate["fit"]["alternative"] = o.fixed_c ? nlohmann::json(nullptr) : rateJson(x.rate_fixed_c, fixed.fixed_c.value());
+  x.kernels = {{"schema", pbm::kKernelsSchema},
+               {"description", "Extracted by needle-extract from " + log.path.string()},
+               {"size_variable", "aspect_ratio"},
+               {"work", {{"definition", "W = omega t sigma_lid/sigma_Y, counted from the start of breakage"}, {"omega_unit", "rad/s"}}},
+               {"rate", rate},
+               {"daughters", daughters},
+               {"provenance", provenance.toJson()}};
+  // The kernels must be what needle-pbm reads: parse them back with its own loader.
+  pbm::KernelsFile::fromJson(x.kernels, "extracted kernels");
+  return x;
+}
+
+void writeKernelsJson(const std::filesystem::path& path, const nlohmann::json& kernels) {
+  AtomicOutput out(path);
+  {
+    std::ofstream f(out.temporaryPath());
+    f << kernels.dump(2) << "\n";
+    if (!f) throw InputError(path.string() + ": cannot write");
+  }
+  out.commit();
+}
+
+void writeSidecar(const std::filesystem::path& path, const Extraction& x, const Provenance& provenance) {
+  h5::Writer w(path);
+  const Occupancy& t = x.tables;
+  const std::size_t M = t.intervals(), C = t.classes();
+  auto classes = w.group("classes");
+  classes.column("edges", t.grid.edges, "1", "aspect-ratio class edges");
+  classes.column("pivot", t.grid.pivots, "1", "class centres");
+  auto iv = w.group("intervals");
+  iv.column("work_start", t.W_start, "1", "W counted from the start of breakage");
+  iv.column("work_end", t.W_end, "1");
+  iv.column("time_start", t.t_start, "s");
+  iv.column("time_end", t.t_end, "s");
+  iv.column("mean_ar", t.mean_ar, "1", "system number-mean AR at the start of the interval (paper Fig. 19)");
+  std::vector<double> S_t(M * C), S_t_se(M * C), S_w(M * C), S_w_se(M * C), scaled(M * C), scaled_se(M * C);
+  const double c = x.kernels["rate"]["c"].get<double>();
+  for (std::size_t i = 0; i < M * C; ++i) {
+    const double k = t.events[i], et = t.exposure_t[i], ew = t.exposure_W[i], f = std::exp(-c * t.grid.pivots[i % C]);
+    S_t[i] = et > 0 ? k / et : NAN;
+    S_t_se[i] = et > 0 ? std::sqrt(k) / et : NAN;
+    S_w[i] = ew > 0 ? k / ew : NAN;
+    S_w_se[i] = ew > 0 ? std::sqrt(k) / ew : NAN;
+    scaled[i] = S_w[i] * f;
+    scaled_se[i] = S_w_se[i] * f;
+  }
+  auto rates = w.group("rates");
+  rates.attribute("note", std::string("NaN where a class held no particles in the interval (no exposure)"));
+  rates.matrix("events", t.events, M, C, "1", "breakage events per interval and parent class");
+  rates.matrix("exposure_time", t.exposure_t, M, C, "s", "integral of N_i dt (exact, from the event log)");
+  rates.matrix("exposure_work", t.exposure_W, M, C, "1", "integral of N_i dW");
+  rates.matrix("S_time", S_t, M, C, "1/s", "paper Eq. 6");
+  rates.matrix("S_time_se", S_t_se, M, C, "1/s", "Poisson: sqrt(events)/exposure");
+  rates.matrix("S_work", S_w, M, C, "1", "paper Eq. 12: per unit dimensionless work");
+  rates.matrix("S_work_se", S_w_se, M, C, "1");
+  rates.matrix("S_scaled", scaled, M, C, "1", "S_work exp(-c AR) with the kernel's c (paper Fig. 18b)");
+  rates.matrix("S_scaled_se", scaled_se, M, C, "1");
+  std::vector<double> b(C * C, 0.0);
+  for (std::size_t j = 0; j < C; ++j) {
+    double col = 0;
+    for (std::size_t i = 0; i < C; ++i) col += t.daughters[i * C + j];
+    for (std::size_t i = 0; i < C; ++i) b[i * C + j] = col > 0 ? 2.0 * t.daughters[i * C + j] / col : 0.0;
+  }
+  auto d = w.group("daughters");
+  d.matrix("D", t.daughters, C, C, "1", "daughters in class i (row) from parents in class j (column), paper Eq. 7");
+  d.matrix("b", b, C, C, "1", "D normalised so that each parent column sums to 2");
+  auto fr = w.group("fractions");
+  fr.column("edges", x.fractions.edges, "1", "daughter/parent length fraction");
+  fr.column("counts", x.fractions.counts, "1", "both daughters of every event");
+  auto checks = w.group("checks");
+  checks.attribute("events_used", static_cast<long long>(t.events_used));
+  checks.attribute("events_with_parent_outside_classes", static_cast<long long>(t.events_outside_grid));
+  checks.attribute("max_occupancy_mismatch", x.fine.max_mismatch);
+  w.group("kernels").text("json", x.kernels.dump(2));
+  provenance.write(w.group("provenance"));
+  w.commit();
+}
+
+}  // namespace needle::coupling

@@ -1,0 +1,44 @@
+// DEM breakage log -> breakage kernels: the per-interval rate tables (paper Eqs. 6 and 12),
+// the daughter tables (Eq. 7), the fits, and the kernels.json that needle-pbm reads.
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "common/provenance/Provenance.hpp"
+#include "coupling/fit/DaughterFit.hpp"
+#include "coupling/fit/RateFit.hpp"
+#include "coupling/occupancy/ClassOccupancy.hpp"
+
+namespace needle::coupling {
+
+struct ExtractionOptions {
+  std::vector<double> class_edges;          // tables; empty: the histogram's classes
+  std::size_t outputs_per_interval = 1;
+  double work_min = 0, work_max = std::numeric_limits<double>::infinity();
+  std::optional<double> fixed_c;            // make the fixed-c fit the kernel's rate
+  double reference_c = 0.5;                 // the c of the fixed-c fit when none is given (paper)
+  double min_fragment_ar = 1.0;             // a sphere
+  long min_events = 30;
+  bool allow_sparse = false;
+  std::string daughters_form = "gaussian";  // or "fraction_table"
+  std::size_t fraction_bins = 50;
+};
+
+struct Extraction {
+  Occupancy fine;    // on the histogram's classes: what the rate is fitted on
+  Occupancy tables;  // on the analysis classes: S_i, b_ij
+  RateFit rate, rate_fixed_c;
+  GaussianFit daughters_mle, daughters_histogram;
+  FractionHistogram fractions;
+  nlohmann::json kernels;  // needlebreak.kernels/1
+};
+
+Extraction extract(const DemBreakageLog& log, const ExtractionOptions& options, const Provenance& provenance);
+
+void writeKernelsJson(const std::filesystem::path& path, const nlohmann::json& kernels);
+void writeSidecar(const std::filesystem::path& path, const Extraction& x, const Provenance& provenance);
+
+}  // namespace needle::coupling
