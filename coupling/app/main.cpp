@@ -4,7 +4,7 @@
 
 #include <Eigen/Core>
 
-#include "common/errors/InputError.hpp"
+#include "common/app/GuardedMain.hpp"
 #include "common/io/AtomicOutput.hpp"
 #include "common/log/Log.hpp"
 #include "coupling/extraction/Extraction.hpp"
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   if (!std::isnan(fix_c)) o.fixed_c = fix_c;
   if (!std::isnan(work_max)) o.work_max = work_max;
   if (sidecar.empty()) sidecar = std::filesystem::path(out).replace_extension(".h5").string();
-  try {
+  return guardedMain([&] {
     const DemBreakageLog log = DemBreakageLog::read(dem);
     Provenance prov("needle-extract", argc, argv);
     prov.addFileInput("dem", dem, log.provenance_json);
@@ -72,11 +72,5 @@ int main(int argc, char** argv) {
     writeKernelsJson(out, x.kernels);
     spdlog::info("wrote {} and {}", out, sidecar);
     return 0;
-  } catch (const InputError& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  });
 }

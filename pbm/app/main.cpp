@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 #include <iostream>
 
-#include "common/errors/InputError.hpp"
+#include "common/app/GuardedMain.hpp"
 #include "common/io/AtomicOutput.hpp"
 #include "common/log/Log.hpp"
 #include "pbm/run/PbmRun.hpp"
@@ -88,13 +88,5 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   setupLogging("needle-pbm", in.quiet ? -1 : in.verbose);
   removePartialOutputsOnSignal();
-  try {
-    return runCommand(in, run->parsed(), argc, argv);
-  } catch (const InputError& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  return guardedMain([&] { return runCommand(in, run->parsed(), argc, argv); });
 }
