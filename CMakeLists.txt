@@ -19,6 +19,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 add_subdirectory(common)
 add_subdirectory(pbm)
 add_subdirectory(coupling)
+add_subdirectory(dem)
 
 enable_testing()
 add_subdirectory(tests)

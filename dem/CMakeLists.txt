@@ -1,0 +1,13 @@
+# needle_dem: the DEM of breakable spherocylinders (library) and needle-dem (thin executable).
+add_library(needle_dem STATIC
+  particles/Particles.cpp
+  contact/PairForces.cpp
+  neighbor/NeighborList.cpp
+  walls/PrimitiveWalls.cpp
+  walls/MeshWall.cpp
+  walls/Stl.cpp
+  scene/Scene.cpp
+  scene/Insertion.cpp
+  sim/BodyForces.cpp
+  sim/Simulation.cpp)
+target_link_libraries(needle_dem PUBLIC needle_common OpenMP::OpenMP_CXX)

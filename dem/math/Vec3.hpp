@@ -1,0 +1,64 @@
+// Small fixed-size vector and quaternion arithmetic for the DEM's inner loops (inline, no heap).
+#pragma once
+#include <cmath>
+
+namespace needle::dem {
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+  constexpr Vec3() = default;
+  constexpr Vec3(double a, double b, double c) : x(a), y(b), z(c) {}
+  Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
+  Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
+  Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+};
+inline Vec3 operator+(Vec3 a, const Vec3& b) { return a += b; }
+inline Vec3 operator-(Vec3 a, const Vec3& b) { return a -= b; }
+inline Vec3 operator-(const Vec3& a) { return {-a.x, -a.y, -a.z}; }
+inline Vec3 operator*(double s, Vec3 a) { return a *= s; }
+inline Vec3 operator*(Vec3 a, double s) { return a *= s; }
+inline double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double norm2(const Vec3& a) { return dot(a, a); }
+inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+
+// Unit quaternion w + (x, y, z); rotates the body frame into the lab frame.
+struct Quat {
+  double w = 1, x = 0, y = 0, z = 0;
+};
+inline Quat operator*(const Quat& a, const Quat& b) {
+  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+inline Quat normalized(const Quat& q) {
+  const double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  return {q.w / n, q.x / n, q.y / n, q.z / n};
+}
+// The body +z axis in the lab frame: R(q) e_z.
+inline Vec3 axisOf(const Quat& q) {
+  return {2 * (q.x * q.z + q.w * q.y), 2 * (q.y * q.z - q.w * q.x), 1 - 2 * (q.x * q.x + q.y * q.y)};
+}
+inline Vec3 rotate(const Quat& q, const Vec3& v) {
+  const Vec3 u{q.x, q.y, q.z};
+  const Vec3 t = 2.0 * cross(u, v);
+  return v + q.w * t + cross(u, t);
+}
+// Rotation by the angle |θ| about θ/|θ| (exact exponential map), applied on the left.
+inline Quat rotateBy(const Quat& q, const Vec3& theta) {
+  const double a = norm(theta);
+  if (a < 1e-300) return q;
+  const double s = std::sin(0.5 * a) / a;
+  return normalized(Quat{std::cos(0.5 * a), s * theta.x, s * theta.y, s * theta.z} * q);
+}
+// The quaternion that turns e_z into the unit vector a (shortest arc).
+inline Quat fromAxis(const Vec3& a) {
+  const Vec3 ez{0, 0, 1};
+  const double c = dot(ez, a);
+  if (c < -1 + 1e-15) return {0, 1, 0, 0};
+  const Vec3 v = cross(ez, a);
+  return normalized(Quat{1 + c, v.x, v.y, v.z});
+}
+
+}  // namespace needle::dem

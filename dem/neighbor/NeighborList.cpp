@@ -1,0 +1,180 @@
+// See NeighborList.hpp.
+#include "dem/neighbor/NeighborList.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dem/geometry/SegmentDistance.hpp"
+
+namespace needle::dem {
+
+std::uint64_t NeighborList::key(long long a, long long b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
+  return (hi << 32) ^ lo;  // ids fit in 32 bits for any scene this code runs
+}
+
+bool NeighborList::withinSkin(const Particles& p, std::size_t i, std::size_t j) const {
+  const double reach = p.radius[i] + p.radius[j] + skin_;
+  const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+  const double bound = reach + p.half[i] + p.half[j];
+  if (dx * dx + dy * dy + dz * dz >= bound * bound) return false;
+  if (p.half[i] == 0 && p.half[j] == 0) return true;
+  const SegmentPair s = closestPoints(p.position(i), p.axis(i), p.half[i], p.position(j), p.axis(j), p.half[j]);
+  return norm2(s.p1 - s.p2) < reach * reach;
+}
+
+bool NeighborList::needsRebuild(const Particles& p) const {
+  if (ends_.size() != 6 * p.size()) return true;
+  const double limit2 = 0.25 * skin_ * skin_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double h = p.half[i];
+    if (h == 0) {  // a sphere: both ends are the centre
+      const double* r = &ends_[6 * i];
+      const double dx = p.x[i] - r[0], dy = p.y[i] - r[1], dz = p.z[i] - r[2];
+      if (dx * dx + dy * dy + dz * dz > limit2) return true;
+      continue;
+    }
+    const double e[6] = {p.x[i] + h * p.ax[i], p.y[i] + h * p.ay[i], p.z[i] + h * p.az[i],
+                         p.x[i] - h * p.ax[i], p.y[i] - h * p.ay[i], p.z[i] - h * p.az[i]};
+    const double* r = &ends_[6 * i];
+    const double d1 = (e[0] - r[0]) * (e[0] - r[0]) + (e[1] - r[1]) * (e[1] - r[1]) + (e[2] - r[2]) * (e[2] - r[2]);
+    const double d2 = (e[3] - r[3]) * (e[3] - r[3]) + (e[4] - r[4]) * (e[4] - r[4]) + (e[5] - r[5]) * (e[5] - r[5]);
+    if (d1 > limit2 || d2 > limit2) return true;
+  }
+  return false;
+}
+
+void NeighborList::build(const Particles& p, const MaterialTable* mt) {
+  const std::size_t n = p.size();
+  ++builds_;
+  // Old histories by pair key, to hand over.
+  std::unordered_map<std::uint64_t, std::uint32_t> old;
+  old.reserve(first_id_.size() * 2);
+  for (std::uint32_t k = 0; k < first_id_.size(); ++k) old.emplace(key(first_id_[k], second_id_[k]), k);
+  const std::vector<double> old_xi = std::move(xi_);
+
+  // Bins of edge >= the largest interaction reach (longest capsule + skin).
+  double reach = 0, lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t i = 0; i < n; ++i) {
+    reach = std::max(reach, p.length[i]);
+    const double c[3] = {p.x[i], p.y[i], p.z[i]};
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], c[d]);
+      hi[d] = std::max(hi[d], c[d]);
+    }
+  }
+  const double bin = reach + skin_;
+  long nb[3];
+  for (int d = 0; d < 3; ++d) nb[d] = n ? std::max(1L, static_cast<long>((hi[d] - lo[d]) / bin) + 1) : 1;
+  std::vector<std::uint32_t> head(static_cast<std::size_t>(nb[0] * nb[1] * nb[2]), UINT32_MAX), next(n, UINT32_MAX);
+  std::vector<long> cell(n);
+  for (std::size_t i = n; i-- > 0;) {
+    const long cx = std::min(nb[0] - 1, static_cast<long>((p.x[i] - lo[0]) / bin));
+    const long cy = std::min(nb[1] - 1, static_cast<long>((p.y[i] - lo[1]) / bin));
+    const long cz = std::min(nb[2] - 1, static_cast<long>((p.z[i] - lo[2]) / bin));
+    cell[i] = (cz * nb[1] + cy) * nb[0] + cx;
+    next[i] = head[cell[i]];
+    head[cell[i]] = static_cast<std::uint32_t>(i);
+  }
+  first_.clear();
+  second_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const long cx = cell[i] % nb[0], cy = (cell[i] / nb[0]) % nb[1], cz = cell[i] / (nb[0] * nb[1]);
+    for (long dz = -1; dz <= 1; ++dz)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dx = -1; dx <= 1; ++dx) {
+          const long x = cx + dx, y = cy + dy, z = cz + dz;
+          if (x < 0 || y < 0 || z < 0 || x >= nb[0] || y >= nb[1] || z >= nb[2]) continue;
+          for (std::uint32_t j = head[(z * nb[1] + y) * nb[0] + x]; j != UINT32_MAX; j = next[j])
+            if (j > i && withinSkin(p, i, j)) {
+              first_.push_back(static_cast<std::uint32_t>(i));
+              second_.push_back(j);
+            }
+        }
+  }
+  // Pairs sorted by (first, second) so the list (and so the results) do not depend on binning.
+  std::vector<std::size_t> order(first_.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return first_[a] != first_[b] ? first_[a] < first_[b] : second_[a] < second_[b];
+  });
+  std::vector<std::uint32_t> f(order.size()), s(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    f[k] = first_[order[k]];
+    s[k] = second_[order[k]];
+  }
+  first_ = std::move(f);
+  second_ = std::move(s);
+  const std::size_t P = first_.size();
+  xi_.assign(P * slots_ * 3, 0.0);
+  first_id_.resize(P);
+  second_id_.resize(P);
+  for (std::size_t k = 0; k < P; ++k) {
+    first_id_[k] = p.id[first_[k]];
+    second_id_[k] = p.id[second_[k]];
+    const auto it = old.find(key(first_id_[k], second_id_[k]));
+    if (it != old.end()) std::copy_n(&old_xi[it->second * slots_ * 3], slots_ * 3, &xi_[k * slots_ * 3]);
+  }
+  force_.assign(3 * P, 0.0);
+  torque_first_.assign(3 * P, 0.0);
+  torque_second_.assign(3 * P, 0.0);
+  touching_.assign(P, 0);
+  constants_.resize(P);
+  if (mt)
+    for (std::size_t k = 0; k < P; ++k) {
+      const std::uint32_t i = first_[k], j = second_[k];
+      constants_[k] = contactConstants(mt->pair(p.material[i], p.material[j]), p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
+                                       p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]));
+    }
+  first_start_.assign(n + 1, 0);
+  for (std::size_t k = 0; k < P; ++k) ++first_start_[first_[k] + 1];
+  for (std::size_t i = 0; i < n; ++i) first_start_[i + 1] += first_start_[i];
+  // Incidence lists, each particle's pairs in list order (a fixed summation order).
+  start_.assign(n + 1, 0);
+  for (std::size_t k = 0; k < P; ++k) {
+    ++start_[first_[k] + 1];
+    ++start_[second_[k] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) start_[i + 1] += start_[i];
+  incidence_.resize(2 * P);
+  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+  for (std::uint32_t k = 0; k < P; ++k) {
+    incidence_[fill[first_[k]]++] = 2 * k;
+    incidence_[fill[second_[k]]++] = 2 * k + 1;
+  }
+  ends_.resize(6 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = p.half[i];
+    double* r = &ends_[6 * i];
+    r[0] = p.x[i] + h * p.ax[i];
+    r[1] = p.y[i] + h * p.ay[i];
+    r[2] = p.z[i] + h * p.az[i];
+    r[3] = p.x[i] - h * p.ax[i];
+    r[4] = p.y[i] - h * p.ay[i];
+    r[5] = p.z[i] - h * p.az[i];
+  }
+}
+
+std::vector<std::pair<long long, long long>> NeighborList::bruteForcePairs(const Particles& p) const {
+  std::vector<std::pair<long long, long long>> out;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      if (withinSkin(p, i, j)) out.emplace_back(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::unordered_map<std::uint64_t, std::uint32_t> NeighborList::indexById() const {
+  std::unordered_map<std::uint64_t, std::uint32_t> m;
+  m.reserve(first_id_.size() * 2);
+  for (std::uint32_t k = 0; k < first_id_.size(); ++k) m.emplace(key(first_id_[k], second_id_[k]), k);
+  return m;
+}
+
+double NeighborList::bytesPerParticle(std::size_t n) const {
+  if (n == 0) return 0;
+  const double per_pair = 2 * 4 + 2 * 8 + slots_ * 3 * 8 + 9 * 8 + 1 + 2 * 4 + sizeof(ContactConstants);
+  return (per_pair * pairs() + (n + 1) * 4.0 + 6 * 8.0 * n) / n;
+}
+
+}  // namespace needle::dem

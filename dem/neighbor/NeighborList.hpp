@@ -1,0 +1,60 @@
+// Verlet neighbour list of spherocylinder pairs: bins on the centres, each candidate kept when
+// the capsule distance (segment distance − R_i − R_j) is below the skin. It is rebuilt when any
+// segment end (translation and rotation) has moved more than half the skin since the last
+// build: a point of a segment moves by an affine mix of its ends' displacements, so no pair
+// outside the list can have come into contact. Tangential histories live per pair and slot
+// and are handed over at a rebuild by particle id.
+#pragma once
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "dem/contact/HertzMindlin.hpp"
+#include "dem/particles/Particles.hpp"
+
+namespace needle::dem {
+
+class NeighborList {
+ public:
+  NeighborList(double skin, int slots) : skin_(skin), slots_(slots) {}
+
+  double skin() const { return skin_; }
+  int slots() const { return slots_; }
+  std::size_t pairs() const { return first_.size(); }
+  long long builds() const { return builds_; }
+
+  bool needsRebuild(const Particles& p) const;
+  // Builds the list; with a material table also each pair's contact constants (R*, damping).
+  void build(const Particles& p, const MaterialTable* mt = nullptr);
+  // Brute force over all pairs (the test oracle for build()).
+  std::vector<std::pair<long long, long long>> bruteForcePairs(const Particles& p) const;
+
+  // Pair k: indices, and per slot the tangential spring xi (3 doubles).
+  std::vector<std::uint32_t> first_, second_;
+  std::vector<double> xi_;           // pairs × slots × 3
+  std::vector<double> force_, torque_first_, torque_second_;  // pairs × 3 (this step's result)
+  std::vector<std::uint8_t> touching_;                         // pairs: number of active contact slots
+  std::vector<ContactConstants> constants_;                    // pairs
+  // For particle k, the pairs it belongs to: incidence_[start_[k] .. start_[k+1]) = 2·pair + (second ? 1 : 0).
+  std::vector<std::uint32_t> start_, incidence_;
+  // Pairs are sorted by their first particle: those of particle k are [first_start_[k], first_start_[k+1]).
+  std::vector<std::uint32_t> first_start_;
+
+  // Bytes per particle of everything the list stores (for the memory budget).
+  double bytesPerParticle(std::size_t particles) const;
+
+  // A pair key made of the two particle ids (smaller first).
+  static std::uint64_t key(long long a, long long b);
+  // History lookup after external changes (breakage): the slot springs of pair (a, b), or nullptr.
+  std::unordered_map<std::uint64_t, std::uint32_t> indexById() const;
+
+ private:
+  bool withinSkin(const Particles& p, std::size_t i, std::size_t j) const;
+  double skin_;
+  int slots_;
+  long long builds_ = 0;
+  std::vector<double> ends_;  // N × 6: both segment ends at the last build
+  std::vector<long long> first_id_, second_id_;
+};
+
+}  // namespace needle::dem

@@ -1,0 +1,71 @@
+// Spherocylinders in structure-of-arrays storage: a core segment centre ± h·axis (h = (L − 2R)/2)
+// swept by a sphere of radius R; L is the tip-to-tip length and a sphere is L = 2R. Mass and
+// inertia from the exact capsule geometry (CapsuleMass).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "dem/math/Vec3.hpp"
+
+namespace needle::dem {
+
+struct CapsuleMass {
+  double volume, mass, axial, transverse;  // m³, kg, kg m² about the centre
+};
+// Cylinder of length l = L − 2R plus two hemispheres: I_axial = m_c R²/2 + 2·(2/5) m_h R²,
+// I_transverse = m_c (l²/12 + R²/4) + 2 m_h (2R²/5 + l²/4 + 3lR/8) (hemisphere centroid 3R/8 from
+// its flat face, parallel-axis theorem).
+CapsuleMass capsuleMass(double radius, double length, double density);
+
+struct Particles {
+  std::vector<double> x, y, z;          // centre, m
+  std::vector<double> qw, qx, qy, qz;   // orientation (body +z is the axis)
+  std::vector<double> ax, ay, az;       // axis in the lab frame (from q)
+  std::vector<double> vx, vy, vz;       // m/s
+  std::vector<double> Lx, Ly, Lz;       // angular momentum about the centre, kg m²/s
+  std::vector<double> wx, wy, wz;       // angular velocity, rad/s (from L and the inertia)
+  std::vector<double> fx, fy, fz;       // force, N
+  std::vector<double> tx, ty, tz;       // torque about the centre, N m
+  std::vector<double> radius, length, half;  // R, L, h = (L − 2R)/2, m
+  std::vector<double> mass, inertia_axial, inertia_transverse;
+  std::vector<double> inv_axial, inv_transverse;  // 1/I, for ω = I⁻¹ L every step
+  std::vector<long long> id;
+  std::vector<std::int32_t> material;
+  std::vector<long long> parent_id;     // 0: an original particle
+  std::vector<std::int32_t> generation;
+
+  std::size_t size() const { return x.size(); }
+  // Appends a particle at rest; returns its index.
+  std::size_t add(long long id, int material, double radius, double length, double density, const Vec3& centre,
+                  const Quat& orientation);
+  void removeLast();
+
+  Vec3 position(std::size_t i) const { return {x[i], y[i], z[i]}; }
+  Vec3 velocity(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }
+  Vec3 omega(std::size_t i) const { return {wx[i], wy[i], wz[i]}; }
+  Vec3 axis(std::size_t i) const { return {ax[i], ay[i], az[i]}; }
+  Quat orientation(std::size_t i) const { return {qw[i], qx[i], qy[i], qz[i]}; }
+  void setOrientation(std::size_t i, const Quat& q);
+  void setVelocity(std::size_t i, const Vec3& v) { vx[i] = v.x; vy[i] = v.y; vz[i] = v.z; }
+  // Sets ω and the matching angular momentum L = I ω.
+  void setOmega(std::size_t i, const Vec3& w);
+  // ω = I⁻¹ L with I = I_t 1 + (I_a − I_t) a aᵀ for the axisymmetric body.
+  void updateOmega(std::size_t i) {
+    const double ia = inv_axial[i], it = inv_transverse[i];
+    if (ia == it) {  // a sphere
+      wx[i] = it * Lx[i];
+      wy[i] = it * Ly[i];
+      wz[i] = it * Lz[i];
+      return;
+    }
+    const double aL = ax[i] * Lx[i] + ay[i] * Ly[i] + az[i] * Lz[i], c = (ia - it) * aL;
+    wx[i] = it * Lx[i] + c * ax[i];
+    wy[i] = it * Ly[i] + c * ay[i];
+    wz[i] = it * Lz[i] + c * az[i];
+  }
+  double kineticEnergy(std::size_t i) const;
+  double aspectRatio(std::size_t i) const { return length[i] / (2 * radius[i]); }
+  bool allSpheres() const;
+};
+
+}  // namespace needle::dem

@@ -1,0 +1,23 @@
+// Per-particle body forces a scene can name (registry rows in BodyForces.cpp): gravity and a
+// background viscous drag for settling. Built only when named; each is one loop per step.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dem/particles/Particles.hpp"
+#include "dem/scene/Scene.hpp"
+
+namespace needle::dem {
+
+class BodyForce {
+ public:
+  virtual ~BodyForce() = default;
+  virtual const char* name() const = 0;
+  virtual void apply(Particles& p) const = 0;
+};
+
+// The body forces the scene names, in registry order.
+std::vector<std::unique_ptr<BodyForce>> makeBodyForces(const Scene& scene);
+
+}  // namespace needle::dem

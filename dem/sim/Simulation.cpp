@@ -1,0 +1,172 @@
+// See Simulation.hpp.
+#include "dem/sim/Simulation.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <numbers>
+
+#include "common/errors/InputError.hpp"
+#include "dem/scene/Insertion.hpp"
+#include "dem/walls/MeshWall.hpp"
+#include "dem/walls/PrimitiveWalls.hpp"
+
+namespace needle::dem {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::unique_ptr<Wall> makeWall(const WallSpec& w) {
+  if (w.type == "plane") return std::make_unique<PlaneWall>(w.name, w.material_index, w.point, w.normal);
+  if (w.type == "cylinder") return std::make_unique<CylinderWall>(w.name, w.material_index, w.axis_point, w.axis, w.radius);
+  std::vector<Triangle> tris = readStl(w.stl);
+  for (Triangle& t : tris)
+    for (Vec3& v : t) v = w.scale * v + w.offset;
+  return std::make_unique<MeshWall>(w.name, w.material_index, std::move(tris), w.axis_point, w.axis);
+}
+}  // namespace
+
+double rayleighTimeStep(const Particles& p, const MaterialTable& mt) {
+  double dt = INFINITY;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Material& m = mt.materials[p.material[i]];
+    dt = std::min(dt, std::numbers::pi * p.radius[i] * std::sqrt(m.density / m.shearModulus()) / (0.1631 * m.poisson + 0.8766));
+  }
+  return dt;
+}
+
+Simulation::Simulation(const Scene& scene) : scene_(scene), nl_(1.0, 1) {
+  std::mt19937_64 rng(scene_.seed);
+  insertParticles(scene_, p_, rng);
+  if (p_.size() == 0) throw InputError(scene_.path.string() + ": /particles: no particles");
+  const bool spheres = p_.allSpheres();
+  double dmin = INFINITY;
+  for (double r : p_.radius) dmin = std::min(dmin, 2 * r);
+  const double skin = scene_.skin > 0 ? scene_.skin : 0.1 * dmin;
+  nl_ = NeighborList(skin, spheres ? 1 : 3);
+  kernel_ = {spheres, scene_.has("friction"), scene_.has("contact_damping")};
+  for (const WallSpec& w : scene_.walls) walls_.push_back(makeWall(w));
+  for (auto& w : walls_) w->resize(p_.size());
+  body_ = makeBodyForces(scene_);
+  rayleigh_ = rayleighTimeStep(p_, scene_.materials);
+  dt_ = scene_.dt ? *scene_.dt : *scene_.dt_fraction * rayleigh_;
+  if (dt_ > 0.3 * rayleigh_)
+    spdlog::warn("time step {:.4g} s is {:.0f} % of the Rayleigh time {:.4g} s: contacts may be resolved in too few steps "
+                 "(20 % is usual)", dt_, 100 * dt_ / rayleigh_, rayleigh_);
+  double vmax = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) vmax = std::max(vmax, norm(p_.velocity(i)));
+  if (vmax * dt_ > 0.5 * skin)
+    spdlog::warn("neighbour skin {:.3g} m is less than twice the largest initial displacement per step ({:.3g} m)", skin,
+                 vmax * dt_);
+  computeForces();
+}
+
+Wall* Simulation::wall(const std::string& name) {
+  for (auto& w : walls_)
+    if (w->name() == name) return w.get();
+  return nullptr;
+}
+
+Wall* Simulation::wallWithRole(const std::string& role) {
+  for (std::size_t k = 0; k < walls_.size(); ++k)
+    if (scene_.walls[k].role == role) return walls_[k].get();
+  return nullptr;
+}
+
+std::vector<std::string> Simulation::builtEffects() const {
+  std::vector<std::string> e;
+  for (const auto& b : body_) e.push_back(b->name());
+  if (kernel_.friction) e.push_back("friction");
+  if (kernel_.damping) e.push_back("contact_damping");
+  for (const auto& w : walls_) e.push_back("wall:" + w->name());
+  for (const auto& h : hooks_) e.push_back(h->name());
+  return e;
+}
+
+void Simulation::particlesChanged() {
+  for (auto& w : walls_) w->resize(p_.size());
+  nl_.build(p_, &scene_.materials);
+}
+
+void Simulation::computeForces() {
+  auto t0 = Clock::now();
+  if (nl_.needsRebuild(p_)) nl_.build(p_, &scene_.materials);
+  timings_.neighbor += since(t0);
+  const std::size_t n = p_.size();
+  t0 = Clock::now();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+  for (const auto& b : body_) b->apply(p_);
+  timings_.body += since(t0);
+  t0 = Clock::now();
+  pair_contacts_ = kernel_.apply(p_, nl_, scene_.materials, dt_);
+  timings_.pair += since(t0);
+  t0 = Clock::now();
+  wall_contacts_ = 0;
+  wall_record_.clear();
+  for (auto& w : walls_) wall_contacts_ += w->apply(p_, scene_.materials, flags(), dt_, record_walls_ ? &wall_record_ : nullptr);
+  timings_.walls += since(t0);
+}
+
+void Simulation::firstHalf() {
+  const std::size_t n = p_.size();
+  const double h = 0.5 * dt_;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double im = 1.0 / p_.mass[i];
+    p_.vx[i] += h * im * p_.fx[i];
+    p_.vy[i] += h * im * p_.fy[i];
+    p_.vz[i] += h * im * p_.fz[i];
+    p_.x[i] += dt_ * p_.vx[i];
+    p_.y[i] += dt_ * p_.vy[i];
+    p_.z[i] += dt_ * p_.vz[i];
+    p_.Lx[i] += h * p_.tx[i];
+    p_.Ly[i] += h * p_.ty[i];
+    p_.Lz[i] += h * p_.tz[i];
+    p_.updateOmega(i);  // ω at the half step, with the orientation at the start of the step
+    if (p_.half[i] > 0) {
+      p_.setOrientation(i, rotateBy(p_.orientation(i), dt_ * p_.omega(i)));
+      p_.updateOmega(i);  // the same L seen by the turned body
+    }
+  }
+}
+
+void Simulation::secondHalf() {
+  const std::size_t n = p_.size();
+  const double h = 0.5 * dt_;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double im = 1.0 / p_.mass[i];
+    p_.vx[i] += h * im * p_.fx[i];
+    p_.vy[i] += h * im * p_.fy[i];
+    p_.vz[i] += h * im * p_.fz[i];
+    p_.Lx[i] += h * p_.tx[i];
+    p_.Ly[i] += h * p_.ty[i];
+    p_.Lz[i] += h * p_.tz[i];
+    p_.updateOmega(i);
+  }
+}
+
+void Simulation::advance() {
+  auto t0 = Clock::now();
+  firstHalf();
+  for (auto& w : walls_) w->advance(dt_);
+  timings_.integrate += since(t0);
+  computeForces();
+  t0 = Clock::now();
+  for (auto& hk : hooks_) hk->afterForces(*this);
+  timings_.breakage += since(t0);
+  t0 = Clock::now();
+  secondHalf();
+  timings_.integrate += since(t0);
+  time_ += dt_;
+  ++step_;
+}
+
+double Simulation::kineticEnergy() const {
+  double e = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) e += p_.kineticEnergy(i);
+  return e;
+}
+
+}  // namespace needle::dem

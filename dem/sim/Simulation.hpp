@@ -1,0 +1,96 @@
+// The DEM engine: particles, neighbour list, walls and the named effects, advanced by velocity
+// Verlet (translation) and a quaternion update from the angular momentum of the axisymmetric
+// body (rotation), as LIGGGHTS' nve/sphere does for spheres: half kick, drift, forces at the
+// half-step velocities, half kick.
+#pragma once
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "dem/contact/PairForces.hpp"
+#include "dem/neighbor/NeighborList.hpp"
+#include "dem/particles/Particles.hpp"
+#include "dem/scene/Scene.hpp"
+#include "dem/sim/BodyForces.hpp"
+#include "dem/walls/Wall.hpp"
+
+namespace needle::dem {
+
+struct Timings {
+  double pair = 0, neighbor = 0, walls = 0, integrate = 0, body = 0, breakage = 0, output = 0;
+  double total() const { return pair + neighbor + walls + integrate + body + breakage + output; }
+};
+
+// Extra work an effect does inside a step (breakage, issue 4): called after the forces.
+class StepHook {
+ public:
+  virtual ~StepHook() = default;
+  virtual const char* name() const = 0;
+  virtual void afterForces(class Simulation& sim) = 0;
+};
+
+class Simulation {
+ public:
+  explicit Simulation(const Scene& scene);  // inserts or reads the particles, builds walls and effects
+
+  const Scene& scene() const { return scene_; }
+  Particles& particles() { return p_; }
+  const Particles& particles() const { return p_; }
+  NeighborList& neighbors() { return nl_; }
+  std::vector<std::unique_ptr<Wall>>& walls() { return walls_; }
+  Wall* wall(const std::string& name);
+  Wall* wallWithRole(const std::string& role);
+  const MaterialTable& materials() const { return scene_.materials; }
+  const PairKernel& kernel() const { return kernel_; }
+  ContactFlags flags() const { return {kernel_.friction, kernel_.damping}; }
+
+  double dt() const { return dt_; }
+  double rayleighTime() const { return rayleigh_; }
+  double time() const { return time_; }
+  long step() const { return step_; }
+  void setTime(double t, long step) { time_ = t; step_ = step; }
+
+  // (Re)computes the forces at the current state, as at the start of a run.
+  void computeForces();
+  void advance();  // one time step
+
+  double kineticEnergy() const;
+  std::size_t pairContacts() const { return pair_contacts_; }
+  std::size_t wallContacts() const { return wall_contacts_; }
+  const Timings& timings() const { return timings_; }
+  Timings& timings() { return timings_; }
+  std::vector<std::string> builtEffects() const;
+
+  void addHook(std::unique_ptr<StepHook> hook) { hooks_.push_back(std::move(hook)); }
+  // After particles are added or removed outside the step (breakage): resize wall histories
+  // and force a neighbour rebuild.
+  void particlesChanged();
+  // Wall contacts reported during the last force computation (only while a hook asks for them).
+  void recordWallContacts(bool on) { record_walls_ = on; }
+  const std::vector<WallContact>& wallContactRecord() const { return wall_record_; }
+
+ private:
+  void firstHalf();
+  void secondHalf();
+  Scene scene_;
+  Particles p_;
+  NeighborList nl_;
+  PairKernel kernel_;
+  std::vector<std::unique_ptr<Wall>> walls_;
+  std::vector<std::unique_ptr<BodyForce>> body_;
+  std::vector<std::unique_ptr<StepHook>> hooks_;
+  double dt_ = 0, rayleigh_ = 0, time_ = 0;
+  long step_ = 0;
+  std::size_t pair_contacts_ = 0, wall_contacts_ = 0;
+  bool record_walls_ = false;
+  std::vector<WallContact> wall_record_;
+  Timings timings_;
+};
+
+// Rayleigh time step π R √(ρ/G)/(0.1631 ν + 0.8766), the smallest over the particles.
+double rayleighTimeStep(const Particles& p, const MaterialTable& mt);
+
+}  // namespace needle::dem

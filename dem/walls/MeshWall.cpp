@@ -1,0 +1,252 @@
+// See MeshWall.hpp.
+#include "dem/walls/MeshWall.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dem/geometry/SegmentDistance.hpp"
+#include "dem/geometry/TriangleDistance.hpp"
+#include "dem/walls/PrimitiveWalls.hpp"
+#include "dem/walls/WallContactLaw.hpp"
+
+namespace needle::dem {
+
+MeshWall::MeshWall(std::string name, int material, std::vector<Triangle> triangles, const Vec3& axis_point, const Vec3& axis)
+    : Wall(std::move(name), material), tris_(std::move(triangles)), axis_point_(axis_point), axis_((1.0 / norm(axis)) * axis) {
+  reference_ = axis_point_;
+}
+
+// Rotation by `angle_` about axis_ through axis_point_ (Rodrigues), then the offset.
+Vec3 MeshWall::dirToLab(const Vec3& v) const {
+  const double c = std::cos(angle_), s = std::sin(angle_);
+  return c * v + s * cross(axis_, v) + (1 - c) * dot(axis_, v) * axis_;
+}
+Vec3 MeshWall::dirToBody(const Vec3& v) const {
+  const double c = std::cos(angle_), s = -std::sin(angle_);
+  return c * v + s * cross(axis_, v) + (1 - c) * dot(axis_, v) * axis_;
+}
+Vec3 MeshWall::toLab(const Vec3& b) const { return axis_point_ + dirToLab(b - axis_point_) + offset_; }
+Vec3 MeshWall::toBody(const Vec3& l) const { return axis_point_ + dirToBody(l - offset_ - axis_point_); }
+
+void MeshWall::buildBins(double reach) {
+  reach_ = reach;
+  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  double size = 0;
+  for (const Triangle& t : tris_)
+    for (const Vec3& v : t) {
+      lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
+      hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
+      size = std::max(size, norm(t[1] - t[0]));
+    }
+  cell_ = std::max(reach, 1e-9);
+  lo_ = lo - Vec3{reach, reach, reach};
+  const Vec3 ext = hi - lo_ + Vec3{reach, reach, reach};
+  nb_[0] = std::max(1L, static_cast<long>(ext.x / cell_) + 1);
+  nb_[1] = std::max(1L, static_cast<long>(ext.y / cell_) + 1);
+  nb_[2] = std::max(1L, static_cast<long>(ext.z / cell_) + 1);
+  // Keep the grid small for large meshes seen by small particles.
+  while (nb_[0] * nb_[1] * nb_[2] > 4000000) {
+    cell_ *= 2;
+    for (int d = 0; d < 3; ++d) nb_[d] = (nb_[d] + 1) / 2;
+  }
+  const std::size_t cells = static_cast<std::size_t>(nb_[0] * nb_[1] * nb_[2]);
+  std::vector<std::vector<std::uint32_t>> lists(cells);
+  for (std::uint32_t k = 0; k < tris_.size(); ++k) {
+    const Triangle& t = tris_[k];
+    Vec3 a{INFINITY, INFINITY, INFINITY}, b{-INFINITY, -INFINITY, -INFINITY};
+    for (const Vec3& v : t) {
+      a = {std::min(a.x, v.x), std::min(a.y, v.y), std::min(a.z, v.z)};
+      b = {std::max(b.x, v.x), std::max(b.y, v.y), std::max(b.z, v.z)};
+    }
+    const long x0 = static_cast<long>((a.x - lo_.x) / cell_), x1 = static_cast<long>((b.x - lo_.x) / cell_);
+    const long y0 = static_cast<long>((a.y - lo_.y) / cell_), y1 = static_cast<long>((b.y - lo_.y) / cell_);
+    const long z0 = static_cast<long>((a.z - lo_.z) / cell_), z1 = static_cast<long>((b.z - lo_.z) / cell_);
+    for (long z = z0; z <= z1; ++z)
+      for (long y = y0; y <= y1; ++y)
+        for (long x = x0; x <= x1; ++x) lists[static_cast<std::size_t>((z * nb_[1] + y) * nb_[0] + x)].push_back(k);
+  }
+  cell_start_.assign(cells + 1, 0);
+  cell_tris_.clear();
+  for (std::size_t c = 0; c < cells; ++c) {
+    cell_start_[c] = static_cast<std::uint32_t>(cell_tris_.size());
+    cell_tris_.insert(cell_tris_.end(), lists[c].begin(), lists[c].end());
+  }
+  cell_start_[cells] = static_cast<std::uint32_t>(cell_tris_.size());
+  (void)size;
+}
+
+namespace {
+struct Candidate {
+  Vec3 axis_point, mesh_point;  // body frame
+  double delta;
+  std::int32_t triangle, slot;
+  bool interior;                // the mesh point is inside a face
+};
+}  // namespace
+
+template <bool F, bool D>
+std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record) {
+  double reach = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, p.length[i]);
+  if (cell_ == 0 || reach > reach_) buildBins(reach);
+  const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
+  std::vector<std::array<double, 7>> parts(blocks, std::array<double, 7>{});
+  std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::vector<std::uint32_t> seen;
+    std::vector<Candidate> cand;
+    for (std::size_t i = b * kReductionBlock; i < std::min(n, (b + 1) * kReductionBlock); ++i) {
+      const double R = p.radius[i], h = p.half[i];
+      const Vec3 c = toBody(p.position(i)), a = dirToBody(p.axis(i));
+      const Vec3 e0 = c + h * a, e1 = c - h * a;
+      Vec3 lo{std::min(e0.x, e1.x) - R, std::min(e0.y, e1.y) - R, std::min(e0.z, e1.z) - R};
+      Vec3 hi{std::max(e0.x, e1.x) + R, std::max(e0.y, e1.y) + R, std::max(e0.z, e1.z) + R};
+      const long x0 = std::max(0L, static_cast<long>((lo.x - lo_.x) / cell_)), x1 = std::min(nb_[0] - 1, static_cast<long>((hi.x - lo_.x) / cell_));
+      const long y0 = std::max(0L, static_cast<long>((lo.y - lo_.y) / cell_)), y1 = std::min(nb_[1] - 1, static_cast<long>((hi.y - lo_.y) / cell_));
+      const long z0 = std::max(0L, static_cast<long>((lo.z - lo_.z) / cell_)), z1 = std::min(nb_[2] - 1, static_cast<long>((hi.z - lo_.z) / cell_));
+      seen.clear();
+      cand.clear();
+      for (long z = z0; z <= z1; ++z)
+        for (long y = y0; y <= y1; ++y)
+          for (long x = x0; x <= x1; ++x) {
+            const std::size_t cell = static_cast<std::size_t>((z * nb_[1] + y) * nb_[0] + x);
+            for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
+              const std::uint32_t k = cell_tris_[e];
+              if (std::find(seen.begin(), seen.end(), k) != seen.end()) continue;
+              seen.push_back(k);
+              const Triangle& t = tris_[k];
+              const int ends = h > 0 ? 2 : 1;
+              for (int s = 0; s < ends; ++s) {
+                const Vec3 end = s == 0 ? e0 : e1;
+                const TrianglePoint q = closestOnTriangle(end, t[0], t[1], t[2]);
+                const double delta = R - norm(end - q.point);
+                if (delta > 0) cand.push_back({end, q.point, delta, static_cast<std::int32_t>(k), s, q.interior});
+              }
+              if (h > 0)
+                for (int ed = 0; ed < 3; ++ed) {
+                  const Vec3 v0 = t[ed], v1 = t[(ed + 1) % 3], mid = 0.5 * (v0 + v1);
+                  const double half = 0.5 * norm(v1 - v0);
+                  if (half <= 0) continue;
+                  const SegmentPair sp = closestPoints(c, a, h, mid, (1.0 / (2 * half)) * (v1 - v0), half);
+                  if (std::abs(sp.s) >= h) continue;  // an end: covered by the face test
+                  const double delta = R - norm(sp.p1 - sp.p2);
+                  if (delta > 0) cand.push_back({sp.p1, sp.p2, delta, static_cast<std::int32_t>(k), 2 + ed, false});
+                }
+            }
+          }
+      // Face contacts always count; an edge or vertex contact counts only when no deeper
+      // contact lies within one radius of it on the particle (else it is the seam between
+      // two triangles of one surface, or the same edge seen from both of its triangles).
+      std::sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) { return x.delta > y.delta; });
+      Candidate accepted[kMaxContacts];
+      History next[kMaxContacts];
+      int used = 0;
+      const History* old = &history_[i * kMaxContacts];
+      auto& q = parts[b];
+      const PairProperties& pp = mt.pair(p.material[i], material_);
+      for (const Candidate& k : cand) {
+        if (used == kMaxContacts) break;
+        bool duplicate = false;
+        for (int u = 0; u < used && !duplicate; ++u)
+          duplicate = (!k.interior || accepted[u].triangle == k.triangle) && norm2(k.axis_point - accepted[u].axis_point) < R * R;
+        if (duplicate) continue;
+        History hist{k.triangle, k.slot, {}};
+        for (int o = 0; o < kMaxContacts; ++o)
+          if (old[o].triangle == k.triangle && old[o].slot == k.slot) hist.xi = old[o].xi;
+        const Vec3 A = toLab(k.axis_point), Q = toLab(k.mesh_point);
+        Vec3 normal = A - Q;
+        const double dist = norm(normal);
+        if (dist > 1e-12 * R) {
+          normal = (1.0 / dist) * normal;
+        } else {  // the axis touches the surface: use the face normal, towards the particle centre
+          const Triangle& t = tris_[k.triangle];
+          normal = dirToLab(cross(t[1] - t[0], t[2] - t[0]));
+          normal = (1.0 / norm(normal)) * normal;
+          if (dot(normal, p.position(i) - Q) < 0) normal = -normal;
+        }
+        const Vec3 wall_velocity = omega_ * cross(axis_, Q - reference_) + velocity_;
+        Vec3 point;
+        const Vec3 force = wallContact<F, D>(p, i, A, normal, k.delta, wall_velocity, pp, hist.xi, dt, point);
+        const Vec3 t = cross(point - reference_, -force);
+        q[0] -= force.x;
+        q[1] -= force.y;
+        q[2] -= force.z;
+        q[3] += t.x;
+        q[4] += t.y;
+        q[5] += t.z;
+        q[6] += 1;
+        if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
+        accepted[used] = k;
+        next[used++] = hist;
+      }
+      for (int u = used; u < kMaxContacts; ++u) next[u] = History{};
+      std::copy(next, next + kMaxContacts, &history_[i * kMaxContacts]);
+    }
+  }
+  std::array<double, 7> sum{};
+  for (const auto& q : parts)
+    for (int d = 0; d < 7; ++d) sum[d] += q[d];
+  force_ = {sum[0], sum[1], sum[2]};
+  torque_ = {sum[3], sum[4], sum[5]};
+  if (record)
+    for (auto& r : recs) record->insert(record->end(), r.begin(), r.end());
+  return static_cast<std::size_t>(sum[6]);
+}
+
+std::size_t MeshWall::apply(Particles& p, const MaterialTable& mt, ContactFlags f, double dt, std::vector<WallContact>* record) {
+  if (f.friction) return f.damping ? applyT<true, true>(p, mt, dt, record) : applyT<true, false>(p, mt, dt, record);
+  return f.damping ? applyT<false, true>(p, mt, dt, record) : applyT<false, false>(p, mt, dt, record);
+}
+
+void MeshWall::advance(double dt) {
+  work_ += (omega_ * dot(-torque_, axis_) + dot(-force_, velocity_)) * dt;
+  angle_ += omega_ * dt;
+  offset_ += dt * velocity_;
+  reference_ = axis_point_ + offset_;
+}
+
+void MeshWall::resize(std::size_t particles) { history_.resize(particles * kMaxContacts); }
+
+void MeshWall::copyHistory(std::size_t from, std::size_t to, int ef, int et) {
+  for (int k = 0; k < kMaxContacts; ++k) {
+    History h = history_[from * kMaxContacts + k];
+    if (h.slot == ef || (h.slot >= 2 && ef == et)) {
+      h.slot = h.slot < 2 ? et : h.slot;
+      history_[to * kMaxContacts + k] = h;
+    }
+  }
+}
+
+void MeshWall::clearHistory(std::size_t i) { std::fill_n(&history_[i * kMaxContacts], kMaxContacts, History{}); }
+
+void MeshWall::save(std::vector<double>& out) const {
+  for (double v : {omega_, angle_, velocity_.x, velocity_.y, velocity_.z, offset_.x, offset_.y, offset_.z, work_, force_.x,
+                   force_.y, force_.z, torque_.x, torque_.y, torque_.z})
+    out.push_back(v);
+  out.push_back(static_cast<double>(history_.size()));
+  for (const History& h : history_)
+    for (double v : {static_cast<double>(h.triangle), static_cast<double>(h.slot), h.xi.x, h.xi.y, h.xi.z}) out.push_back(v);
+}
+
+void MeshWall::load(const double*& in) {
+  omega_ = in[0];
+  angle_ = in[1];
+  velocity_ = {in[2], in[3], in[4]};
+  offset_ = {in[5], in[6], in[7]};
+  work_ = in[8];
+  force_ = {in[9], in[10], in[11]};
+  torque_ = {in[12], in[13], in[14]};
+  in += 15;
+  const auto n = static_cast<std::size_t>(*in++);
+  history_.resize(n);
+  for (History& h : history_) {
+    h.triangle = static_cast<std::int32_t>(in[0]);
+    h.slot = static_cast<std::int32_t>(in[1]);
+    h.xi = {in[2], in[3], in[4]};
+    in += 5;
+  }
+  reference_ = axis_point_ + offset_;
+}
+
+}  // namespace needle::dem

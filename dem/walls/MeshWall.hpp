@@ -1,0 +1,61 @@
+// A rigid triangle mesh (an impeller blade, a lid, any solid) with a prescribed motion:
+// rotation about an axis and/or translation. Particles are taken into the mesh's own frame,
+// where the triangles sit still in fixed bins. Each sphere-end of a particle is tested against
+// the faces (like a plane) and the middle of its core against the edges; contacts closer than
+// one particle radius on the particle are one contact (the deepest), so a particle touching
+// two coplanar triangles at their shared edge is pushed once.
+#pragma once
+#include <array>
+#include <filesystem>
+
+#include "dem/walls/Stl.hpp"
+#include "dem/walls/Wall.hpp"
+
+namespace needle::dem {
+
+class MeshWall final : public Wall {
+ public:
+  // axis_point/axis: the rotation axis (used once setRotation is called).
+  MeshWall(std::string name, int material, std::vector<Triangle> triangles, const Vec3& axis_point, const Vec3& axis);
+  std::size_t apply(Particles& p, const MaterialTable& mt, ContactFlags flags, double dt,
+                    std::vector<WallContact>* record) override;
+  void advance(double dt) override;
+  void resize(std::size_t particles) override;
+  void copyHistory(std::size_t from, std::size_t to, int end_from, int end_to) override;
+  void clearHistory(std::size_t particle) override;
+  void save(std::vector<double>& out) const override;
+  void load(const double*& in) override;
+  void setRotation(double omega) override { omega_ = omega; }
+  void setVelocity(const Vec3& v) override { velocity_ = v; }
+  double rotationRate() const override { return omega_; }
+  double angle() const { return angle_; }
+  std::size_t triangles() const { return tris_.size(); }
+
+  static constexpr int kMaxContacts = 4;
+  struct History {
+    std::int32_t triangle = -1, slot = -1;
+    Vec3 xi;
+  };
+
+ private:
+  template <bool F, bool D>
+  std::size_t applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record);
+  void buildBins(double reach);
+  Vec3 toBody(const Vec3& lab) const;      // a point
+  Vec3 toLab(const Vec3& body) const;
+  Vec3 dirToBody(const Vec3& lab) const;   // a direction
+  Vec3 dirToLab(const Vec3& body) const;
+
+  std::vector<Triangle> tris_;
+  Vec3 axis_point_, axis_;
+  double omega_ = 0, angle_ = 0;
+  Vec3 velocity_, offset_;
+  // Bins over the triangles in the body frame.
+  Vec3 lo_;
+  double cell_ = 0, reach_ = 0;
+  long nb_[3] = {0, 0, 0};
+  std::vector<std::uint32_t> cell_start_, cell_tris_;
+  std::vector<History> history_;  // particles × kMaxContacts
+};
+
+}  // namespace needle::dem
