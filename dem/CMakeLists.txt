@@ -9,5 +9,11 @@ add_library(needle_dem STATIC
   scene/Scene.cpp
   scene/Insertion.cpp
   sim/BodyForces.cpp
-  sim/Simulation.cpp)
+  sim/Simulation.cpp
+  sim/Runner.cpp
+  output/ColumnTable.cpp
+  output/Frames.cpp)
 target_link_libraries(needle_dem PUBLIC needle_common OpenMP::OpenMP_CXX)
+
+add_executable(needle-dem app/main.cpp)
+target_link_libraries(needle-dem PRIVATE needle_dem CLI11::CLI11)

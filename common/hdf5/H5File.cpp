@@ -97,6 +97,22 @@ void Group::text(const std::string& name, const std::string& value) const {
   if (H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p) < 0) fail("cannot write dataset " + name);
 }
 
+void Group::texts(const std::string& name, const std::vector<std::string>& values) const {
+  Handle type = stringType();
+  hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle ds(H5Dcreate2(id_, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!ds.valid()) fail("cannot create dataset " + name);
+  std::vector<const char*> ptrs;
+  for (const auto& v : values) ptrs.push_back(v.c_str());
+  if (n > 0 && H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0) fail("cannot write dataset " + name);
+}
+
+void Group::externalLink(const std::string& name, const std::string& file, const std::string& object) const {
+  if (H5Lcreate_external(file.c_str(), object.c_str(), id_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+    fail("cannot create the external link " + name);
+}
+
 void Group::attribute(const std::string& name, const std::string& value) const {
   Handle type = stringType();
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);

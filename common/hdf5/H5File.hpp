@@ -47,6 +47,9 @@ class Group {
   void matrix(const std::string& name, std::span<const double> row_major, std::size_t rows,
               std::size_t cols, const std::string& units, const std::string& description = "") const;
   void text(const std::string& name, const std::string& value) const;  // scalar string dataset
+  void texts(const std::string& name, const std::vector<std::string>& values) const;  // 1-D strings
+  // A link to an object in another HDF5 file (h5py and h5dump follow it).
+  void externalLink(const std::string& name, const std::string& file, const std::string& object) const;
 
   void attribute(const std::string& name, const std::string& value) const;
   void attribute(const std::string& name, double value) const;

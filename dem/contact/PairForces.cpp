@@ -1,4 +1,5 @@
 // See PairForces.hpp.
+#include "dem/sim/Parallel.hpp"
 #include "dem/contact/PairForces.hpp"
 
 #include <omp.h>
@@ -135,40 +136,43 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
     Vec3 F, ti, tj;
     int active = 0;
     // Nearly parallel rods of real length: two contacts at the ends of their overlap, sharing
-    // the force by their elastic parts, blended with the single closest-point contact.
+    // the force by their elastic parts, blended with the single closest-point contact. The
+    // blend weight w(angle) is scaled down by how much the ends overlap compared with the
+    // closest point (min(1, Σ δ_end^{3/2} / δ_closest^{3/2})), so the two-point model fades in
+    // as the ends come into contact: force and torque change continuously in every direction.
+    const SegmentPair sc = closestPoints(ci, ai, hi, cj, aj, hj);
+    const double d_single = Ri + Rj - norm(sc.p1 - sc.p2);
     const double b = dot(ai, aj);
-    const double w = (hi > 0 && hj > 0) ? parallelBlend(std::sqrt(std::max(0.0, 1 - b * b))) : 0.0;
-    bool ends = false;
+    double w = (hi > 0 && hj > 0 && d_single > 0) ? parallelBlend(std::sqrt(std::max(0.0, 1 - b * b))) : 0.0;
+    Vec3 pts[2], q[2];
+    double elastic[2] = {0, 0}, sum = 0;
     if (w > 0) {
       const double t0 = dot(ci + hi * ai - cj, aj), t1 = dot(ci - hi * ai - cj, aj);
       const double u0 = std::max(-hj, std::min(t0, t1)), u1 = std::min(hj, std::max(t0, t1));
       if (u0 <= u1) {
-        const Vec3 q[2] = {cj + u0 * aj, cj + u1 * aj};
-        Vec3 pts[2];
-        double elastic[2];
+        q[0] = cj + u0 * aj;
+        q[1] = cj + u1 * aj;
         for (int e = 0; e < 2; ++e) {
           pts[e] = ci + closestOnSegment(ci, ai, hi, q[e]) * ai;
           const double dlt = Ri + Rj - norm(pts[e] - q[e]);
           elastic[e] = dlt > 0 ? dlt * std::sqrt(dlt) : 0.0;
         }
-        const double sum = elastic[0] + elastic[1];
-        if (sum > 0) {
-          ends = true;
-          for (int e = 0; e < 2; ++e) {
-            if (elastic[e] > 0)
-              active += capsuleContact<kFriction, kDamping>(p, i, j, pts[e], q[e], kc, w * elastic[e] / sum, xi[1 + e],
-                                                             dt, F, ti, tj);
-            else
-              xi[1 + e] = Vec3{};
-          }
-        }
+        sum = elastic[0] + elastic[1];
       }
+      w *= std::min(1.0, sum / (d_single * std::sqrt(d_single)));
     }
-    if (!ends) xi[1] = xi[2] = Vec3{};
-    const double w_single = ends ? 1 - w : 1.0;
-    if (w_single > 0) {
-      const SegmentPair s = closestPoints(ci, ai, hi, cj, aj, hj);
-      active += capsuleContact<kFriction, kDamping>(p, i, j, s.p1, s.p2, kc, w_single, xi[0], dt, F, ti, tj);
+    if (w > 0) {
+      for (int e = 0; e < 2; ++e) {
+        if (elastic[e] > 0)
+          active += capsuleContact<kFriction, kDamping>(p, i, j, pts[e], q[e], kc, w * elastic[e] / sum, xi[1 + e], dt, F, ti, tj);
+        else
+          xi[1 + e] = Vec3{};
+      }
+    } else {
+      xi[1] = xi[2] = Vec3{};
+    }
+    if (w < 1) {
+      active += capsuleContact<kFriction, kDamping>(p, i, j, sc.p1, sc.p2, kc, 1 - w, xi[0], dt, F, ti, tj);
     } else {
       xi[0] = Vec3{};
     }
@@ -219,16 +223,16 @@ std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const 
 
 std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const {
   const std::size_t n = p.size();
-  static thread_local std::vector<double> sums;
+  std::vector<double>& sums = sums_;
   sums.assign(6 * n, 0.0);
   std::size_t touching;
-  if (omp_get_max_threads() == 1) {
+  if (!runParallel(n)) {
     touching = runFlags<true>(*this, p, nl, mt, dt, sums.data());
   } else {
     touching = runFlags<false>(*this, p, nl, mt, dt, sums.data());
     accumulate(p, nl, sums.data());
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (runParallel(n))
   for (std::size_t i = 0; i < n; ++i) {
     const double* s = &sums[6 * i];
     p.fx[i] += s[0];

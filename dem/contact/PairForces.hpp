@@ -3,6 +3,8 @@
 // particle's pairs in list order. The sum order does not depend on the thread count, so the
 // results are bit-identical for any number of threads.
 #pragma once
+#include <vector>
+
 #include "dem/contact/Materials.hpp"
 #include "dem/neighbor/NeighborList.hpp"
 
@@ -17,6 +19,9 @@ struct PairKernel {
   // pairs are stored and summed per particle afterwards: the same order either way, so the
   // results are bit-identical for any number of threads.
   std::size_t apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const;
+
+ private:
+  mutable std::vector<double> sums_;  // particles × 6: each particle's pair force and torque
 };
 
 // The blend between the single closest-point contact and the two end contacts of nearly

@@ -52,6 +52,7 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
   old.reserve(first_id_.size() * 2);
   for (std::uint32_t k = 0; k < first_id_.size(); ++k) old.emplace(key(first_id_[k], second_id_[k]), k);
   const std::vector<double> old_xi = std::move(xi_);
+  const std::vector<std::uint8_t> old_touching = std::move(touching_);
 
   // Bins of edge >= the largest interaction reach (longest capsule + skin).
   double reach = 0, lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -106,41 +107,14 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
   first_ = std::move(f);
   second_ = std::move(s);
   const std::size_t P = first_.size();
+  derive(p, mt);
   xi_.assign(P * slots_ * 3, 0.0);
-  first_id_.resize(P);
-  second_id_.resize(P);
-  for (std::size_t k = 0; k < P; ++k) {
-    first_id_[k] = p.id[first_[k]];
-    second_id_[k] = p.id[second_[k]];
-    const auto it = old.find(key(first_id_[k], second_id_[k]));
-    if (it != old.end()) std::copy_n(&old_xi[it->second * slots_ * 3], slots_ * 3, &xi_[k * slots_ * 3]);
-  }
-  force_.assign(3 * P, 0.0);
-  torque_first_.assign(3 * P, 0.0);
-  torque_second_.assign(3 * P, 0.0);
   touching_.assign(P, 0);
-  constants_.resize(P);
-  if (mt)
-    for (std::size_t k = 0; k < P; ++k) {
-      const std::uint32_t i = first_[k], j = second_[k];
-      constants_[k] = contactConstants(mt->pair(p.material[i], p.material[j]), p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
-                                       p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]));
-    }
-  first_start_.assign(n + 1, 0);
-  for (std::size_t k = 0; k < P; ++k) ++first_start_[first_[k] + 1];
-  for (std::size_t i = 0; i < n; ++i) first_start_[i + 1] += first_start_[i];
-  // Incidence lists, each particle's pairs in list order (a fixed summation order).
-  start_.assign(n + 1, 0);
   for (std::size_t k = 0; k < P; ++k) {
-    ++start_[first_[k] + 1];
-    ++start_[second_[k] + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) start_[i + 1] += start_[i];
-  incidence_.resize(2 * P);
-  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-  for (std::uint32_t k = 0; k < P; ++k) {
-    incidence_[fill[first_[k]]++] = 2 * k;
-    incidence_[fill[second_[k]]++] = 2 * k + 1;
+    const auto it = old.find(key(first_id_[k], second_id_[k]));
+    if (it == old.end()) continue;
+    std::copy_n(&old_xi[it->second * slots_ * 3], slots_ * 3, &xi_[k * slots_ * 3]);
+    touching_[k] = old_touching[it->second];
   }
   ends_.resize(6 * n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -169,6 +143,70 @@ std::unordered_map<std::uint64_t, std::uint32_t> NeighborList::indexById() const
   m.reserve(first_id_.size() * 2);
   for (std::uint32_t k = 0; k < first_id_.size(); ++k) m.emplace(key(first_id_[k], second_id_[k]), k);
   return m;
+}
+
+void NeighborList::save(ArchiveWriter& a) const {
+  a.put(builds_);
+  a.put(first_);
+  a.put(second_);
+  a.put(xi_);
+  a.put(touching_);
+  a.put(ends_);
+}
+
+void NeighborList::load(ArchiveReader& a, const Particles& p, const MaterialTable& mt) {
+  // Rebuild the derived arrays from the saved pairs, then put back the state.
+  long long builds = 0;
+  std::vector<std::uint32_t> f, s;
+  std::vector<double> xi, ends;
+  std::vector<std::uint8_t> touching;
+  a.get(builds);
+  a.get(f);
+  a.get(s);
+  a.get(xi);
+  a.get(touching);
+  a.get(ends);
+  first_ = std::move(f);
+  second_ = std::move(s);
+  derive(p, &mt);
+  xi_ = std::move(xi);
+  touching_ = std::move(touching);
+  ends_ = std::move(ends);
+  builds_ = builds;
+}
+
+void NeighborList::derive(const Particles& p, const MaterialTable* mt) {
+  const std::size_t P = first_.size(), n = p.size();
+  first_id_.resize(P);
+  second_id_.resize(P);
+  constants_.resize(P);
+  for (std::size_t k = 0; k < P; ++k) {
+    const std::uint32_t i = first_[k], j = second_[k];
+    first_id_[k] = p.id[i];
+    second_id_[k] = p.id[j];
+    if (mt)
+      constants_[k] = contactConstants(mt->pair(p.material[i], p.material[j]), p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
+                                       p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]));
+  }
+  force_.assign(3 * P, 0.0);
+  torque_first_.assign(3 * P, 0.0);
+  torque_second_.assign(3 * P, 0.0);
+  first_start_.assign(n + 1, 0);
+  for (std::size_t k = 0; k < P; ++k) ++first_start_[first_[k] + 1];
+  for (std::size_t i = 0; i < n; ++i) first_start_[i + 1] += first_start_[i];
+  // Incidence lists, each particle's pairs in list order (a fixed summation order).
+  start_.assign(n + 1, 0);
+  for (std::size_t k = 0; k < P; ++k) {
+    ++start_[first_[k] + 1];
+    ++start_[second_[k] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) start_[i + 1] += start_[i];
+  incidence_.resize(2 * P);
+  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+  for (std::uint32_t k = 0; k < P; ++k) {
+    incidence_[fill[first_[k]]++] = 2 * k;
+    incidence_[fill[second_[k]]++] = 2 * k + 1;
+  }
 }
 
 double NeighborList::bytesPerParticle(std::size_t n) const {

@@ -47,9 +47,14 @@ class NeighborList {
   static std::uint64_t key(long long a, long long b);
   // History lookup after external changes (breakage): the slot springs of pair (a, b), or nullptr.
   std::unordered_map<std::uint64_t, std::uint32_t> indexById() const;
+  // The whole list state, so that a restarted run continues bit for bit.
+  void save(ArchiveWriter& a) const;
+  void load(ArchiveReader& a, const Particles& p, const MaterialTable& mt);
 
  private:
   bool withinSkin(const Particles& p, std::size_t i, std::size_t j) const;
+  // From the pairs: their ids, contact constants, per-particle ranges and incidences.
+  void derive(const Particles& p, const MaterialTable* mt);
   double skin_;
   int slots_;
   long long builds_ = 0;

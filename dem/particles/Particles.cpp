@@ -81,6 +81,27 @@ double Particles::kineticEnergy(std::size_t i) const {
          0.5 * (wx[i] * Lx[i] + wy[i] * Ly[i] + wz[i] * Lz[i]);
 }
 
+void Particles::save(ArchiveWriter& a) const {
+  for (const auto* v : {&x, &y, &z, &qw, &qx, &qy, &qz, &ax, &ay, &az, &vx, &vy, &vz, &Lx, &Ly, &Lz, &wx, &wy, &wz, &fx, &fy, &fz,
+                        &tx, &ty, &tz, &radius, &length, &half, &mass, &inertia_axial, &inertia_transverse, &inv_axial,
+                        &inv_transverse})
+    a.put(*v);
+  a.put(id);
+  a.put(material);
+  a.put(parent_id);
+  a.put(generation);
+}
+
+void Particles::load(ArchiveReader& a) {
+  for (auto* v : {&x, &y, &z, &qw, &qx, &qy, &qz, &ax, &ay, &az, &vx, &vy, &vz, &Lx, &Ly, &Lz, &wx, &wy, &wz, &fx, &fy, &fz,
+                  &tx, &ty, &tz, &radius, &length, &half, &mass, &inertia_axial, &inertia_transverse, &inv_axial, &inv_transverse})
+    a.get(*v);
+  a.get(id);
+  a.get(material);
+  a.get(parent_id);
+  a.get(generation);
+}
+
 bool Particles::allSpheres() const {
   for (double h : half)
     if (h != 0.0) return false;

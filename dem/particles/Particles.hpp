@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "dem/checkpoint/Archive.hpp"
 #include "dem/math/Vec3.hpp"
 
 namespace needle::dem {
@@ -66,6 +67,8 @@ struct Particles {
   double kineticEnergy(std::size_t i) const;
   double aspectRatio(std::size_t i) const { return length[i] / (2 * radius[i]); }
   bool allSpheres() const;
+  void save(ArchiveWriter& a) const;
+  void load(ArchiveReader& a);
 };
 
 }  // namespace needle::dem

@@ -1,4 +1,5 @@
 // See Simulation.hpp.
+#include "dem/sim/Parallel.hpp"
 #include "dem/sim/Simulation.hpp"
 
 #include <spdlog/spdlog.h>
@@ -44,7 +45,9 @@ Simulation::Simulation(const Scene& scene) : scene_(scene), nl_(1.0, 1) {
   for (double r : p_.radius) dmin = std::min(dmin, 2 * r);
   const double skin = scene_.skin > 0 ? scene_.skin : 0.1 * dmin;
   nl_ = NeighborList(skin, spheres ? 1 : 3);
-  kernel_ = {spheres, scene_.has("friction"), scene_.has("contact_damping")};
+  kernel_.spheres = spheres;
+  kernel_.friction = scene_.has("friction");
+  kernel_.damping = scene_.has("contact_damping");
   for (const WallSpec& w : scene_.walls) walls_.push_back(makeWall(w));
   for (auto& w : walls_) w->resize(p_.size());
   body_ = makeBodyForces(scene_);
@@ -94,7 +97,7 @@ void Simulation::computeForces() {
   timings_.neighbor += since(t0);
   const std::size_t n = p_.size();
   t0 = Clock::now();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (runParallel(n))
   for (std::size_t i = 0; i < n; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
   for (const auto& b : body_) b->apply(p_);
   timings_.body += since(t0);
@@ -111,7 +114,7 @@ void Simulation::computeForces() {
 void Simulation::firstHalf() {
   const std::size_t n = p_.size();
   const double h = 0.5 * dt_;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (runParallel(n))
   for (std::size_t i = 0; i < n; ++i) {
     const double im = 1.0 / p_.mass[i];
     p_.vx[i] += h * im * p_.fx[i];
@@ -134,7 +137,7 @@ void Simulation::firstHalf() {
 void Simulation::secondHalf() {
   const std::size_t n = p_.size();
   const double h = 0.5 * dt_;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (runParallel(n))
   for (std::size_t i = 0; i < n; ++i) {
     const double im = 1.0 / p_.mass[i];
     p_.vx[i] += h * im * p_.fx[i];

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "common/hdf5/H5File.hpp"
+#include "dem/checkpoint/Archive.hpp"
 #include "dem/contact/PairForces.hpp"
 #include "dem/neighbor/NeighborList.hpp"
 #include "dem/particles/Particles.hpp"
@@ -24,12 +26,18 @@ struct Timings {
   double total() const { return pair + neighbor + walls + integrate + body + breakage + output; }
 };
 
-// Extra work an effect does inside a step (breakage, issue 4): called after the forces.
+// Extra work an effect does inside a step (breakage): called after the forces; it may record
+// outputs of its own, sampled at the histogram interval and written into dem.h5, and keeps its
+// state in checkpoints.
 class StepHook {
  public:
   virtual ~StepHook() = default;
   virtual const char* name() const = 0;
   virtual void afterForces(class Simulation& sim) = 0;
+  virtual void sample(class Simulation&) {}
+  virtual void write(const h5::Group&) const {}
+  virtual void save(ArchiveWriter&) const {}
+  virtual void load(ArchiveReader&) {}
 };
 
 class Simulation {
@@ -52,6 +60,10 @@ class Simulation {
   double time() const { return time_; }
   long step() const { return step_; }
   void setTime(double t, long step) { time_ = t; step_ = step; }
+  // Dimensionless work W = ∫ ω σ_lid/σ_Y dt since breakage was enabled (paper Eq. 11, ω in rad/s).
+  double work() const { return work_; }
+  void setWork(double w) { work_ = w; }
+  std::vector<std::unique_ptr<StepHook>>& hooks() { return hooks_; }
 
   // (Re)computes the forces at the current state, as at the start of a run.
   void computeForces();
@@ -82,7 +94,7 @@ class Simulation {
   std::vector<std::unique_ptr<Wall>> walls_;
   std::vector<std::unique_ptr<BodyForce>> body_;
   std::vector<std::unique_ptr<StepHook>> hooks_;
-  double dt_ = 0, rayleigh_ = 0, time_ = 0;
+  double dt_ = 0, rayleigh_ = 0, time_ = 0, work_ = 0;
   long step_ = 0;
   std::size_t pair_contacts_ = 0, wall_contacts_ = 0;
   bool record_walls_ = false;

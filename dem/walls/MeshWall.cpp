@@ -1,4 +1,5 @@
 // See MeshWall.hpp.
+#include "dem/sim/Parallel.hpp"
 #include "dem/walls/MeshWall.hpp"
 
 #include <algorithm>
@@ -92,7 +93,7 @@ std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, s
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
   std::vector<std::array<double, 7>> parts(blocks, std::array<double, 7>{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (runParallel(n))
   for (std::size_t b = 0; b < blocks; ++b) {
     std::vector<std::uint32_t> seen;
     std::vector<Candidate> cand;

@@ -1,4 +1,5 @@
 // See PrimitiveWalls.hpp.
+#include "dem/sim/Parallel.hpp"
 #include "dem/walls/PrimitiveWalls.hpp"
 
 #include <algorithm>
@@ -49,7 +50,7 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
   std::vector<Partial> parts(blocks, Partial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (runParallel(n))
   for (std::size_t b = 0; b < blocks; ++b) {
     Partial& q = parts[b];
     // First the gap of every particle of the block (a loop the compiler vectorises), then the
@@ -169,7 +170,7 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
   std::vector<Partial> parts(blocks, Partial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (runParallel(n))
   for (std::size_t b = 0; b < blocks; ++b) {
     Partial& q = parts[b];
     for (std::size_t i = b * kReductionBlock; i < std::min(n, (b + 1) * kReductionBlock); ++i) {

@@ -1,0 +1,68 @@
+// Scenes for the DEM tests, built in memory: one material, optional walls, particles placed
+// by hand (after construction) rather than inserted.
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+#include "dem/scene/Scene.hpp"
+#include "dem/sim/Simulation.hpp"
+
+namespace needle::dem::test {
+
+struct Props {
+  double density = 2500, young = 1e7, poisson = 0.3, friction = 0.5, restitution = 0.6;
+};
+
+// A scene with `count` particles inserted in a big box far from everything (moved by the test),
+// the given effects and walls; time step `fraction` of the Rayleigh time.
+inline nlohmann::json sceneJson(const Props& m, double radius, double aspect, long count, nlohmann::json effects,
+                                nlohmann::json walls = nlohmann::json::array(), double fraction = 0.05) {
+  nlohmann::json s = {
+      {"seed", 7},
+      {"materials", {{{"name", "p"}, {"density", m.density}, {"young", m.young}, {"poisson", m.poisson}}}},
+      {"interactions", {{{"between", {"p", "p"}}, {"friction", m.friction}, {"restitution", m.restitution}}}},
+      {"particles",
+       {{{"material", "p"}, {"count", count}, {"radius", radius}, {"aspect_ratio", aspect},
+         {"region", {{"box", {{"min", {10.0, 10.0, 10.0}}, {"max", {11.0, 11.0, 11.0}}}}}}}}},
+      {"walls", walls},
+      {"effects", effects},
+      {"time_step", {{"fraction_of_rayleigh", fraction}}},
+      {"phases", {{{"name", "run"}, {"steps", 1}}}}};
+  return s;
+}
+
+inline nlohmann::json plane(const char* name, std::array<double, 3> point, std::array<double, 3> normal) {
+  return {{"name", name}, {"type", "plane"}, {"material", "p"}, {"point", point}, {"normal", normal}};
+}
+
+inline Scene makeScene(const nlohmann::json& j) { return Scene::fromJson(j, "test-scene.json", "."); }
+
+inline void place(Particles& p, std::size_t i, const Vec3& c, const Vec3& axis, const Vec3& v = {}, const Vec3& w = {}) {
+  p.x[i] = c.x;
+  p.y[i] = c.y;
+  p.z[i] = c.z;
+  p.setOrientation(i, fromAxis((1.0 / norm(axis)) * axis));
+  p.setVelocity(i, v);
+  p.setOmega(i, w);
+}
+
+// After moving particles by hand: a fresh list and the forces at the new state.
+inline void restart(Simulation& sim) {
+  sim.particlesChanged();
+  sim.computeForces();
+}
+
+inline Vec3 totalMomentum(const Particles& p) {
+  Vec3 P;
+  for (std::size_t i = 0; i < p.size(); ++i) P += p.mass[i] * p.velocity(i);
+  return P;
+}
+
+inline Vec3 totalAngularMomentum(const Particles& p) {
+  Vec3 L;
+  for (std::size_t i = 0; i < p.size(); ++i) L += cross(p.position(i), p.mass[i] * p.velocity(i)) + Vec3{p.Lx[i], p.Ly[i], p.Lz[i]};
+  return L;
+}
+
+}  // namespace needle::dem::test

@@ -1,0 +1,204 @@
+// The engine: the neighbour list against brute force, results independent of the number of
+// threads, checkpoint and restart continuing the same trajectory, only named effects built,
+// frames that VTK-style readers parse, and bad scenes refused clearly.
+#include <catch2/catch.hpp>
+
+#include <omp.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "common/errors/InputError.hpp"
+#include "common/hdf5/H5File.hpp"
+#include "dem/DemTestSupport.hpp"
+#include "dem/output/Frames.hpp"
+#include "dem/sim/Runner.hpp"
+#include "support/RunCommand.hpp"
+
+namespace fs = std::filesystem;
+using namespace needle;
+using namespace needle::dem;
+using namespace needle::dem::test;
+
+namespace {
+// A box of mixed rods falling under gravity onto a floor, inside four walls.
+nlohmann::json boxScene(long count, double aspect, long steps, double height = 0.08) {
+  Props m;
+  nlohmann::json j = sceneJson(m, 1e-3, aspect, count, {"gravity", "friction", "contact_damping"},
+                               {plane("floor", {0, 0, 0}, {0, 0, 1}), plane("x0", {-0.03, 0, 0}, {1, 0, 0}),
+                                plane("x1", {0.03, 0, 0}, {-1, 0, 0}), plane("y0", {0, -0.03, 0}, {0, 1, 0}),
+                                plane("y1", {0, 0.03, 0}, {0, -1, 0})},
+                               0.2);
+  j["particles"][0]["region"] = {{"box", {{"min", {-0.03, -0.03, 0.0}}, {"max", {0.03, 0.03, height}}}}};
+  j["phases"] = {{{"name", "fall"}, {"steps", steps}}};
+  return j;
+}
+
+std::vector<double> state(const Particles& p) {
+  std::vector<double> s;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (double v : {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i], p.qw[i], p.qx[i]}) s.push_back(v);
+  return s;
+}
+}  // namespace
+
+TEST_CASE("the neighbour list holds exactly the pairs within the skin", "[dem][neighbor]") {
+  for (double aspect : {1.0, 4.0, 10.0}) {
+    Simulation sim(makeScene(boxScene(600, aspect, 1)));
+    for (int s = 0; s < 300; ++s) sim.advance();
+    NeighborList& nl = sim.neighbors();
+    nl.build(sim.particles(), &sim.materials());
+    std::vector<std::pair<long long, long long>> listed;
+    for (std::size_t k = 0; k < nl.pairs(); ++k) {
+      const long long a = sim.particles().id[nl.first_[k]], b = sim.particles().id[nl.second_[k]];
+      listed.emplace_back(std::min(a, b), std::max(a, b));
+    }
+    std::sort(listed.begin(), listed.end());
+    INFO("aspect ratio " << aspect << ": " << listed.size() << " pairs");
+    CHECK(listed == nl.bruteForcePairs(sim.particles()));
+    CHECK(!listed.empty());
+  }
+}
+
+TEST_CASE("results are bit-identical for one and two threads", "[dem][threads]") {
+  for (double aspect : {1.0, 6.0}) {
+    std::vector<double> results[2];
+    for (int t = 1; t <= 2; ++t) {
+      omp_set_num_threads(t);
+      Simulation sim(makeScene(boxScene(2500, aspect, 1, 0.3)));  // above the parallel threshold
+      for (int s = 0; s < 400; ++s) sim.advance();
+      results[t - 1] = state(sim.particles());
+    }
+    omp_set_num_threads(2);
+    INFO("aspect ratio " << aspect);
+    CHECK(results[0] == results[1]);
+  }
+}
+
+TEST_CASE("a run stopped and restarted from its checkpoint continues the same trajectory", "[dem][restart]") {
+  const fs::path dir = fs::temp_directory_path() / "needle-restart";
+  fs::remove_all(dir);
+  nlohmann::json j = boxScene(300, 5.0, 600);
+  j["phases"] = {{{"name", "fall"}, {"steps", 300}}, {{"name", "more"}, {"steps", 300}}};
+  j["output"] = {{"series_every", 50}, {"snapshot_every", 200}};
+  const Scene scene = makeScene(j);
+  const char* argv[] = {"test"};
+  const Provenance prov("test", 1, argv);
+  RunOptions full;
+  full.out = dir / "full";
+  const RunSummary a = runScene(scene, full, prov);
+  REQUIRE_FALSE(a.interrupted);
+  RunOptions part;
+  part.out = dir / "part";
+  part.stop_after_steps = 250;  // mid-phase, as SIGTERM would
+  const RunSummary b = runScene(scene, part, prov);
+  REQUIRE(b.interrupted);
+  CHECK_FALSE(fs::exists(dir / "part" / "dem.h5"));  // nothing that looks finished
+  REQUIRE(fs::exists(b.checkpoint));
+  RunOptions resume;
+  resume.out = dir / "part";
+  resume.restart = b.checkpoint;
+  const RunSummary c = runScene(scene, resume, prov);
+  REQUIRE_FALSE(c.interrupted);
+  h5::Reader ra(a.dem_h5), rc(c.dem_h5);
+  for (const char* col : {"/series/time", "/series/kinetic_energy", "/series/n_contacts"}) {
+    INFO(col);
+    CHECK(ra.doubles(col) == rc.doubles(col));
+  }
+  CHECK(ra.doubles("/snapshots/snapshot_000000600/position") == rc.doubles("/snapshots/snapshot_000000600/position"));
+  CHECK_FALSE(fs::exists(c.checkpoint));  // a finished run removes its checkpoint
+}
+
+TEST_CASE("only the effects a scene names are built", "[dem][effects]") {
+  Props m;
+  Simulation bare(makeScene(sceneJson(m, 1e-3, 1.0, 2, nlohmann::json::array())));
+  CHECK(bare.builtEffects().empty());
+  CHECK(bare.walls().empty());
+  CHECK_FALSE(bare.kernel().friction);
+  // No gravity named: a particle at rest stays at rest.
+  for (int s = 0; s < 100; ++s) bare.advance();
+  CHECK(bare.particles().vz[0] == 0.0);
+  CHECK(bare.timings().body == Approx(0.0).margin(1e-3));
+  Simulation full(makeScene(sceneJson(m, 1e-3, 1.0, 2, {"gravity", "friction", "contact_damping"}, {plane("floor", {0, 0, 0}, {0, 0, 1})})));
+  const auto e = full.builtEffects();
+  CHECK(e == std::vector<std::string>{"gravity", "friction", "contact_damping", "wall:floor"});
+}
+
+TEST_CASE("VTP frames carry the OVITO spherocylinder arrays as inline base64", "[dem][output]") {
+  Props m;
+  Simulation sim(makeScene(sceneJson(m, 1e-3, 10.0, 3, nlohmann::json::array())));
+  const fs::path f = fs::temp_directory_path() / "needle-frame" / "f.vtp";
+  writeVtpFrame(f, sim.particles(), 0.5);
+  std::ifstream in(f);
+  const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* name : {"\"id\"", "\"radius\"", "\"shapex\"", "\"shapey\"", "\"shapez\"", "\"tensor\"", "\"v\"", "\"omega\""})
+    CHECK(xml.find(std::string("Name=") + name) != std::string::npos);
+  CHECK(xml.find("format=\"binary\"") != std::string::npos);
+  CHECK(xml.find("appended") == std::string::npos);
+  CHECK(xml.find("NumberOfPoints=\"3\"") != std::string::npos);
+  // base64 of "Man" is "TWFu" (RFC 4648).
+  CHECK(base64("Man", 3) == "TWFu");
+}
+
+TEST_CASE("needle-dem refuses bad scenes clearly and writes nothing", "[dem][cli]") {
+  const fs::path dir = fs::temp_directory_path() / "needle-dem-bad";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Props m;
+  auto refuse = [&](const std::string& name, nlohmann::json scene, const std::vector<std::string>& parts) {
+    const fs::path file = dir / (name + ".json");
+    scene["output"] = {{"folder", (dir / (name + "-out")).string()}};
+    std::ofstream(file) << scene.dump();
+    const auto r = needle::test::runCommand(std::string(NEEDLE_DEM_EXE) + " run " + file.string());
+    INFO(name << ": " << r.output);
+    CHECK(r.status == 2);
+    for (const auto& p : parts) CHECK_THAT(r.output, Catch::Contains(p));
+    CHECK_FALSE(fs::exists(dir / (name + "-out") / "dem.h5"));
+  };
+  const nlohmann::json good = sceneJson(m, 1e-3, 5.0, 10, {"gravity"});
+  {
+    auto s = good;
+    s["colour"] = "red";
+    refuse("unknown-key", s, {"unknown-key.json", "/colour", "unknown key"});
+  }
+  {
+    auto s = good;
+    s["effects"] = {"gravity", "magnetism"};
+    refuse("unknown-effect", s, {"/effects/1", "unknown effect \"magnetism\""});
+  }
+  {
+    auto s = good;
+    s["particles"][0]["radius"] = -1;
+    refuse("negative-radius", s, {"/particles/0/radius", "must be > 0"});
+  }
+  {
+    auto s = good;
+    s["particles"][0]["aspect_ratio"] = {{"form", "gaussian"}, {"mean", 5}, {"sd", 0}};
+    refuse("zero-sd", s, {"/particles/0/aspect_ratio/sd", "must be > 0"});
+  }
+  {
+    auto s = good;
+    s["interactions"] = nlohmann::json::array();
+    refuse("missing-pair", s, {"/interactions", "no entry for materials \"p\" and \"p\""});
+  }
+  {
+    auto s = good;
+    s["particles"][0]["count"] = 100000;
+    s["particles"][0]["region"] = {{"box", {{"min", {0, 0, 0}}, {"max", {0.01, 0.01, 0.01}}}}};
+    refuse("too-many", s, {"/particles/0/region", "could place only"});
+  }
+  {
+    auto s = good;
+    s["walls"] = {{{"name", "blade"}, {"type", "mesh"}, {"material", "p"}, {"stl", "nothere.stl"}}};
+    refuse("missing-stl", s, {"nothere.stl: STL file not found"});
+  }
+  {
+    auto s = good;
+    s["phases"] = {{{"name", "spin"}, {"steps", 10}, {"walls", {{"impeller", {{"rotate", {{"rpm", 45}}}}}}}}};
+    refuse("unknown-wall", s, {"/phases/0/walls/impeller", "no wall named"});
+  }
+  std::ofstream(dir / "broken.json") << "{ \"seed\": 1,, }";
+  const auto r = needle::test::runCommand(std::string(NEEDLE_DEM_EXE) + " validate " + (dir / "broken.json").string());
+  CHECK(r.status == 2);
+  CHECK_THAT(r.output, Catch::Contains("broken.json: line 1") && Catch::Contains("not valid JSON"));
+}
