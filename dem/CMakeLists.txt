@@ -12,7 +12,9 @@ add_library(needle_dem STATIC
   sim/Simulation.cpp
   sim/Runner.cpp
   output/ColumnTable.cpp
-  output/Frames.cpp)
+  output/Frames.cpp
+  breakage/InternalLoads.cpp
+  breakage/Breakage.cpp)
 target_link_libraries(needle_dem PUBLIC needle_common OpenMP::OpenMP_CXX)
 
 add_executable(needle-dem app/main.cpp)

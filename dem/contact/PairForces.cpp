@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dem/contact/CapsuleContacts.hpp"
 #include "dem/contact/HertzMindlin.hpp"
 #include "dem/geometry/SegmentDistance.hpp"
 
@@ -81,16 +82,25 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, d
   return touching;
 }
 
-// One contact between axis points a (on i) and b (on j), weight w; adds to F and torques.
-template <bool kFriction, bool kDamping>
+// One contact between axis points a (on i) and b (on j), weight w; adds to F and torques, and
+// with kRecord writes the contact point and the force on i into rec (6 doubles, for breakage).
+// `offset`: an overlap the contact was born with (breakage, see Breakage.cpp), not counted as
+// elastic: it relaxes to the overlap as the bodies separate and vanishes with the contact.
+template <bool kFriction, bool kDamping, bool kRecord>
 inline bool capsuleContact(const Particles& p, std::uint32_t i, std::uint32_t j, const Vec3& a, const Vec3& b,
-                           const ContactConstants& kc, double w, Vec3& xi, double dt, Vec3& F, Vec3& ti, Vec3& tj) {
+                           const ContactConstants& kc, double w, Vec3& xi, double& offset, double dt, Vec3& F, Vec3& ti,
+                           Vec3& tj, double* rec) {
   const double Ri = p.radius[i], Rj = p.radius[j];
   const Vec3 d = a - b;
   const double dist = norm(d);
-  const double delta = Ri + Rj - dist;
+  double delta = Ri + Rj - dist;
+  if (offset > 0) {
+    offset = std::max(0.0, std::min(offset, delta));
+    delta -= offset;
+  }
   if (delta <= 0) {
     xi = Vec3{};
+    if constexpr (kRecord) std::fill_n(rec, 6, 0.0);
     return false;
   }
   Vec3 n;
@@ -109,11 +119,15 @@ inline bool capsuleContact(const Particles& p, std::uint32_t i, std::uint32_t j,
   F += f;
   ti += cross(ri, f);
   tj -= cross(rj, f);
+  if constexpr (kRecord) {
+    rec[0] = xc.x, rec[1] = xc.y, rec[2] = xc.z, rec[3] = f.x, rec[4] = f.y, rec[5] = f.z;
+  }
   return true;
 }
 
-template <bool kFriction, bool kDamping, bool kDirect>
+template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
 std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums) {
+  if constexpr (kRecord) nl.contacts_.assign(nl.pairs() * 18, 0.0);
   const std::size_t P = nl.pairs();
   std::size_t touching = 0;
   Sink<kDirect> sink{nl, sums};
@@ -128,53 +142,27 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
     if (norm2(ci - cj) >= reach * reach) {
       if (nl.touching_[k]) {
         xi[0] = xi[1] = xi[2] = Vec3{};
+        std::fill_n(&nl.offset_[3 * k], 3, 0.0);
         nl.touching_[k] = 0;
       }
       continue;
     }
+    double* rec = kRecord ? &nl.contacts_[18 * k] : nullptr;
     const ContactConstants& kc = nl.constants_[k];
+    double* off = &nl.offset_[3 * k];
     Vec3 F, ti, tj;
     int active = 0;
-    // Nearly parallel rods of real length: two contacts at the ends of their overlap, sharing
-    // the force by their elastic parts, blended with the single closest-point contact. The
-    // blend weight w(angle) is scaled down by how much the ends overlap compared with the
-    // closest point (min(1, Σ δ_end^{3/2} / δ_closest^{3/2})), so the two-point model fades in
-    // as the ends come into contact: force and torque change continuously in every direction.
-    const SegmentPair sc = closestPoints(ci, ai, hi, cj, aj, hj);
-    const double d_single = Ri + Rj - norm(sc.p1 - sc.p2);
-    const double b = dot(ai, aj);
-    double w = (hi > 0 && hj > 0 && d_single > 0) ? parallelBlend(std::sqrt(std::max(0.0, 1 - b * b))) : 0.0;
-    Vec3 pts[2], q[2];
-    double elastic[2] = {0, 0}, sum = 0;
-    if (w > 0) {
-      const double t0 = dot(ci + hi * ai - cj, aj), t1 = dot(ci - hi * ai - cj, aj);
-      const double u0 = std::max(-hj, std::min(t0, t1)), u1 = std::min(hj, std::max(t0, t1));
-      if (u0 <= u1) {
-        q[0] = cj + u0 * aj;
-        q[1] = cj + u1 * aj;
-        for (int e = 0; e < 2; ++e) {
-          pts[e] = ci + closestOnSegment(ci, ai, hi, q[e]) * ai;
-          const double dlt = Ri + Rj - norm(pts[e] - q[e]);
-          elastic[e] = dlt > 0 ? dlt * std::sqrt(dlt) : 0.0;
-        }
-        sum = elastic[0] + elastic[1];
+    const ContactSlots cs = capsuleSlots(ci, ai, hi, Ri, cj, aj, hj, Rj);
+    for (int slot = 0; slot < 3; ++slot) {
+      if (cs.weight[slot] > 0 &&
+          capsuleContact<kFriction, kDamping, kRecord>(p, i, j, cs.a[slot], cs.b[slot], kc, cs.weight[slot], xi[slot], off[slot], dt,
+                                                        F, ti, tj, kRecord ? rec + 6 * slot : nullptr)) {
+        active |= 1 << slot;
+      } else {
+        xi[slot] = Vec3{};
+        if (cs.delta[slot] <= 0) off[slot] = 0;
+        if constexpr (kRecord) std::fill_n(rec + 6 * slot, 6, 0.0);
       }
-      w *= std::min(1.0, sum / (d_single * std::sqrt(d_single)));
-    }
-    if (w > 0) {
-      for (int e = 0; e < 2; ++e) {
-        if (elastic[e] > 0)
-          active += capsuleContact<kFriction, kDamping>(p, i, j, pts[e], q[e], kc, w * elastic[e] / sum, xi[1 + e], dt, F, ti, tj);
-        else
-          xi[1 + e] = Vec3{};
-      }
-    } else {
-      xi[1] = xi[2] = Vec3{};
-    }
-    if (w < 1) {
-      active += capsuleContact<kFriction, kDamping>(p, i, j, sc.p1, sc.p2, kc, 1 - w, xi[0], dt, F, ti, tj);
-    } else {
-      xi[0] = Vec3{};
     }
     nl.touching_[k] = static_cast<std::uint8_t>(active);
     if (active) {
@@ -206,17 +194,17 @@ void accumulate(Particles& p, const NeighborList& nl, double* sums) {
 }
 
 template <bool kF, bool kD, bool kDirect>
-std::size_t run(bool spheres, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums) {
-  return spheres ? sphereKernel<kF, kD, kDirect>(p, nl, mt, dt, sums) : capsuleKernel<kF, kD, kDirect>(p, nl, mt, dt, sums);
+std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums) {
+  if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, mt, dt, sums);
+  return K.record ? capsuleKernel<kF, kD, kDirect, true>(p, nl, mt, dt, sums)
+                  : capsuleKernel<kF, kD, kDirect, false>(p, nl, mt, dt, sums);
 }
 
 template <bool kDirect>
 std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums) {
   if (K.friction)
-    return K.damping ? run<true, true, kDirect>(K.spheres, p, nl, mt, dt, sums)
-                     : run<true, false, kDirect>(K.spheres, p, nl, mt, dt, sums);
-  return K.damping ? run<false, true, kDirect>(K.spheres, p, nl, mt, dt, sums)
-                   : run<false, false, kDirect>(K.spheres, p, nl, mt, dt, sums);
+    return K.damping ? run<true, true, kDirect>(K, p, nl, mt, dt, sums) : run<true, false, kDirect>(K, p, nl, mt, dt, sums);
+  return K.damping ? run<false, true, kDirect>(K, p, nl, mt, dt, sums) : run<false, false, kDirect>(K, p, nl, mt, dt, sums);
 }
 
 }  // namespace

@@ -14,6 +14,9 @@ namespace needle::dem {
 // spherocylinders; friction and damping on or off (template flags, no branch per pair).
 struct PairKernel {
   bool spheres = true, friction = true, damping = true;
+  // Record every contact's point and force per pair and slot (NeighborList::contacts_), for the
+  // internal loads of breakage; off (and so free) unless breakage is on.
+  bool record = false;
   // Computes the pair forces and adds each particle's sum to p.f and p.t; returns the number
   // of touching pairs. With one thread the sums are formed as the pairs are visited; with more,
   // pairs are stored and summed per particle afterwards: the same order either way, so the

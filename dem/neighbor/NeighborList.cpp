@@ -53,6 +53,7 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
   for (std::uint32_t k = 0; k < first_id_.size(); ++k) old.emplace(key(first_id_[k], second_id_[k]), k);
   const std::vector<double> old_xi = std::move(xi_);
   const std::vector<std::uint8_t> old_touching = std::move(touching_);
+  const std::vector<double> old_offset = std::move(offset_);
 
   // Bins of edge >= the largest interaction reach (longest capsule + skin).
   double reach = 0, lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -109,13 +110,23 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
   const std::size_t P = first_.size();
   derive(p, mt);
   xi_.assign(P * slots_ * 3, 0.0);
+  offset_.assign(P * slots_, 0.0);
   touching_.assign(P, 0);
   for (std::size_t k = 0; k < P; ++k) {
+    const auto ho = handover_.find(key(first_id_[k], second_id_[k]));
+    if (ho != handover_.end()) {
+      std::copy(ho->second.xi.begin(), ho->second.xi.end(), &xi_[k * slots_ * 3]);
+      std::copy(ho->second.offset.begin(), ho->second.offset.end(), &offset_[k * slots_]);
+      touching_[k] = ho->second.touching;
+      continue;
+    }
     const auto it = old.find(key(first_id_[k], second_id_[k]));
     if (it == old.end()) continue;
     std::copy_n(&old_xi[it->second * slots_ * 3], slots_ * 3, &xi_[k * slots_ * 3]);
+    std::copy_n(&old_offset[it->second * slots_], slots_, &offset_[k * slots_]);
     touching_[k] = old_touching[it->second];
   }
+  handover_.clear();
   ends_.resize(6 * n);
   for (std::size_t i = 0; i < n; ++i) {
     const double h = p.half[i];
@@ -145,12 +156,20 @@ std::unordered_map<std::uint64_t, std::uint32_t> NeighborList::indexById() const
   return m;
 }
 
+void NeighborList::handOver(long long a, long long b, const double* xi, const double* offsets, std::uint8_t touching) {
+  Handed& h = handover_[key(a, b)];
+  h.xi.assign(xi, xi + 3 * slots_);
+  h.offset.assign(offsets, offsets + slots_);
+  h.touching = touching;
+}
+
 void NeighborList::save(ArchiveWriter& a) const {
   a.put(builds_);
   a.put(first_);
   a.put(second_);
   a.put(xi_);
   a.put(touching_);
+  a.put(offset_);
   a.put(ends_);
 }
 
@@ -158,19 +177,21 @@ void NeighborList::load(ArchiveReader& a, const Particles& p, const MaterialTabl
   // Rebuild the derived arrays from the saved pairs, then put back the state.
   long long builds = 0;
   std::vector<std::uint32_t> f, s;
-  std::vector<double> xi, ends;
+  std::vector<double> xi, ends, offset;
   std::vector<std::uint8_t> touching;
   a.get(builds);
   a.get(f);
   a.get(s);
   a.get(xi);
   a.get(touching);
+  a.get(offset);
   a.get(ends);
   first_ = std::move(f);
   second_ = std::move(s);
   derive(p, &mt);
   xi_ = std::move(xi);
   touching_ = std::move(touching);
+  offset_ = std::move(offset);
   ends_ = std::move(ends);
   builds_ = builds;
 }

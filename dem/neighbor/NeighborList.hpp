@@ -33,8 +33,10 @@ class NeighborList {
   std::vector<std::uint32_t> first_, second_;
   std::vector<double> xi_;           // pairs × slots × 3
   std::vector<double> force_, torque_first_, torque_second_;  // pairs × 3 (this step's result)
-  std::vector<std::uint8_t> touching_;                         // pairs: number of active contact slots
+  std::vector<std::uint8_t> touching_;                         // pairs: bit s set while slot s touches
+  std::vector<double> offset_;                                 // pairs × slots: overlap a contact was born with
   std::vector<ContactConstants> constants_;                    // pairs
+  std::vector<double> contacts_;  // pairs × 3 slots × (point, force on first); only while recording
   // For particle k, the pairs it belongs to: incidence_[start_[k] .. start_[k+1]) = 2·pair + (second ? 1 : 0).
   std::vector<std::uint32_t> start_, incidence_;
   // Pairs are sorted by their first particle: those of particle k are [first_start_[k], first_start_[k+1]).
@@ -47,6 +49,10 @@ class NeighborList {
   static std::uint64_t key(long long a, long long b);
   // History lookup after external changes (breakage): the slot springs of pair (a, b), or nullptr.
   std::unordered_map<std::uint64_t, std::uint32_t> indexById() const;
+  // History to give to the pair (a, b) at the next build (breakage hands a parent's contact
+  // histories to the daughter that holds each contact point): springs (slots × 3 values),
+  // overlap offsets (slots) and which slots touch.
+  void handOver(long long a, long long b, const double* xi, const double* offsets, std::uint8_t touching);
   // The whole list state, so that a restarted run continues bit for bit.
   void save(ArchiveWriter& a) const;
   void load(ArchiveReader& a, const Particles& p, const MaterialTable& mt);
@@ -60,6 +66,11 @@ class NeighborList {
   long long builds_ = 0;
   std::vector<double> ends_;  // N × 6: both segment ends at the last build
   std::vector<long long> first_id_, second_id_;
+  struct Handed {
+    std::vector<double> xi, offset;
+    std::uint8_t touching;
+  };
+  std::unordered_map<std::uint64_t, Handed> handover_;
 };
 
 }  // namespace needle::dem

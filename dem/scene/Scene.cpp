@@ -186,10 +186,11 @@ void readWalls(Scene& s, const JsonInput& r, const std::filesystem::path& folder
       ws.point = vec3(w.at("point"));
       ws.normal = unitVec3(w.at("normal"));
     } else if (ws.type == "cylinder") {
-      w.allowOnly({"name", "type", "material", "role", "axis_point", "axis", "radius", "notes"});
+      w.allowOnly({"name", "type", "material", "role", "axis_point", "axis", "radius", "inside", "notes"});
       ws.axis_point = vec3(w.at("axis_point"));
       ws.axis = unitVec3(w.at("axis"));
       ws.radius = w.at("radius").positive();
+      if (auto in = w.find("inside")) ws.inside = in->boolean();
     } else {
       w.allowOnly({"name", "type", "material", "role", "stl", "scale", "offset", "axis_point", "axis", "notes"});
       ws.stl = w.at("stl").string();
@@ -213,7 +214,8 @@ WallAction readAction(const Scene& s, const JsonInput& a) {
   }
   if (auto v = a.find("velocity")) act.velocity = vec3(*v);
   if (auto sv = a.find("servo")) {
-    sv->allowOnly({"stress", "force", "area", "max_speed"});
+    sv->allowOnly({"stress", "force", "area", "max_speed", "direction"});
+    if (auto d = sv->find("direction")) act.servo_direction = unitVec3(*d);
     if (sv->has("stress") == sv->has("force")) sv->fail("give the target once, as \"stress\" (Pa, with \"area\") or \"force\" (N)");
     if (sv->has("stress")) {
       act.servo_stress = sv->at("stress").positive();

@@ -41,6 +41,7 @@ struct WallSpec {
   int material_index = 0;
   Vec3 point, normal, axis_point, axis{0, 0, 1};
   double radius = 0;
+  bool inside = true;  // cylinder: particles inside it (a drum) or outside (a shaft, a roller)
   std::filesystem::path stl;
   double scale = 1;
   Vec3 offset;
@@ -51,6 +52,7 @@ struct WallAction {
   std::optional<Vec3> velocity;
   std::optional<double> servo_stress, servo_force;
   double servo_area = 0, servo_max_speed = 0.05;
+  Vec3 servo_direction;  // zero: a plane's normal
   bool stop = false;
 };
 

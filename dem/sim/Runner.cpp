@@ -67,6 +67,12 @@ struct State {
 
 struct Recorder {
   ColumnTable series = seriesTable();
+  ColumnTable phases = ColumnTable({{"index", "1", "", true},
+                                    {"start_time", "s", "simulated time at the start of the phase"},
+                                    {"end_time", "s", ""},
+                                    {"steps", "1", "", true},
+                                    {"wall_seconds", "s", "wall-clock time the phase took"},
+                                    {"particle_steps_per_second", "1/s", "particles x steps / wall_seconds"}});
   std::vector<ColumnTable> walls;
   std::vector<FrameEntry> frames;
   std::vector<double> snapshot_time;
@@ -121,6 +127,7 @@ void saveCheckpoint(const std::filesystem::path& file, Simulation& sim, const St
   }
   for (auto& h : sim.hooks()) h->save(a);
   rec.series.save(a);
+  rec.phases.save(a);
   for (const auto& t : rec.walls) t.save(a);
   std::vector<double> ft;
   for (const auto& f : rec.frames) ft.push_back(f.time);
@@ -168,6 +175,7 @@ void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, State& s
     }
     for (auto& h : sim.hooks()) h->load(a);
     rec.series.load(a);
+    rec.phases.load(a);
     for (auto& tbl : rec.walls) tbl.load(a);
     std::vector<double> ft;
     a.get(ft);
@@ -314,11 +322,14 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
         if (act.velocity) w->setVelocity(*act.velocity);
         if (act.servo_stress || act.servo_force) {
           const double force = act.servo_force ? *act.servo_force : *act.servo_stress * act.servo_area;
-          w->setServo(force, act.servo_max_speed);
+          w->setServo(force, act.servo_max_speed, act.servo_direction);
           if (w == lid) st.servo_stress = act.servo_stress ? *act.servo_stress : 0.0;
         }
       }
       st.breakage = ph.breakage;
+      sim.setBreakageOn(ph.breakage);
+      if (ph.breakage)
+        for (auto& h : sim.hooks()) h->sample(sim);  // the distribution as breakage starts (W = 0)
       spdlog::info("phase {}/{} \"{}\" begins at t = {:.6g} s", st.phase + 1, scene.phases.size(), ph.name, sim.time());
     }
     bool done = false;
@@ -361,6 +372,13 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
       const bool checkpoint_due = os.checkpoint_every > 0 && sim.step() % os.checkpoint_every == 0;
       const bool stop = g_stop.load() != 0 || (o.stop_after_steps && sim.step() - step_at_start >= *o.stop_after_steps);
       if (done) {
+        if (sim.step() % os.series_every != 0) sampleSeries();  // every phase ends on a series row
+        const double wall_now = std::chrono::duration<double>(Clock::now() - wall_start).count();
+        const double secs = wall_now - st.phase_wall_start;
+        const long steps = sim.step() - st.phase_start_step;
+        rec.phases.append({static_cast<double>(st.phase), st.phase_start_time, sim.time(), static_cast<double>(steps), secs,
+                           secs > 0 ? steps * static_cast<double>(sim.particles().size()) / secs : 0.0});
+        spdlog::info("phase \"{}\" ended at t = {:.6g} s after {} steps in {:.3g} s of wall time", ph.name, sim.time(), steps, secs);
         st.phase += 1;
         st.phase_begun = false;
       }
@@ -383,6 +401,13 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
   h5::Writer w(out / "dem.h5");
   w.root().attribute("schema", std::string("needlebreak.dem/1"));
   rec.series.write(w.group("series"));
+  {
+    auto g = w.group("phases");
+    rec.phases.write(g);
+    std::vector<std::string> names;
+    for (const auto& ph : scene.phases) names.push_back(ph.name);
+    g.texts("name", names);
+  }
   auto walls = w.group("walls");
   for (std::size_t k = 0; k < sim.walls().size(); ++k) {
     auto g = walls.subgroup(sim.walls()[k]->name());

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "common/errors/InputError.hpp"
+#include "dem/breakage/Breakage.hpp"
 #include "dem/scene/Insertion.hpp"
 #include "dem/walls/MeshWall.hpp"
 #include "dem/walls/PrimitiveWalls.hpp"
@@ -19,7 +20,8 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 std::unique_ptr<Wall> makeWall(const WallSpec& w) {
   if (w.type == "plane") return std::make_unique<PlaneWall>(w.name, w.material_index, w.point, w.normal);
-  if (w.type == "cylinder") return std::make_unique<CylinderWall>(w.name, w.material_index, w.axis_point, w.axis, w.radius);
+  if (w.type == "cylinder")
+    return std::make_unique<CylinderWall>(w.name, w.material_index, w.axis_point, w.axis, w.radius, w.inside);
   std::vector<Triangle> tris = readStl(w.stl);
   for (Triangle& t : tris)
     for (Vec3& v : t) v = w.scale * v + w.offset;
@@ -51,6 +53,7 @@ Simulation::Simulation(const Scene& scene) : scene_(scene), nl_(1.0, 1) {
   for (const WallSpec& w : scene_.walls) walls_.push_back(makeWall(w));
   for (auto& w : walls_) w->resize(p_.size());
   body_ = makeBodyForces(scene_);
+  if (scene_.has("breakage")) hooks_.push_back(std::make_unique<BreakageEffect>(scene_, *this));
   rayleigh_ = rayleighTimeStep(p_, scene_.materials);
   dt_ = scene_.dt ? *scene_.dt : *scene_.dt_fraction * rayleigh_;
   if (dt_ > 0.3 * rayleigh_)
@@ -154,6 +157,8 @@ void Simulation::advance() {
   auto t0 = Clock::now();
   firstHalf();
   for (auto& w : walls_) w->advance(dt_);
+  time_ += dt_;  // the forces below belong to the new time
+  ++step_;
   timings_.integrate += since(t0);
   computeForces();
   t0 = Clock::now();
@@ -162,8 +167,6 @@ void Simulation::advance() {
   t0 = Clock::now();
   secondHalf();
   timings_.integrate += since(t0);
-  time_ += dt_;
-  ++step_;
 }
 
 double Simulation::kineticEnergy() const {

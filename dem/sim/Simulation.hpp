@@ -48,11 +48,16 @@ class Simulation {
   Particles& particles() { return p_; }
   const Particles& particles() const { return p_; }
   NeighborList& neighbors() { return nl_; }
+  const NeighborList& neighbors() const { return nl_; }
   std::vector<std::unique_ptr<Wall>>& walls() { return walls_; }
   Wall* wall(const std::string& name);
   Wall* wallWithRole(const std::string& role);
   const MaterialTable& materials() const { return scene_.materials; }
   const PairKernel& kernel() const { return kernel_; }
+  void recordContacts(bool on) {
+    kernel_.record = on;
+    record_walls_ = on;
+  }
   ContactFlags flags() const { return {kernel_.friction, kernel_.damping}; }
 
   double dt() const { return dt_; }
@@ -64,6 +69,12 @@ class Simulation {
   double work() const { return work_; }
   void setWork(double w) { work_ = w; }
   std::vector<std::unique_ptr<StepHook>>& hooks() { return hooks_; }
+  // Whether the current phase lets particles break (the runner sets it per phase).
+  bool breakageOn() const { return breakage_on_; }
+  void setBreakageOn(bool on) {
+    breakage_on_ = on;
+    recordContacts(on);
+  }
 
   // (Re)computes the forces at the current state, as at the start of a run.
   void computeForces();
@@ -97,7 +108,7 @@ class Simulation {
   double dt_ = 0, rayleigh_ = 0, time_ = 0, work_ = 0;
   long step_ = 0;
   std::size_t pair_contacts_ = 0, wall_contacts_ = 0;
-  bool record_walls_ = false;
+  bool record_walls_ = false, breakage_on_ = false;
   std::vector<WallContact> wall_record_;
   Timings timings_;
 };

@@ -209,13 +209,14 @@ void MeshWall::advance(double dt) {
 
 void MeshWall::resize(std::size_t particles) { history_.resize(particles * kMaxContacts); }
 
-void MeshWall::copyHistory(std::size_t from, std::size_t to, int ef, int et) {
+// Mesh contacts of a daughter's new end are not offset (a known limitation: a split on a mesh
+// can add elastic energy).
+void MeshWall::splitHistory(const Particles&, std::size_t parent, std::size_t daughter) {
+  History* a = &history_[parent * kMaxContacts];
+  History* b = &history_[daughter * kMaxContacts];
   for (int k = 0; k < kMaxContacts; ++k) {
-    History h = history_[from * kMaxContacts + k];
-    if (h.slot == ef || (h.slot >= 2 && ef == et)) {
-      h.slot = h.slot < 2 ? et : h.slot;
-      history_[to * kMaxContacts + k] = h;
-    }
+    b[k] = a[k].slot == 0 ? a[k] : History{};  // slot 0: the +axis end
+    if (a[k].slot != 1) a[k] = History{};      // slot 1: the −axis end stays; edge contacts restart
   }
 }
 

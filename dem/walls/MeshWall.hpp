@@ -21,7 +21,7 @@ class MeshWall final : public Wall {
                     std::vector<WallContact>* record) override;
   void advance(double dt) override;
   void resize(std::size_t particles) override;
-  void copyHistory(std::size_t from, std::size_t to, int end_from, int end_to) override;
+  void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override;
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 
+#include "dem/geometry/SegmentDistance.hpp"
 #include "dem/walls/WallContactLaw.hpp"
 
 namespace needle::dem {
@@ -39,12 +40,6 @@ PlaneWall::PlaneWall(std::string name, int material, const Vec3& point, const Ve
   reference_ = point_;
 }
 
-void PlaneWall::setServo(double target_force, double max_speed) {
-  servo_ = true;
-  target_ = target_force;
-  max_speed_ = max_speed;
-}
-
 template <bool F, bool D>
 std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record) {
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
@@ -75,6 +70,7 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
       if (gap[i - i0] >= 0) {
         if (touching_[i]) {
           std::fill_n(&xi_[6 * i], 6, 0.0);
+          offset_[2 * i] = offset_[2 * i + 1] = 0;
           touching_[i] = 0;
         }
         continue;
@@ -90,14 +86,24 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
           continue;
         }
         const Vec3 end = c + (e == 0 ? h : -h) * a;
-        const double delta = p.radius[i] - dot(end - point_, normal_);
+        double delta = p.radius[i] - dot(end - point_, normal_);
+        double& off = offset_[2 * i + e];
         if (delta <= 0) {
           *xi = Vec3{};
+          off = 0;
           continue;
         }
         touching_[i] = 1;
+        if (off > 0) {  // born touching (breakage): only the overlap beyond the birth overlap pushes
+          off = std::min(off, delta);
+          delta -= off;
+          if (delta <= 0) {
+            *xi = Vec3{};
+            continue;
+          }
+        }
         Vec3 point;
-        const Vec3 force = wallContact<F, D>(p, i, end, normal_, delta, velocity_, pp, *xi, dt, point);
+        const Vec3 force = wallContact<F, D>(p, i, end, normal_, delta, motion_.velocity, pp, *xi, dt, point);
         addReaction(q, force, point, point_);
         if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
       }
@@ -117,51 +123,66 @@ std::size_t PlaneWall::apply(Particles& p, const MaterialTable& mt, ContactFlags
 }
 
 void PlaneWall::advance(double dt) {
-  if (servo_) {
-    const double pressing = -dot(force_, normal_);  // the particles push the wall back along −n
-    const double u = max_speed_ * std::clamp((target_ - pressing) / target_, -1.0, 1.0);
-    velocity_ = u * normal_;
-  }
-  work_ += dot(-force_, velocity_) * dt;  // power the wall puts into the particles
-  point_ += dt * velocity_;
+  motion_.update(force_);
+  work_ += dot(-force_, motion_.velocity) * dt;  // power the wall puts into the particles
+  point_ += dt * motion_.velocity;
   reference_ = point_;
 }
 
-void PlaneWall::copyHistory(std::size_t from, std::size_t to, int ef, int et) {
-  std::copy_n(&xi_[6 * from + 3 * ef], 3, &xi_[6 * to + 3 * et]);
-  touching_[to] = 1;
+void PlaneWall::splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) {
+  // End 0 is the +axis end (centre + h·axis), end 1 the −axis end. The daughter at `parent`
+  // keeps end 1, the new one takes end 0; each one's other end is its new cap.
+  std::copy_n(&xi_[6 * parent], 3, &xi_[6 * daughter]);
+  offset_[2 * daughter] = offset_[2 * parent];
+  std::fill_n(&xi_[6 * daughter + 3], 3, 0.0);
+  std::fill_n(&xi_[6 * parent], 3, 0.0);
+  offset_[2 * parent] = std::max(0.0, overlap(p, parent, 0));
+  offset_[2 * daughter + 1] = std::max(0.0, overlap(p, daughter, 1));
+  touching_[daughter] = touching_[parent] = 1;
 }
+double PlaneWall::overlap(const Particles& p, std::size_t i, int end) const {
+  const Vec3 e = p.position(i) + (end == 0 ? p.half[i] : -p.half[i]) * p.axis(i);
+  return p.radius[i] - dot(e - point_, normal_);
+}
+
 void PlaneWall::clearHistory(std::size_t i) {
+  offset_[2 * i] = offset_[2 * i + 1] = 0;
   std::fill_n(&xi_[6 * i], 6, 0.0);
   touching_[i] = 0;
 }
 
 void PlaneWall::save(std::vector<double>& out) const {
-  for (double v : {point_.x, point_.y, point_.z, velocity_.x, velocity_.y, velocity_.z, servo_ ? 1.0 : 0.0, target_,
-                   max_speed_, work_, force_.x, force_.y, force_.z})
-    out.push_back(v);
+  for (double v : {point_.x, point_.y, point_.z, work_, force_.x, force_.y, force_.z}) out.push_back(v);
+  motion_.save(out);
   out.push_back(static_cast<double>(xi_.size()));
   out.insert(out.end(), xi_.begin(), xi_.end());
+  out.insert(out.end(), offset_.begin(), offset_.end());
 }
 
 void PlaneWall::load(const double*& in) {
   point_ = {in[0], in[1], in[2]};
-  velocity_ = {in[3], in[4], in[5]};
-  servo_ = in[6] != 0;
-  target_ = in[7];
-  max_speed_ = in[8];
-  work_ = in[9];
-  force_ = {in[10], in[11], in[12]};
+  work_ = in[3];
+  force_ = {in[4], in[5], in[6]};
   reference_ = point_;
-  in += 13;
+  in += 7;
+  motion_.load(in);
   const auto n = static_cast<std::size_t>(*in++);
   xi_.assign(in, in + n);
   in += n;
+  offset_.assign(in, in + n / 3);
+  in += n / 3;
   touching_.assign(xi_.size() / 6, 1);  // clears stale histories on the first step
 }
 
-CylinderWall::CylinderWall(std::string name, int material, const Vec3& axis_point, const Vec3& axis, double radius)
-    : Wall(std::move(name), material), point_(axis_point), axis_((1.0 / norm(axis)) * axis), radius_(radius) {
+CylinderWall::CylinderWall(std::string name, int material, const Vec3& axis_point, const Vec3& axis, double radius, bool inside)
+    : Wall(std::move(name), material), point_(axis_point), axis_((1.0 / norm(axis)) * axis), radius_(radius), inside_(inside) {
+  reference_ = point_;
+}
+
+void CylinderWall::advance(double dt) {
+  motion_.update(force_);
+  work_ += dot(-force_, motion_.velocity) * dt;
+  point_ += dt * motion_.velocity;
   reference_ = point_;
 }
 
@@ -174,12 +195,14 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
   for (std::size_t b = 0; b < blocks; ++b) {
     Partial& q = parts[b];
     for (std::size_t i = b * kReductionBlock; i < std::min(n, (b + 1) * kReductionBlock); ++i) {
-      // Far from the wall: the centre's distance from the axis plus the core's half length.
+      // Far from the wall: the centre's distance from the axis, give or take the core's half length.
       const Vec3 rc = p.position(i) - point_;
       const Vec3 rho_c = rc - dot(rc, axis_) * axis_;
-      if (norm(rho_c) + p.half[i] + p.radius[i] <= radius_) {
+      const double rr = norm(rho_c);
+      if (inside_ ? rr + p.half[i] + p.radius[i] <= radius_ : rr - p.half[i] - p.radius[i] >= radius_) {
         if (touching_[i]) {
           std::fill_n(&xi_[6 * i], 6, 0.0);
+          offset_[2 * i] = offset_[2 * i + 1] = 0;
           touching_[i] = 0;
         }
         continue;
@@ -187,6 +210,35 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
       touching_[i] = 1;
       const PairProperties& pp = mt.pair(p.material[i], material_);
       const Vec3 c = p.position(i), a = p.axis(i);
+      if (!inside_) {
+        // Outside (a shaft, a roller): one contact where the core comes closest to the axis
+        // line; a long stand-in segment for the line keeps the closest-point code robust.
+        Vec3* xi = reinterpret_cast<Vec3*>(&xi_[6 * i]);
+        std::fill_n(&xi_[6 * i + 3], 3, 0.0);
+        const SegmentPair sp = closestPoints(c, a, p.half[i], point_ + dot(c - point_, axis_) * axis_, axis_, 1e6 * radius_);
+        const Vec3 rho = sp.p1 - sp.p2;
+        const double r = norm(rho);
+        double delta = p.radius[i] + radius_ - r;
+        double& off = offset_[2 * i];
+        if (delta <= 0 || r <= 0) {
+          *xi = Vec3{};
+          off = 0;
+          continue;
+        }
+        if (off > 0) {
+          off = std::min(off, delta);
+          delta -= off;
+          if (delta <= 0) {
+            *xi = Vec3{};
+            continue;
+          }
+        }
+        Vec3 point;
+        const Vec3 force = wallContact<F, D>(p, i, sp.p1, (1.0 / r) * rho, delta, motion_.velocity, pp, *xi, dt, point);
+        addReaction(q, force, point, point_);
+        if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
+        continue;
+      }
       const int ends = p.half[i] > 0 ? 2 : 1;
       for (int e = 0; e < 2; ++e) {
         Vec3* xi = reinterpret_cast<Vec3*>(&xi_[6 * i + 3 * e]);
@@ -198,14 +250,24 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
         const Vec3 rel = end - point_;
         const Vec3 rho = rel - dot(rel, axis_) * axis_;
         const double r = norm(rho);
-        const double delta = p.radius[i] + r - radius_;
+        double delta = p.radius[i] + r - radius_;
+        double& off = offset_[2 * i + e];
         if (delta <= 0 || r <= 0) {
           *xi = Vec3{};
+          off = 0;
           continue;
+        }
+        if (off > 0) {
+          off = std::min(off, delta);
+          delta -= off;
+          if (delta <= 0) {
+            *xi = Vec3{};
+            continue;
+          }
         }
         const Vec3 normal = (-1.0 / r) * rho;  // from the wall towards the axis
         Vec3 point;
-        const Vec3 force = wallContact<F, D>(p, i, end, normal, delta, Vec3{}, pp, *xi, dt, point);
+        const Vec3 force = wallContact<F, D>(p, i, end, normal, delta, motion_.velocity, pp, *xi, dt, point);
         addReaction(q, force, point, point_);
         if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
       }
@@ -224,24 +286,56 @@ std::size_t CylinderWall::apply(Particles& p, const MaterialTable& mt, ContactFl
   return f.damping ? applyT<false, true>(p, mt, dt, record) : applyT<false, false>(p, mt, dt, record);
 }
 
-void CylinderWall::copyHistory(std::size_t from, std::size_t to, int ef, int et) {
-  std::copy_n(&xi_[6 * from + 3 * ef], 3, &xi_[6 * to + 3 * et]);
-  touching_[to] = 1;
+void CylinderWall::splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) {
+  // End 0 is the +axis end (centre + h·axis), end 1 the −axis end. The daughter at `parent`
+  // keeps end 1, the new one takes end 0; each one's other end is its new cap.
+  std::copy_n(&xi_[6 * parent], 3, &xi_[6 * daughter]);
+  offset_[2 * daughter] = offset_[2 * parent];
+  std::fill_n(&xi_[6 * daughter + 3], 3, 0.0);
+  std::fill_n(&xi_[6 * parent], 3, 0.0);
+  offset_[2 * parent] = std::max(0.0, overlap(p, parent, 0));
+  offset_[2 * daughter + 1] = std::max(0.0, overlap(p, daughter, 1));
+  touching_[daughter] = touching_[parent] = 1;
 }
+// Inside: the overlap of one end; outside: of the closest point, if that is this end of the core.
+double CylinderWall::overlap(const Particles& p, std::size_t i, int end) const {
+  const Vec3 c = p.position(i), a = p.axis(i);
+  const double h = p.half[i];
+  if (inside_) {
+    const Vec3 rel = c + (end == 0 ? h : -h) * a - point_;
+    return p.radius[i] + norm(rel - dot(rel, axis_) * axis_) - radius_;
+  }
+  const SegmentPair sp = closestPoints(c, a, h, point_ + dot(c - point_, axis_) * axis_, axis_, 1e6 * radius_);
+  if (std::abs(sp.s - (end == 0 ? h : -h)) > 1e-12 * (h + p.radius[i])) return 0;  // closest elsewhere: inherited
+  return p.radius[i] + radius_ - norm(sp.p1 - sp.p2);
+}
+
 void CylinderWall::clearHistory(std::size_t i) {
+  offset_[2 * i] = offset_[2 * i + 1] = 0;
   std::fill_n(&xi_[6 * i], 6, 0.0);
   touching_[i] = 0;
 }
 
 void CylinderWall::save(std::vector<double>& out) const {
+  for (double v : {point_.x, point_.y, point_.z, work_, force_.x, force_.y, force_.z}) out.push_back(v);
+  motion_.save(out);
   out.push_back(static_cast<double>(xi_.size()));
   out.insert(out.end(), xi_.begin(), xi_.end());
+  out.insert(out.end(), offset_.begin(), offset_.end());
 }
 
 void CylinderWall::load(const double*& in) {
+  point_ = {in[0], in[1], in[2]};
+  work_ = in[3];
+  force_ = {in[4], in[5], in[6]};
+  reference_ = point_;
+  in += 7;
+  motion_.load(in);
   const auto n = static_cast<std::size_t>(*in++);
   xi_.assign(in, in + n);
   in += n;
+  offset_.assign(in, in + n / 3);
+  in += n / 3;
   touching_.assign(xi_.size() / 6, 1);
 }
 

@@ -15,45 +15,53 @@ class PlaneWall final : public Wall {
   void advance(double dt) override;
   void resize(std::size_t particles) override {
     xi_.resize(6 * particles, 0.0);
+    offset_.resize(2 * particles, 0.0);
     touching_.resize(particles, 0);
   }
-  void copyHistory(std::size_t from, std::size_t to, int end_from, int end_to) override;
+  void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override;
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
-  void setVelocity(const Vec3& v) override {
-    velocity_ = v;
-    servo_ = false;
+  void setVelocity(const Vec3& v) override { motion_ = {v, {}, false, 0, 0}; }
+  // Servo along the normal unless a direction is given (LinearMotion).
+  void setServo(double target_force, double max_speed, const Vec3& direction) override {
+    motion_ = {{}, norm2(direction) > 0 ? direction : normal_, true, target_force, max_speed};
   }
-  // Servo: the wall moves along its normal at u = v_max·clamp((F* − F)/F*, −1, 1), F the normal
-  // reaction of the last step: into the bed while it presses less than F*, back when more.
-  void setServo(double target_force, double max_speed) override;
   double position() const override { return dot(point_, normal_); }
   const Vec3& point() const { return point_; }
   const Vec3& normal() const { return normal_; }
-  Vec3 velocity() const { return velocity_; }
+  Vec3 velocity() const { return motion_.velocity; }
+  double overlap(const Particles& p, std::size_t i, int end) const;
 
  private:
   template <bool F, bool D>
   std::size_t applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record);
-  Vec3 point_, normal_, velocity_;
-  bool servo_ = false;
-  double target_ = 0, max_speed_ = 0;
+  Vec3 point_, normal_;
+  LinearMotion motion_;
   std::vector<double> xi_;             // particles × 2 ends × 3
+  std::vector<double> offset_;         // particles × 2 ends: overlap a new end was born with
   std::vector<std::uint8_t> touching_;  // particles: had a contact last step (history to clear)
 };
 
+// The inside of a cylinder (a drum: the deepest point is at a core end, up to two contacts), or
+// its outside (a shaft, a roller: one contact where the core comes closest to the axis); it can
+// translate or hold a force like a plane.
 class CylinderWall final : public Wall {
  public:
-  CylinderWall(std::string name, int material, const Vec3& axis_point, const Vec3& axis, double radius);
+  CylinderWall(std::string name, int material, const Vec3& axis_point, const Vec3& axis, double radius, bool inside);
   std::size_t apply(Particles& p, const MaterialTable& mt, ContactFlags flags, double dt,
                     std::vector<WallContact>* record) override;
-  void advance(double) override {}
+  void advance(double dt) override;
+  void setVelocity(const Vec3& v) override { motion_ = {v, {}, false, 0, 0}; }
+  void setServo(double target_force, double max_speed, const Vec3& direction) override {
+    motion_ = {{}, (1.0 / norm(direction)) * direction, true, target_force, max_speed};
+  }
   void resize(std::size_t particles) override {
     xi_.resize(6 * particles, 0.0);
+    offset_.resize(2 * particles, 0.0);
     touching_.resize(particles, 0);
   }
-  void copyHistory(std::size_t from, std::size_t to, int end_from, int end_to) override;
+  void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override;
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
@@ -63,8 +71,12 @@ class CylinderWall final : public Wall {
   std::size_t applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record);
   Vec3 point_, axis_;
   double radius_;
+  bool inside_;
+  LinearMotion motion_;
   std::vector<double> xi_;
+  std::vector<double> offset_;
   std::vector<std::uint8_t> touching_;
+  double overlap(const Particles& p, std::size_t i, int end) const;
 };
 
 // Sums per-block partial results in a fixed order, so wall reactions do not depend on the

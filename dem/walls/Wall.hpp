@@ -2,6 +2,7 @@
 // mesh), their prescribed motions, and the reaction force and torque each one measures.
 // One virtual call per wall per step; the loop over particles inside is plain.
 #pragma once
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,32 @@ struct WallContact {
   Vec3 point, force;  // lab frame; force on the particle
 };
 
+// A translation that is either prescribed or a servo holding a set force:
+//   u = v_max · clamp((F* − F)/F*, −1, 1) along the pressing direction, with F the force the
+// particles pressed back with in the last step: into the bed while it presses less than F*.
+struct LinearMotion {
+  Vec3 velocity, direction;
+  bool servo = false;
+  double target = 0, max_speed = 0;
+  void update(const Vec3& force_on_wall) {
+    if (!servo) return;
+    const double pressing = -dot(force_on_wall, direction);
+    velocity = max_speed * std::clamp((target - pressing) / target, -1.0, 1.0) * direction;
+  }
+  void save(std::vector<double>& out) const {
+    for (double v : {velocity.x, velocity.y, velocity.z, direction.x, direction.y, direction.z, servo ? 1.0 : 0.0, target, max_speed})
+      out.push_back(v);
+  }
+  void load(const double*& in) {
+    velocity = {in[0], in[1], in[2]};
+    direction = {in[3], in[4], in[5]};
+    servo = in[6] != 0;
+    target = in[7];
+    max_speed = in[8];
+    in += 9;
+  }
+};
+
 class Wall {
  public:
   virtual ~Wall() = default;
@@ -36,8 +63,11 @@ class Wall {
   virtual void advance(double dt) = 0;
   // Keeps per-particle tangential histories in step with the particle arrays.
   virtual void resize(std::size_t particles) = 0;
-  // Moves particle `from`'s histories to `to` (after breakage or removal); `end` picks one end.
-  virtual void copyHistory(std::size_t from, std::size_t to, int end_from, int end_to) = 0;
+  // After particle `parent` split (p holds both daughters already): the daughter left at
+  // `parent` keeps the history of the −axis end, the new particle `daughter` takes the +axis
+  // end; a daughter's new end that already touches the wall starts force-free (its overlap
+  // becomes an offset, as for pair contacts), contacts elsewhere start afresh.
+  virtual void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) = 0;
   virtual void clearHistory(std::size_t particle) = 0;
   // Serialises the motion state and histories (checkpoints).
   virtual void save(std::vector<double>& out) const = 0;
@@ -52,7 +82,8 @@ class Wall {
   // velocity (m/s), or a servo that presses with a set force (N).
   virtual void setRotation(double /*omega*/) {}
   virtual void setVelocity(const Vec3& /*v*/) {}
-  virtual void setServo(double /*target_force*/, double /*max_speed*/) {}
+  // direction: the way the wall moves to press harder (a plane's normal when zero).
+  virtual void setServo(double /*target_force*/, double /*max_speed*/, const Vec3& /*direction*/) {}
   virtual double rotationRate() const { return 0; }
   virtual double position() const { return 0; }  // along the normal or axis, for the series (m)
 

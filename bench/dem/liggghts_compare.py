@@ -1,0 +1,159 @@
+#!/usr/bin/env python3
+"""needle-dem against LIGGGHTS 3.8 on the shared sphere bed (../shared/bench/liggghts), in the
+same run: identical initial state (the shared CSVs), contact law, time step, walls and step
+counts. Reports particle-steps per second per core of the timed phase as a ratio, and physics
+parity of the settled bed (mean centre height within 1 %, coordination number within 5 %).
+Then the same bed made of AR 10 needles: cost per particle-step relative to spheres.
+
+Needs the Debian packages liggghts and python3-h5py. Usage (from the repository root, built):
+  /usr/bin/python3 bench/dem/liggghts_compare.py --build build --shared ../shared [--ns 2000,8000,32000] [--threads 1,2]
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import h5py
+import numpy as np
+
+
+def liggghts(workdir, n, procs, nsettle, ntimed):
+    tag = f"N{n}_np{procs}"
+    cmd = ["liggghts", "-in", "in.bench", "-var", "data", f"runs/init_N{n}.data", "-var", "out", f"runs/{tag}",
+           "-var", "nsettle", str(nsettle), "-var", "ntimed", str(ntimed), "-var", "nrep", "1",
+           "-log", f"log.{tag}", "-screen", "none"]
+    if procs > 1:
+        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(procs)] + cmd
+    subprocess.run(cmd, cwd=workdir, check=True)
+    log = open(os.path.join(workdir, f"log.{tag}")).read()
+    loops = [float(x) for x in re.findall(r"Loop time of ([0-9.eE+-]+) on", log)]
+    # The log echoes the print command before its output: take the line with numbers.
+    settled = re.findall(r"SETTLED step=\d+ ke_trans=\S+ ke_rot=\S+ zmax=(\S+) zmean=(\S+) Zpp=(\S+) pairs=(\S+)", log)[-1]
+    # loops: settle, run 0, timed, run 0
+    return {"settle_s": loops[0], "timed_s": loops[2], "zmean": float(settled[1]), "Z": float(settled[2]),
+            "command": " ".join(cmd)}
+
+
+def needle_scene(shared_runs, n, out, nsettle, ntimed, aspect=None):
+    meta = json.load(open(os.path.join(shared_runs, f"scene_N{n}.json")))
+    box, mat = meta["box"], meta["material"]
+    walls = []
+    for axis, (lo, hi) in enumerate([(box["xlo"], box["xhi"]), (box["ylo"], box["yhi"]), (box["zlo"], box["zhi"])]):
+        for side, pos in ((1, lo), (-1, hi)):
+            point, normal = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
+            point[axis], normal[axis] = pos, float(side)
+            walls.append({"name": f"{'xyz'[axis]}{0 if side > 0 else 1}", "type": "plane", "material": "glass",
+                          "point": point, "normal": normal})
+    if aspect is None:
+        particles = [{"material": "glass", "csv": os.path.abspath(os.path.join(shared_runs, f"init_N{n}.csv"))}]
+    else:
+        # The same number of needles of the same radius, inserted at random in a taller box.
+        particles = [{"material": "glass", "count": n, "radius": mat["radius"], "aspect_ratio": aspect,
+                      "region": {"box": {"min": [box["xlo"], box["ylo"], box["zlo"]],
+                                         "max": [box["xhi"], box["yhi"], box["zhi"] * aspect]}}}]
+        for w in walls:
+            if w["name"] == "z1":
+                w["point"][2] = box["zhi"] * aspect
+    return {
+        "description": f"The shared LIGGGHTS sphere bed, N = {n}" + (f", as AR {aspect} needles" if aspect else ""),
+        "seed": 12345,
+        "materials": [{"name": "glass", "density": mat["density"], "young": mat["youngs_modulus"], "poisson": mat["poisson"]}],
+        "interactions": [{"between": ["glass", "glass"], "friction": mat["friction"], "restitution": mat["restitution"]}],
+        "particles": particles,
+        "walls": walls,
+        "effects": ["gravity", "friction", "contact_damping"],
+        "gravity": meta["gravity"],
+        "time_step": {"value": meta["dt"]},
+        "neighbor": {"skin": 0.0002},
+        "phases": [{"name": "settle", "steps": nsettle}, {"name": "timed", "steps": ntimed}],
+        "output": {"folder": out, "series_every": 1000, "snapshot_every": nsettle, "progress_seconds": 60},
+    }
+
+
+def needle(build, scene_file, out, threads):
+    cmd = [os.path.join(build, "dem", "needle-dem"), "run", scene_file, "--out", out, "--threads", str(threads), "--no-frames", "-q"]
+    subprocess.run(cmd, check=True, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
+    with h5py.File(os.path.join(out, "dem.h5")) as f:
+        ph = f["phases"]
+        settled = f["snapshots/snapshot_%09d/position" % int(ph["steps"][0])][...]
+        series_step = f["series/step"][...]
+        k = int(np.argmin(np.abs(series_step - ph["steps"][0])))
+        n = settled.shape[0]
+        return {"settle_s": float(ph["wall_seconds"][0]), "timed_s": float(ph["wall_seconds"][1]),
+                "zmean": float(settled[:, 2].mean()), "Z": 2.0 * float(f["series/n_contacts"][k]) / n,
+                "command": " ".join(cmd)}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--shared", default="../shared")
+    ap.add_argument("--ns", default="2000,8000,32000")
+    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--nsettle", type=int, default=12500)
+    ap.add_argument("--ntimed", type=int, default=10000)
+    ap.add_argument("--needles", type=int, default=2000, help="N of the AR 10 needle bed (0: skip)")
+    ap.add_argument("--out", default="bench/results/dem-vs-liggghts.md")
+    args = ap.parse_args()
+    src = os.path.join(args.shared, "bench", "liggghts")
+    work = tempfile.mkdtemp(prefix="needle-liggghts-")
+    for f in ("in.bench", "gen_init.py"):
+        shutil.copy(os.path.join(src, f), work)
+    os.makedirs(os.path.join(work, "runs"))
+    rows, lines = [], []
+    for n in [int(x) for x in args.ns.split(",")]:
+        subprocess.run([sys.executable, "gen_init.py", "-n", str(n), "-o", "runs"], cwd=work, check=True,
+                       stdout=subprocess.DEVNULL)
+        scene = needle_scene(os.path.join(src, "runs"), n, os.path.join(work, f"needle_N{n}"), args.nsettle, args.ntimed)
+        scene_file = os.path.join(work, f"scene_N{n}.json")
+        json.dump(scene, open(scene_file, "w"), indent=1)
+        for p in [int(x) for x in args.threads.split(",")]:
+            lig = liggghts(work, n, p, args.nsettle, args.ntimed)
+            ours = needle(args.build, scene_file, os.path.join(work, f"needle_N{n}_t{p}"), p)
+            rate = lambda r: n * args.ntimed / r["timed_s"] / p
+            rows.append((n, p, lig, ours, rate(lig), rate(ours)))
+            print(f"N {n} x{p}: LIGGGHTS {rate(lig):.3e}, needle-dem {rate(ours):.3e} p-steps/s/core, ratio {rate(ours)/rate(lig):.2f}; "
+                  f"zmean {lig['zmean']:.6f} vs {ours['zmean']:.6f}, Z {lig['Z']:.3f} vs {ours['Z']:.3f}", flush=True)
+    needle_rows = []
+    if args.needles:
+        n = args.needles
+        for aspect in (1, 10):
+            scene = needle_scene(os.path.join(src, "runs"), n, "", args.nsettle, args.ntimed, aspect=aspect)
+            scene_file = os.path.join(work, f"scene_needles_AR{aspect}.json")
+            json.dump(scene, open(scene_file, "w"), indent=1)
+            r = needle(args.build, scene_file, os.path.join(work, f"needles_AR{aspect}"), 1)
+            needle_rows.append((aspect, r, n * args.ntimed / r["timed_s"]))
+            print(f"AR {aspect}: {n * args.ntimed / r['timed_s']:.3e} p-steps/s, Z {r['Z']:.2f}", flush=True)
+    cpu = open("/proc/cpuinfo").read()
+    model = re.search(r"model name\s*:\s*(.*)", cpu).group(1)
+    with open(args.out, "w") as f:
+        f.write("# needle-dem against LIGGGHTS 3.8 on the shared sphere bed\n\n")
+        f.write(f"Produced by `/usr/bin/python3 bench/dem/liggghts_compare.py --ns {args.ns} --threads {args.threads}` on "
+                f"{time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores ({model}). Both codes ran in the same invocation, one "
+                f"after the other, on identical initial states (the shared CSVs), {args.nsettle} settling steps and "
+                f"{args.ntimed} timed steps (one repeat). The host varies by up to 30 % between runs "
+                "(../shared/bench/liggghts/README.md).\n\n")
+        f.write("| N | processes / threads | LIGGGHTS p-steps/s/core | needle-dem p-steps/s/core | ratio | settled mean z: LIGGGHTS, needle-dem (diff) | Z: LIGGGHTS, needle-dem (diff) |\n")
+        f.write("|---|---|---|---|---|---|---|\n")
+        for n, p, lig, ours, rl, ro in rows:
+            f.write(f"| {n} | {p} | {rl:.3e} | {ro:.3e} | **{ro / rl:.2f}** | {lig['zmean'] * 1e3:.4f} mm, {ours['zmean'] * 1e3:.4f} mm "
+                    f"({100 * (ours['zmean'] / lig['zmean'] - 1):+.2f} %) | {lig['Z']:.3f}, {ours['Z']:.3f} ({100 * (ours['Z'] / lig['Z'] - 1):+.1f} %) |\n")
+        if needle_rows:
+            f.write(f"\n## Needles: the same N = {args.needles} as AR 10 spherocylinders (random insertion in a box 10x taller, "
+                    "settled, then timed), one thread\n\n| aspect ratio | p-steps/s | cost per particle-step relative to spheres | Z |\n|---|---|---|---|\n")
+            base = needle_rows[0][2]
+            for aspect, r, rate in needle_rows:
+                f.write(f"| {aspect} | {rate:.3e} | {base / rate:.2f} | {r['Z']:.2f} |\n")
+        f.write("\nCommands, as run:\n\n")
+        for n, p, lig, ours, _, _ in rows:
+            f.write(f"    {lig['command']}\n    {ours['command']}\n")
+    print("wrote", args.out)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,359 @@
+// See Breakage.hpp.
+#include "dem/breakage/Breakage.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <array>
+#include <unordered_map>
+#include <cmath>
+
+#include "common/errors/InputError.hpp"
+#include "common/json/JsonInput.hpp"
+#include "dem/contact/CapsuleContacts.hpp"
+#include "dem/sim/Parallel.hpp"
+
+namespace needle::dem {
+
+BreakageOptions BreakageOptions::fromScene(const Scene& scene) {
+  BreakageOptions o;
+  o.histogram_edges = scene.output.histogram_edges;
+  if (scene.breakage.is_null()) return o;
+  const JsonInput j(scene.breakage, scene.path.string(), "/breakage");
+  j.allowOnly({"plane_spacing_radii", "plane_spacing", "check_both_sides", "notes"});
+  if (j.has("plane_spacing_radii") && j.has("plane_spacing")) j.fail("give the plane spacing once, in radii or in m");
+  if (auto v = j.find("plane_spacing_radii")) o.spacing_radii = v->positive();
+  if (auto v = j.find("plane_spacing")) o.spacing = v->positive();
+  if (auto v = j.find("check_both_sides")) o.check_both_sides = v->boolean();
+  return o;
+}
+
+BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(BreakageOptions::fromScene(scene)) {
+  gravity_ = scene.has("gravity") ? scene.gravity : Vec3{};
+  for (const auto& m : scene.materials.materials) {
+    tensile_.push_back(m.tensile_strength);
+    shear_.push_back(m.shear_strength);
+    density_.push_back(m.density);
+  }
+  const Particles& p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    initial_mass_ += p.mass[i];
+    next_id_ = std::max(next_id_, p.id[i] + 1);
+  }
+  bool any = false;
+  for (std::size_t i = 0; i < p.size() && !any; ++i) any = tensile_[p.material[i]] > 0;
+  if (!any) spdlog::warn("breakage is named but no particle material has a tensile_strength: nothing can break");
+  if (opt_.histogram_edges.empty()) {
+    double ar_max = 1;
+    for (std::size_t i = 0; i < p.size(); ++i) ar_max = std::max(ar_max, p.aspectRatio(i));
+    for (double e = 0.5; e <= std::ceil(ar_max) + 0.5 + 1e-9; e += 1.0) opt_.histogram_edges.push_back(e);
+  }
+}
+
+std::vector<double> BreakageEffect::planesOf(const Particles& p, std::size_t i) const {
+  return breakagePlanes(p.radius[i], p.half[i], opt_.spacing > 0 ? opt_.spacing : opt_.spacing_radii * p.radius[i]);
+}
+
+RigidState BreakageEffect::state(const Simulation& sim, std::size_t i) const {
+  const Particles& p = sim.particles();
+  return {p.position(i), p.axis(i), p.omega(i), gravity_, p.radius[i], p.half[i], density_[p.material[i]]};
+}
+
+void BreakageEffect::gatherContacts(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  const NeighborList& nl = sim.neighbors();
+  const std::size_t n = p.size();
+  std::vector<std::uint32_t> count(n + 1, 0);
+  const bool pairs = nl.contacts_.size() == 18 * nl.pairs();
+  auto each = [&](auto&& fn) {
+    if (pairs)
+      for (std::size_t k = 0; k < nl.pairs(); ++k) {
+        if (!nl.touching_[k]) continue;
+        for (int slot = 0; slot < 3; ++slot) {
+          const double* r = &nl.contacts_[18 * k + 6 * slot];
+          if (r[3] == 0 && r[4] == 0 && r[5] == 0) continue;
+          const Vec3 point{r[0], r[1], r[2]}, force{r[3], r[4], r[5]};
+          fn(nl.first_[k], point, force);
+          fn(nl.second_[k], point, -force);
+        }
+      }
+    for (const WallContact& w : sim.wallContactRecord()) fn(w.particle, w.point, w.force);
+  };
+  each([&](std::uint32_t i, const Vec3&, const Vec3&) { ++count[i + 1]; });
+  for (std::size_t i = 0; i < n; ++i) count[i + 1] += count[i];
+  start_ = count;
+  contacts_.assign(start_[n], {});
+  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+  each([&](std::uint32_t i, const Vec3& point, const Vec3& force) { contacts_[fill[i]++] = {point, force}; });
+}
+
+std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t i, bool minus_side) const {
+  std::vector<AxialContact> c(contacts_.begin() + start_[i], contacts_.begin() + start_[i + 1]);
+  return internalLoads(state(sim, i), c, planesOf(sim.particles(), i), minus_side);
+}
+
+void BreakageEffect::afterForces(Simulation& sim) {
+  if (!sim.breakageOn()) return;
+  if (enabled_time_ < 0) enabled_time_ = sim.time();
+  gatherContacts(sim);
+  Particles& p = sim.particles();
+  const std::size_t n = p.size();
+  using Decision = Break;
+  std::vector<Decision> breaks;
+  long long planes = 0;
+#pragma omp parallel if (runParallel(n))
+  {
+    std::vector<Decision> mine;
+#pragma omp for schedule(dynamic, 64) reduction(+ : planes) nowait
+    for (std::size_t i = 0; i < n; ++i) {
+      const int mat = p.material[i];
+      if (!(tensile_[mat] > 0)) continue;
+      const std::vector<double> s = planesOf(p, i);
+      if (s.empty()) continue;
+      planes += static_cast<long long>(s.size());
+      const auto L = loads(sim, i);
+      if (opt_.check_both_sides) {
+        const auto M = loads(sim, i, true);
+        for (std::size_t k = 0; k < L.size(); ++k) {
+          const double scale = 1e-9 * (1 + norm(L[k].force)) , mscale = 1e-9 * (1 + norm(L[k].moment));
+          if (norm(L[k].force + M[k].force) > scale || norm(L[k].moment + M[k].moment) > mscale + 1e-9 * p.length[i] * norm(L[k].force))
+            spdlog::error("breakage: loads of particle {} at plane {} differ between its two sides", p.id[i], k);
+        }
+      }
+      double best = 1.0;
+      int at = -1, mode = 0;
+      for (std::size_t k = 0; k < L.size(); ++k) {
+        const double rs = L[k].sigma / tensile_[mat], rt = L[k].tau / shear_[mat];
+        const double r = std::max(rs, rt);
+        if (r > best) {
+          best = r;
+          at = static_cast<int>(k);
+          mode = rs >= rt ? 1 : 2;
+        }
+      }
+      if (at >= 0) mine.push_back({i, s[at], L[at].sigma, L[at].tau, mode});
+    }
+#pragma omp critical
+    breaks.insert(breaks.end(), mine.begin(), mine.end());
+  }
+  planes_evaluated_ += planes;
+  if (!breaks.empty()) applyBreaks(sim, std::move(breaks));
+}
+
+void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
+  std::sort(breaks.begin(), breaks.end(), [](const Break& a, const Break& b) { return a.particle < b.particle; });
+  Particles& p = sim.particles();
+  NeighborList& nl = sim.neighbors();
+  // New ids, and for each breaking particle its cut, to place its contacts on a daughter.
+  std::vector<long long> id1(breaks.size()), id2(breaks.size());
+  std::unordered_map<std::size_t, std::size_t> which;  // particle index -> entry in breaks
+  for (std::size_t b = 0; b < breaks.size(); ++b) {
+    id1[b] = next_id_++;
+    id2[b] = next_id_++;
+    which[breaks[b].particle] = b;
+  }
+  auto newId = [&](std::size_t particle, const Vec3& point) {
+    const auto it = which.find(particle);
+    if (it == which.end()) return p.id[particle];
+    const Break& b = breaks[it->second];
+    return dot(point - p.position(particle), p.axis(particle)) < b.s ? id1[it->second] : id2[it->second];
+  };
+  // Every touching pair with a breaking particle: its slots go to the pair of new ids that
+  // holds each contact point (both sides may have broken in this step).
+  if (nl.contacts_.size() == 18 * nl.pairs()) {
+    struct Moved {
+      long long a = 0, b = 0;
+      std::array<double, 9> xi{};
+      std::array<double, 3> offset{};
+      std::uint8_t touching = 0;
+    };
+    std::unordered_map<std::uint64_t, Moved> moved;
+    for (std::size_t k = 0; k < nl.pairs(); ++k) {
+      if (!nl.touching_[k]) continue;
+      const std::uint32_t a = nl.first_[k], c = nl.second_[k];
+      if (!which.count(a) && !which.count(c)) continue;
+      for (int slot = 0; slot < 3; ++slot) {
+        const double* r = &nl.contacts_[18 * k + 6 * slot];
+        if (r[3] == 0 && r[4] == 0 && r[5] == 0) continue;
+        const Vec3 point{r[0], r[1], r[2]};
+        const long long na = newId(a, point), nc = newId(c, point);
+        Moved& m = moved[NeighborList::key(na, nc)];
+        m.a = na;
+        m.b = nc;
+        std::copy_n(&nl.xi_[9 * k + 3 * slot], 3, &m.xi[3 * slot]);
+        m.offset[slot] = nl.offset_[3 * k + slot];
+        m.touching |= static_cast<std::uint8_t>(nl.touching_[k] & (1 << slot));
+      }
+    }
+    for (const auto& [key, m] : moved) nl.handOver(m.a, m.b, m.xi.data(), m.offset.data(), m.touching);
+  }
+  std::unordered_map<long long, int> born;
+  for (std::size_t b = 0; b < breaks.size(); ++b) {
+    split(sim, breaks[b], id1[b], id2[b]);
+    born[id1[b]] = born[id2[b]] = 1;
+  }
+  sim.particlesChanged();
+  // Contacts that exist only because a daughter was born (at its new cap, or a neighbour now
+  // meeting a daughter in another slot) start force-free: their overlap at birth is an offset
+  // that relaxes as the bodies part. Without it a split would double the contacts of a rod
+  // pressed flat, and the stored elastic energy would throw the daughters apart.
+  if (nl.offset_.size() == 3 * nl.pairs())
+    for (std::size_t k = 0; k < nl.pairs(); ++k) {
+      const std::uint32_t i = nl.first_[k], j = nl.second_[k];
+      if (!born.count(p.id[i]) && !born.count(p.id[j])) continue;
+      const ContactSlots cs =
+          capsuleSlots(p.position(i), p.axis(i), p.half[i], p.radius[i], p.position(j), p.axis(j), p.half[j], p.radius[j]);
+      for (int slot = 0; slot < 3; ++slot)
+        if (cs.weight[slot] > 0 && cs.delta[slot] > 0 && !(nl.touching_[k] & (1 << slot))) nl.offset_[3 * k + slot] = cs.delta[slot];
+    }
+}
+
+void BreakageEffect::split(Simulation& sim, const Break& b, long long id1, long long id2) {
+  Particles& p = sim.particles();
+  const std::size_t i = b.particle;
+  const double s = b.s;
+  const double R = p.radius[i], L = p.length[i];
+  const Vec3 c = p.position(i), a = p.axis(i), v = p.velocity(i), w = p.omega(i);
+  const Quat q = p.orientation(i);
+  const int mat = p.material[i];
+  const double rho = density_[mat];
+  const double L1 = s + L / 2, L2 = L / 2 - s;                       // tip-to-cut lengths
+  const Vec3 c1 = c + (0.5 * (s - L / 2)) * a, c2 = c + (0.5 * (s + L / 2)) * a;
+  const long long parent = p.id[i];
+  const int gen = p.generation[i] + 1;
+  const double m_parent = p.mass[i];
+  // Daughter 2 appended, daughter 1 in the parent's place; both take the parent's rigid-body
+  // velocity field and keep its radius, orientation and material.
+  const std::size_t j = p.add(id2, mat, R, L2, rho, c2, q);
+  p.setVelocity(j, v + cross(w, c2 - c));
+  p.setOmega(j, w);
+  p.parent_id[j] = parent;
+  p.generation[j] = gen;
+  {
+    const CapsuleMass m1 = capsuleMass(R, L1, rho);
+    p.x[i] = c1.x;
+    p.y[i] = c1.y;
+    p.z[i] = c1.z;
+    p.length[i] = L1;
+    p.half[i] = 0.5 * (L1 - 2 * R);
+    p.mass[i] = m1.mass;
+    p.inertia_axial[i] = m1.axial;
+    p.inertia_transverse[i] = m1.transverse;
+    p.inv_transverse[i] = 1.0 / m1.transverse;
+    p.inv_axial[i] = p.half[i] == 0 ? p.inv_transverse[i] : 1.0 / m1.axial;
+    p.id[i] = id1;
+    p.parent_id[i] = parent;
+    p.generation[i] = gen;
+    p.setVelocity(i, v + cross(w, c1 - c));
+    p.setOmega(i, w);
+  }
+  for (auto& wall : sim.walls()) {
+    wall->resize(p.size());
+    wall->splitHistory(p, i, j);
+  }
+  fines_mass_ += m_parent - p.mass[i] - p.mass[j];
+  BreakEvent ev;
+  ev.time = sim.time();
+  ev.work = sim.work();
+  ev.step = sim.step();
+  ev.parent_id = parent;
+  ev.daughter_1 = id1;
+  ev.daughter_2 = id2;
+  ev.generation = gen;
+  ev.mode = b.mode;
+  ev.parent_length = L;
+  ev.parent_ar = L / (2 * R);
+  ev.length_1 = L1;
+  ev.length_2 = L2;
+  ev.cut_fraction = L1 / L;
+  ev.sigma = b.sigma;
+  ev.tau = b.tau;
+  ev.point = c + s * a;
+  events_.push_back(ev);
+}
+
+void BreakageEffect::sample(Simulation& sim) {
+  const Particles& p = sim.particles();
+  const std::size_t C = opt_.histogram_edges.size() - 1;
+  std::vector<double> row(C, 0.0);
+  double m1 = 0, m2 = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double ar = p.aspectRatio(i);
+    m1 += ar;
+    m2 += ar * ar;
+    const auto it = std::upper_bound(opt_.histogram_edges.begin(), opt_.histogram_edges.end(), ar);
+    if (it != opt_.histogram_edges.begin() && it != opt_.histogram_edges.end())
+      row[static_cast<std::size_t>(it - opt_.histogram_edges.begin() - 1)] += 1;
+  }
+  const double n = static_cast<double>(p.size()), mean = m1 / n;
+  histo_time_.append({sim.time(), sim.work(), mean, std::sqrt(std::max(0.0, m2 / n - mean * mean)), n});
+  counts_.insert(counts_.end(), row.begin(), row.end());
+  fines_.append({sim.time(), sim.work(), initial_mass_ > 0 ? fines_mass_ / initial_mass_ : 0.0});
+}
+
+void BreakageEffect::write(const h5::Group& root) const {
+  auto e = root.subgroup("events");
+  e.attribute("breakage_enabled_time", enabled_time_);
+  e.attribute("breakage_enabled_work", 0.0);
+  e.attribute("note", std::string("one row per break; W counts from the start of breakage"));
+  auto col = [&](const char* name, const char* units, const char* what, auto get) {
+    std::vector<double> v;
+    for (const auto& x : events_) v.push_back(get(x));
+    e.column(name, v, units, what);
+  };
+  auto icol = [&](const char* name, const char* what, auto get) {
+    std::vector<long long> v;
+    for (const auto& x : events_) v.push_back(get(x));
+    e.column(name, v, "1", what);
+  };
+  col("time", "s", "", [](const BreakEvent& x) { return x.time; });
+  col("work", "1", "dimensionless work W", [](const BreakEvent& x) { return x.work; });
+  icol("step", "", [](const BreakEvent& x) { return x.step; });
+  icol("parent_id", "", [](const BreakEvent& x) { return x.parent_id; });
+  icol("daughter_id_1", "the daughter on the −axis side (keeps the parent's slot)", [](const BreakEvent& x) { return x.daughter_1; });
+  icol("daughter_id_2", "", [](const BreakEvent& x) { return x.daughter_2; });
+  icol("generation", "of the daughters (originals are 0)", [](const BreakEvent& x) { return x.generation; });
+  col("parent_length", "m", "tip to tip", [](const BreakEvent& x) { return x.parent_length; });
+  col("parent_ar", "1", "L/D", [](const BreakEvent& x) { return x.parent_ar; });
+  col("daughter_length_1", "m", "tip to cut", [](const BreakEvent& x) { return x.length_1; });
+  col("daughter_length_2", "m", "cut to tip", [](const BreakEvent& x) { return x.length_2; });
+  col("cut_fraction", "1", "daughter_length_1 / parent_length", [](const BreakEvent& x) { return x.cut_fraction; });
+  col("x", "m", "centre of the breakage plane", [](const BreakEvent& x) { return x.point.x; });
+  col("y", "m", "", [](const BreakEvent& x) { return x.point.y; });
+  col("z", "m", "", [](const BreakEvent& x) { return x.point.z; });
+  col("sigma_max", "Pa", "normal stress at the plane, Eq. 3", [](const BreakEvent& x) { return x.sigma; });
+  col("tau_max", "Pa", "shear stress at the plane, Eq. 4", [](const BreakEvent& x) { return x.tau; });
+  icol("mode", "1: tensile, 2: shear", [](const BreakEvent& x) { return x.mode; });
+  auto h = root.subgroup("histograms");
+  histo_time_.write(h);
+  h.column("edges", opt_.histogram_edges, "1", "aspect-ratio class edges");
+  const std::size_t C = opt_.histogram_edges.size() - 1;
+  h.matrix("counts", counts_, counts_.size() / std::max<std::size_t>(C, 1), C, "1", "particles per class (time x class)");
+  fines_.write(root.subgroup("fines"));
+}
+
+void BreakageEffect::save(ArchiveWriter& a) const {
+  a.put(events_);
+  a.put(fines_mass_);
+  a.put(initial_mass_);
+  a.put(enabled_time_);
+  a.put(next_id_);
+  a.put(planes_evaluated_);
+  histo_time_.save(a);
+  a.put(counts_);
+  fines_.save(a);
+}
+
+void BreakageEffect::load(ArchiveReader& a) {
+  a.get(events_);
+  a.get(fines_mass_);
+  a.get(initial_mass_);
+  a.get(enabled_time_);
+  a.get(next_id_);
+  a.get(planes_evaluated_);
+  histo_time_.load(a);
+  a.get(counts_);
+  fines_.load(a);
+}
+
+}  // namespace needle::dem

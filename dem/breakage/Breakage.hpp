@@ -1,0 +1,79 @@
+// The breakage effect (built only when a scene names "breakage"): each step of a phase with
+// breakage on, the internal loads at every particle's planes (InternalLoads), a break at the
+// plane of largest stress relative to the strength where σ exceeds the tensile strength or τ
+// the shear strength (one break per particle and step), the split into two capped daughters,
+// and the records: /events, /histograms (aspect-ratio classes), /fines.
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include <vector>
+
+#include "dem/breakage/InternalLoads.hpp"
+#include "dem/output/ColumnTable.hpp"
+#include "dem/sim/Simulation.hpp"
+
+namespace needle::dem {
+
+struct BreakageOptions {
+  double spacing_radii = 1.0;  // plane spacing in particle radii (paper: R)
+  double spacing = 0;          // or an absolute spacing, m
+  bool check_both_sides = false;  // compute every plane from both sides and compare (debug)
+  std::vector<double> histogram_edges;  // aspect-ratio classes; empty: 0.5 .. (max AR + 0.5) in steps of 1
+  static BreakageOptions fromScene(const Scene& scene);
+};
+
+struct BreakEvent {
+  double time, work;
+  long long step, parent_id, daughter_1, daughter_2;
+  int generation, mode;  // mode 1: tensile, 2: shear
+  double parent_length, parent_ar, length_1, length_2, cut_fraction, sigma, tau;
+  Vec3 point;
+};
+
+class BreakageEffect final : public StepHook {
+ public:
+  BreakageEffect(const Scene& scene, Simulation& sim);
+  const char* name() const override { return "breakage"; }
+  void afterForces(Simulation& sim) override;
+  void sample(Simulation& sim) override;
+  void write(const h5::Group& root) const override;
+  void save(ArchiveWriter& a) const override;
+  void load(ArchiveReader& a) override;
+
+  // The loads at particle i's planes from the contacts recorded in the last force computation.
+  std::vector<PlaneLoad> loads(const Simulation& sim, std::size_t i, bool minus_side = false) const;
+  const std::vector<BreakEvent>& events() const { return events_; }
+  double finesMass() const { return fines_mass_; }
+  long long planesEvaluated() const { return planes_evaluated_; }
+  struct Break {
+    std::size_t particle;
+    double s, sigma, tau;  // plane (axial, from the centre), its stresses
+    int mode;
+  };
+  // Splits the particles (each at most once), hands their contact histories to the daughters
+  // holding the contact points, and rebuilds the neighbour list. Public for the hard-case tests.
+  void applyBreaks(Simulation& sim, std::vector<Break> breaks);
+
+ private:
+  void gatherContacts(const Simulation& sim);
+  RigidState state(const Simulation& sim, std::size_t i) const;
+  std::vector<double> planesOf(const Particles& p, std::size_t i) const;
+  void split(Simulation& sim, const Break& b, long long id1, long long id2);
+
+  BreakageOptions opt_;
+  Vec3 gravity_;
+  std::vector<double> tensile_, shear_, density_;  // per material
+  std::vector<std::uint32_t> start_;               // contacts of particle k: contacts_[start_[k] .. start_[k+1])
+  std::vector<AxialContact> contacts_;
+  std::vector<BreakEvent> events_;
+  double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;
+  long long next_id_ = 0, planes_evaluated_ = 0;
+  ColumnTable histo_time_{std::vector<Column>{{"time", "s", ""}, {"work", "1", ""}, {"mean_ar", "1", "number-mean aspect ratio"},
+                                              {"sd_ar", "1", "number standard deviation of the aspect ratio"},
+                                              {"n_particles", "1", "", true}}};
+  std::vector<double> counts_;  // rows × classes
+  ColumnTable fines_{std::vector<Column>{{"time", "s", ""}, {"work", "1", ""},
+                                         {"mass_fraction", "1", "capping losses as a fraction of the initial particle mass"}}};
+};
+
+}  // namespace needle::dem

@@ -1,0 +1,331 @@
+// Breakage: internal loads equal from both sides and equal to beam theory in three-point
+// bending, the analytic breaking load, and the hard cases (broken down to spheres, touching
+// particles breaking together, breakage at a wall, daughters that must not explode,
+// degenerate contacts), and no cost when breakage is off.
+#include <catch2/catch.hpp>
+
+#include <numbers>
+#include <random>
+
+#include "dem/DemTestSupport.hpp"
+#include "dem/breakage/Breakage.hpp"
+#include "dem/contact/CapsuleContacts.hpp"
+
+using namespace needle::dem;
+using namespace needle::dem::test;
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+BreakageEffect& breakage(Simulation& sim) {
+  for (auto& h : sim.hooks())
+    if (auto* b = dynamic_cast<BreakageEffect*>(h.get())) return *b;
+  FAIL("no breakage effect");
+  throw;
+}
+
+// Chalk of Table 1 unless the strength is overridden; a rod of L = 80 mm, D = 10 mm on two
+// rollers 60 mm apart, a third roller above mid-span pressing with the servo.
+nlohmann::json threePointBending(double strength, double force, double rate) {
+  const double R = 5e-3, Rr = 5e-3, S = 0.06;
+  nlohmann::json j = {
+      {"seed", 1},
+      {"materials",
+       {{{"name", "chalk"}, {"density", 1570}, {"young", 527.6e6}, {"poisson", 0.3}, {"tensile_strength", strength}},
+        {{"name", "steel"}, {"young", 1e9}, {"poisson", 0.3}}}},
+      {"interactions", {{{"between", {"chalk", "chalk"}}, {"friction", 0.624}, {"restitution", 0.95}},
+                        {{"between", {"chalk", "steel"}}, {"friction", 0.4}, {"restitution", 0.9}}}},
+      {"particles", {{{"material", "chalk"}, {"count", 1}, {"radius", R}, {"aspect_ratio", 8.0}, {"orientation", {1, 0, 0}},
+                      {"region", {{"box", {{"min", {-0.05, -0.01, -0.01}}, {"max", {0.05, 0.01, 0.01}}}}}}}}},
+      {"walls",
+       {{{"name", "left"}, {"type", "cylinder"}, {"material", "steel"}, {"axis_point", {-S / 2, 0, -R - Rr}}, {"axis", {0, 1, 0}},
+         {"radius", Rr}, {"inside", false}},
+        {{"name", "right"}, {"type", "cylinder"}, {"material", "steel"}, {"axis_point", {S / 2, 0, -R - Rr}}, {"axis", {0, 1, 0}},
+         {"radius", Rr}, {"inside", false}},
+        {{"name", "loader"}, {"type", "cylinder"}, {"material", "steel"}, {"axis_point", {0, 0, R + Rr}}, {"axis", {0, 1, 0}},
+         {"radius", Rr}, {"inside", false}}}},
+      {"effects", {"friction", "contact_damping", "breakage"}},
+      {"time_step", {{"fraction_of_rayleigh", 0.2}}},
+      {"phases", {{{"name", "load"}, {"steps", 1}, {"breakage", true}}}}};
+  (void)force;
+  (void)rate;
+  return j;
+}
+
+Simulation benchSim(double strength) {
+  Simulation sim(makeScene(threePointBending(strength, 0, 0)));
+  place(sim.particles(), 0, {0, 0, 0}, {1, 0, 0});
+  restart(sim);
+  sim.setBreakageOn(true);
+  return sim;
+}
+}  // namespace
+
+TEST_CASE("internal loads are the same computed from either side of a plane", "[dem][breakage]") {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g;
+  for (int trial = 0; trial < 50; ++trial) {
+    RigidState st;
+    st.centre = {g(rng), g(rng), g(rng)};
+    st.axis = Vec3{g(rng), g(rng), g(rng)};
+    st.axis = (1.0 / norm(st.axis)) * st.axis;
+    st.omega = {3 * g(rng), 3 * g(rng), 3 * g(rng)};
+    st.gravity = {0, 0, -9.81};
+    st.radius = 1e-3;
+    st.half = 9e-3;
+    st.density = 1400;
+    std::vector<AxialContact> contacts;
+    for (int k = 0; k < 6; ++k) {
+      const double s = st.half * (2 * std::uniform_real_distribution<double>(0, 1)(rng) - 1);
+      Vec3 off{g(rng), g(rng), g(rng)};
+      off = off - dot(off, st.axis) * st.axis;
+      off = (st.radius / norm(off)) * off;
+      contacts.push_back({st.centre + s * st.axis + off, {g(rng), g(rng), g(rng)}});
+    }
+    const auto planes = breakagePlanes(st.radius, st.half, st.radius);
+    REQUIRE(planes.size() == 17);
+    const auto plus = internalLoads(st, contacts, planes), minus = internalLoads(st, contacts, planes, true);
+    for (std::size_t k = 0; k < planes.size(); ++k) {
+      CHECK(norm(plus[k].force + minus[k].force) < 1e-12 * (1 + norm(plus[k].force)));
+      CHECK(norm(plus[k].moment + minus[k].moment) < 1e-12 * (1 + norm(plus[k].moment)));
+      CHECK(plus[k].sigma == Approx(minus[k].sigma).epsilon(1e-9).margin(1e-6));
+      CHECK(std::isfinite(plus[k].sigma));
+    }
+  }
+}
+
+TEST_CASE("pure tension: N equals the pull at every plane and nothing else", "[dem][breakage]") {
+  RigidState st{{0, 0, 0}, {1, 0, 0}, {}, {}, 1e-3, 9e-3, 1400};
+  const double F = 2.0;
+  const std::vector<AxialContact> c = {{{-10e-3, 0, 0}, {-F, 0, 0}}, {{10e-3, 0, 0}, {F, 0, 0}}};
+  for (const PlaneLoad& L : internalLoads(st, c, breakagePlanes(1e-3, 9e-3, 1e-3))) {
+    CHECK(L.N == Approx(F).epsilon(1e-12));
+    CHECK(L.V < 1e-12);
+    CHECK(L.M < 1e-15);
+    CHECK(L.sigma == Approx(F / (kPi * 1e-6)).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("three-point bending: bending moment and shear at every plane match beam theory", "[dem][breakage][oracle]") {
+  Simulation sim = benchSim(1e12);  // too strong to break
+  const double F = 10.0;
+  sim.wall("loader")->setServo(F, 2e-3, {0, 0, -1});
+  for (int s = 0; s < 60000; ++s) sim.advance();
+  const Particles& p = sim.particles();
+  REQUIRE(p.size() == 1);
+  // The reactions where they act: beam theory with the supports at the measured contact points.
+  const double load = sim.wall("loader")->force().z;  // the rod pushes the loader up
+  REQUIRE(load == Approx(F).epsilon(0.01));
+  double xl = 0, xr = 0;
+  for (const auto& w : sim.wallContactRecord()) {
+    if (w.point.x < -0.01) xl = w.point.x;
+    if (w.point.x > 0.01) xr = w.point.x;
+  }
+  const double half_span = 0.5 * (xr - xl);
+  CHECK(half_span == Approx(0.03).epsilon(0.01));
+  const auto L = breakage(sim).loads(sim, 0);
+  REQUIRE(L.size() == 13);  // spacing R over the 60 mm where both daughters would be >= a sphere
+  for (const PlaneLoad& pl : L) {
+    const double x = p.x[0] + pl.s;
+    const double M = 0.5 * load * (half_span - std::abs(x - 0.5 * (xl + xr)));
+    INFO("plane at x = " << x << ": M " << pl.M << " vs " << M << ", V " << pl.V << " vs " << load / 2);
+    CHECK(pl.M == Approx(M).margin(0.01 * 0.5 * load * half_span));  // 1 % of the largest moment
+    if (std::abs(x) > 1e-3) CHECK(pl.V == Approx(load / 2).epsilon(0.01));
+    CHECK(std::abs(pl.N) < 0.01 * load);
+  }
+}
+
+TEST_CASE("three-point bending: it breaks at mid-span at the analytic breaking load", "[dem][breakage][oracle]") {
+  const double sigma_t = 3.99e6, R = 5e-3;  // chalk, Table 1
+  Simulation sim = benchSim(sigma_t);
+  sim.wall("loader")->setVelocity({0, 0, -2e-3});  // a slowly rising load
+  double load_at_break = 0, half_span = 0;
+  for (int s = 0; s < 400000 && breakage(sim).events().empty(); ++s) {
+    const double load = sim.wall("loader")->force().z;
+    double xl = 0, xr = 0;
+    for (const auto& w : sim.wallContactRecord()) {
+      if (w.point.x < -0.01) xl = w.point.x;
+      if (w.point.x > 0.01) xr = w.point.x;
+    }
+    sim.advance();
+    load_at_break = load;
+    if (xr > xl) half_span = 0.5 * (xr - xl);
+  }
+  const auto& ev = breakage(sim).events();
+  REQUIRE(ev.size() == 1);
+  // M = F S / 4 at mid-span, σ = M R / I = F S / (π R³): F = σ_t π R³ / S.
+  const double F_break = sigma_t * kPi * R * R * R / (2 * half_span);
+  INFO("load at break " << load_at_break << " N, analytic " << F_break << " N");
+  CHECK(load_at_break == Approx(F_break).epsilon(0.02));
+  CHECK(ev[0].cut_fraction == Approx(0.5).margin(1e-12));
+  CHECK(ev[0].mode == 1);
+  CHECK(sim.particles().size() == 2);
+  CHECK(breakage(sim).finesMass() == Approx(1570 * 2.0 / 3.0 * kPi * R * R * R).epsilon(1e-9));
+}
+
+TEST_CASE("a particle broken again and again ends as spheres and short rods", "[dem][breakage]") {
+  Props m;
+  nlohmann::json j = sceneJson(m, 1e-3, 16.0, 1, {"breakage"});
+  j["materials"][0]["tensile_strength"] = 1e5;
+  Simulation sim(makeScene(j));
+  sim.setBreakageOn(true);
+  BreakageEffect& b = breakage(sim);
+  for (int round = 0; round < 10; ++round) {
+    std::vector<BreakageEffect::Break> breaks;
+    for (std::size_t i = 0; i < sim.particles().size(); ++i) {
+      const auto planes = breakagePlanes(1e-3, sim.particles().half[i], 1e-3);
+      if (!planes.empty()) breaks.push_back({i, planes[planes.size() / 2], 0, 0, 1});
+    }
+    if (breaks.empty()) break;
+    b.applyBreaks(sim, breaks);
+  }
+  const Particles& p = sim.particles();
+  double length = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    length += p.length[i];
+    CHECK(p.aspectRatio(i) >= 1.0 - 1e-12);
+    CHECK(p.aspectRatio(i) < 2.0 + 1e-12);
+    CHECK(std::isfinite(p.x[i]));
+  }
+  CHECK(length == Approx(32e-3).epsilon(1e-12));  // tip-to-cut lengths add up
+  CHECK(p.size() == 16);
+  CHECK(b.events().size() == 15);
+  sim.advance();  // and the scene still runs
+}
+
+TEST_CASE("touching rods that break in the same step hand their contact to the right daughters", "[dem][breakage]") {
+  Props m;
+  nlohmann::json j = sceneJson(m, 1e-3, 10.0, 2, {"friction", "contact_damping", "breakage"}, nlohmann::json::array(), 0.05);
+  j["materials"][0]["tensile_strength"] = 1e12;
+  Simulation sim(makeScene(j));
+  // Crossing rods touching at x = 5 mm on rod 0 and sliding past each other (friction builds a spring).
+  place(sim.particles(), 0, {0, 0, 0}, {1, 0, 0}, {0, 0.01, 0});
+  place(sim.particles(), 1, {5e-3, 0, 2e-3 - 2e-6}, {0, 1, 0});
+  restart(sim);
+  sim.setBreakageOn(true);
+  for (int s = 0; s < 20; ++s) sim.advance();
+  REQUIRE(sim.pairContacts() == 1);
+  const NeighborList& nl = sim.neighbors();
+  double spring = 0;
+  for (std::size_t k = 0; k < nl.pairs(); ++k) spring = std::max(spring, norm(Vec3{nl.xi_[9 * k], nl.xi_[9 * k + 1], nl.xi_[9 * k + 2]}));
+  REQUIRE(spring > 0);
+  const long long id0 = sim.particles().id[0], id1 = sim.particles().id[1];
+  breakage(sim).applyBreaks(sim, {{0, 0.0, 0, 0, 1}, {1, -1e-3, 0, 0, 1}});  // rod 0 at its centre, rod 1 off-centre
+  const Particles& p = sim.particles();
+  REQUIRE(p.size() == 4);
+  // The contact (x = 5 mm on rod 0, y = 0 on rod 1) lies on rod 0's +x daughter and rod 1's +y daughter.
+  std::size_t a = 99, b2 = 99;
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (p.parent_id[i] == id0 && p.x[i] > 0) a = i;
+    if (p.parent_id[i] == id1 && p.y[i] > 0) b2 = i;
+  }
+  REQUIRE(a < 4);
+  REQUIRE(b2 < 4);
+  double handed = 0;
+  for (std::size_t k = 0; k < nl.pairs(); ++k)
+    if ((nl.first_[k] == a && nl.second_[k] == b2) || (nl.first_[k] == b2 && nl.second_[k] == a))
+      handed = norm(Vec3{nl.xi_[9 * k], nl.xi_[9 * k + 1], nl.xi_[9 * k + 2]});
+  CHECK(handed == Approx(spring).epsilon(1e-12));
+}
+
+TEST_CASE("breaking against a wall keeps each end's wall history with its daughter", "[dem][breakage]") {
+  Props m;
+  nlohmann::json j = sceneJson(m, 1e-3, 10.0, 1, {"gravity", "friction", "contact_damping", "breakage"},
+                               {plane("floor", {0, 0, 0}, {0, 0, 1})}, 0.05);
+  j["materials"][0]["tensile_strength"] = 1e12;
+  Simulation sim(makeScene(j));
+  place(sim.particles(), 0, {0, 0, 1e-3 - 1e-6}, {1, 0, 0}, {0.01, 0, 0});
+  restart(sim);
+  sim.setBreakageOn(true);
+  for (int s = 0; s < 50; ++s) sim.advance();
+  REQUIRE(sim.wallContacts() == 2);
+  const double fz_before = sim.particles().fz[0];
+  breakage(sim).applyBreaks(sim, {{0, 0.0, 0, 0, 1}});
+  sim.computeForces();
+  const Particles& p = sim.particles();
+  // Each daughter keeps its outer end's floor contact; its new cap, born on the floor, pushes
+  // only once pressed further: the floor carries the two daughters as it carried the parent.
+  CHECK(sim.wallContacts() == 2);  // the new caps touch the floor but do not push yet
+  CHECK(p.fz[0] + p.fz[1] == Approx(fz_before).epsilon(0.02));
+  CHECK(std::abs(p.vx[0] - p.vx[1]) < 1e-6);
+}
+
+// Elastic energy in the pair contacts, (8/15) Y* sqrt(R*) d^(5/2) per contact and its weight
+// (the integral of the Hertz force), counting only the overlap beyond a contact's birth offset.
+double elasticEnergy(const Simulation& sim, const Props& m) {
+  const Particles& p = sim.particles();
+  const NeighborList& nl = sim.neighbors();
+  const double Ystar = m.young / (2 * (1 - m.poisson * m.poisson));
+  double U = 0;
+  for (std::size_t k = 0; k < nl.pairs(); ++k) {
+    const std::uint32_t i = nl.first_[k], j = nl.second_[k];
+    const ContactSlots cs = capsuleSlots(p.position(i), p.axis(i), p.half[i], p.radius[i], p.position(j), p.axis(j), p.half[j], p.radius[j]);
+    const double Rs = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+    for (int slot = 0; slot < 3; ++slot) {
+      const double d = cs.delta[slot] - nl.offset_[3 * k + slot];
+      if (cs.weight[slot] > 0 && d > 0) U += cs.weight[slot] * 8.0 / 15.0 * Ystar * std::sqrt(Rs) * std::pow(d, 2.5);
+    }
+  }
+  return U;
+}
+
+TEST_CASE("daughters born overlapping a neighbour or each other gain no energy", "[dem][breakage]") {
+  Props m;
+  m.friction = 0;  // frictionless: the energy is kinetic plus Hertz elastic, nothing else
+  nlohmann::json j = sceneJson(m, 1e-3, 10.0, 3, {"friction", "contact_damping", "breakage"}, nlohmann::json::array(), 0.02);
+  j["materials"][0]["tensile_strength"] = 1e12;
+  Simulation sim(makeScene(j));
+  const double R = 1e-3, delta = 0.02 * R;
+  // A along x; C beside A, parallel, shifted along it (the new caps of A's daughters meet C);
+  // B across A on top, 0.5 R from where A will be cut.
+  place(sim.particles(), 0, {0, 0, 0}, {1, 0, 0});
+  place(sim.particles(), 1, {3 * R, 2 * R - delta, 0}, {1, 0, 0});
+  place(sim.particles(), 2, {0.5 * R, 0, 2 * R - delta}, {0, 1, 0});
+  restart(sim);
+  sim.setBreakageOn(true);
+  const double E0 = sim.kineticEnergy() + elasticEnergy(sim, m);
+  REQUIRE(E0 > 0);
+  breakage(sim).applyBreaks(sim, {{0, 0.0, 0, 0, 1}});
+  sim.computeForces();
+  const double E1 = sim.kineticEnergy() + elasticEnergy(sim, m);
+  CHECK(E1 <= E0 * (1 + 1e-12));  // the split itself creates no energy
+  double worst = 0, vmax = 0, mmin = INFINITY;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) mmin = std::min(mmin, sim.particles().mass[i]);
+  for (int s = 0; s < 20000; ++s) {
+    sim.advance();
+    worst = std::max(worst, sim.kineticEnergy() + elasticEnergy(sim, m));
+    for (std::size_t i = 0; i < sim.particles().size(); ++i) vmax = std::max(vmax, norm(sim.particles().velocity(i)));
+  }
+  INFO("energy before " << E0 << " J, largest after " << worst << " J; fastest " << vmax << " m/s");
+  CHECK(worst <= E0 * 1.01);  // damped contacts lose energy; the split added none
+  CHECK(vmax <= std::sqrt(2 * E0 / mmin));  // no fragment faster than all the energy could make it
+}
+
+TEST_CASE("degenerate contacts give finite stresses", "[dem][breakage]") {
+  RigidState st{{0, 0, 0}, {0, 0, 1}, {0, 0, 0}, {0, 0, -9.81}, 1e-3, 4e-3, 1000};
+  const auto planes = breakagePlanes(1e-3, 4e-3, 1e-3);
+  // A contact exactly at a plane, one on the axis, a zero force, a huge one.
+  const std::vector<AxialContact> c = {{{0, 0, planes[1]}, {1, 0, 0}}, {{0, 0, 0}, {0, 0, 0}}, {{0, 0, 3e-3}, {0, 1e9, 0}}};
+  for (const PlaneLoad& L : internalLoads(st, c, planes)) {
+    CHECK(std::isfinite(L.sigma));
+    CHECK(std::isfinite(L.tau));
+  }
+  CHECK(breakagePlanes(1e-3, 0.5e-3, 1e-3).empty());  // AR 1.25: cannot give two daughters >= a sphere
+}
+
+TEST_CASE("without breakage no loads are computed and no contacts recorded", "[dem][breakage][effects]") {
+  Props m;
+  Simulation off(makeScene(sceneJson(m, 1e-3, 10.0, 20, {"gravity"})));
+  CHECK(off.hooks().empty());
+  CHECK_FALSE(off.kernel().record);
+  nlohmann::json j = sceneJson(m, 1e-3, 10.0, 20, {"gravity", "breakage"});
+  j["materials"][0]["tensile_strength"] = 1e5;
+  Simulation named(makeScene(j));
+  for (int s = 0; s < 100; ++s) named.advance();  // a phase without breakage
+  CHECK(breakage(named).planesEvaluated() == 0);
+  CHECK_FALSE(named.kernel().record);
+  CHECK(named.neighbors().contacts_.empty());
+  named.setBreakageOn(true);
+  named.advance();
+  CHECK(breakage(named).planesEvaluated() == 20 * 17);
+}
