@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <span>
 #include <unordered_map>
 #include <cmath>
 
@@ -50,8 +51,8 @@ BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(Break
   }
 }
 
-std::vector<double> BreakageEffect::planesOf(const Particles& p, std::size_t i) const {
-  return breakagePlanes(p.radius[i], p.half[i], opt_.spacing > 0 ? opt_.spacing : opt_.spacing_radii * p.radius[i]);
+double BreakageEffect::spacingOf(const Particles& p, std::size_t i) const {
+  return opt_.spacing > 0 ? opt_.spacing : opt_.spacing_radii * p.radius[i];
 }
 
 RigidState BreakageEffect::state(const Simulation& sim, std::size_t i) const {
@@ -63,7 +64,8 @@ void BreakageEffect::gatherContacts(const Simulation& sim) {
   const Particles& p = sim.particles();
   const NeighborList& nl = sim.neighbors();
   const std::size_t n = p.size();
-  std::vector<std::uint32_t> count(n + 1, 0);
+  // start_ counts, then offsets; fill_ the next free slot per particle. Members, to reuse them.
+  start_.assign(n + 1, 0);
   const bool pairs = nl.contacts_.size() == 18 * nl.pairs();
   auto each = [&](auto&& fn) {
     if (pairs)
@@ -79,17 +81,17 @@ void BreakageEffect::gatherContacts(const Simulation& sim) {
       }
     for (const WallContact& w : sim.wallContactRecord()) fn(w.particle, w.point, w.force);
   };
-  each([&](std::uint32_t i, const Vec3&, const Vec3&) { ++count[i + 1]; });
-  for (std::size_t i = 0; i < n; ++i) count[i + 1] += count[i];
-  start_ = count;
-  contacts_.assign(start_[n], {});
-  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-  each([&](std::uint32_t i, const Vec3& point, const Vec3& force) { contacts_[fill[i]++] = {point, force}; });
+  each([&](std::uint32_t i, const Vec3&, const Vec3&) { ++start_[i + 1]; });
+  for (std::size_t i = 0; i < n; ++i) start_[i + 1] += start_[i];
+  contacts_.resize(start_[n]);
+  fill_.assign(start_.begin(), start_.end() - 1);
+  each([&](std::uint32_t i, const Vec3& point, const Vec3& force) { contacts_[fill_[i]++] = {point, force}; });
 }
 
 std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t i, bool minus_side) const {
   std::vector<AxialContact> c(contacts_.begin() + start_[i], contacts_.begin() + start_[i + 1]);
-  return internalLoads(state(sim, i), c, planesOf(sim.particles(), i), minus_side);
+  const Particles& p = sim.particles();
+  return internalLoads(state(sim, i), c, breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i)), minus_side);
 }
 
 void BreakageEffect::afterForces(Simulation& sim) {
@@ -104,34 +106,32 @@ void BreakageEffect::afterForces(Simulation& sim) {
 #pragma omp parallel if (runParallel(n))
   {
     std::vector<Decision> mine;
+    // Work space per thread, grown once: this loop runs every step for every particle.
+    std::vector<double> s;
+    std::vector<PlaneLoad> L, M;
+    std::vector<std::pair<double, std::uint32_t>> scratch;
 #pragma omp for schedule(dynamic, 64) reduction(+ : planes) nowait
     for (std::size_t i = 0; i < n; ++i) {
       const int mat = p.material[i];
       if (!(tensile_[mat] > 0)) continue;
-      const std::vector<double> s = planesOf(p, i);
+      breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i), s);
       if (s.empty()) continue;
       planes += static_cast<long long>(s.size());
-      const auto L = loads(sim, i);
+      const std::span<const AxialContact> mine_c(contacts_.data() + start_[i], start_[i + 1] - start_[i]);
+      const RigidState st = state(sim, i);
       if (opt_.check_both_sides) {
-        const auto M = loads(sim, i, true);
+        L.resize(s.size());
+        M.resize(s.size());
+        internalLoads(st, mine_c, s, false, L, scratch);
+        internalLoads(st, mine_c, s, true, M, scratch);
         for (std::size_t k = 0; k < L.size(); ++k) {
-          const double scale = 1e-9 * (1 + norm(L[k].force)) , mscale = 1e-9 * (1 + norm(L[k].moment));
+          const double scale = 1e-9 * (1 + norm(L[k].force)), mscale = 1e-9 * (1 + norm(L[k].moment));
           if (norm(L[k].force + M[k].force) > scale || norm(L[k].moment + M[k].moment) > mscale + 1e-9 * p.length[i] * norm(L[k].force))
             spdlog::error("breakage: loads of particle {} at plane {} differ between its two sides", p.id[i], k);
         }
       }
-      double best = 1.0;
-      int at = -1, mode = 0;
-      for (std::size_t k = 0; k < L.size(); ++k) {
-        const double rs = L[k].sigma / tensile_[mat], rt = L[k].tau / shear_[mat];
-        const double r = std::max(rs, rt);
-        if (r > best) {
-          best = r;
-          at = static_cast<int>(k);
-          mode = rs >= rt ? 1 : 2;
-        }
-      }
-      if (at >= 0) mine.push_back({i, s[at], L[at].sigma, L[at].tau, mode});
+      const StrongestPlane best = strongestPlane(st, mine_c, s, tensile_[mat], shear_[mat], scratch);
+      if (best.plane >= 0) mine.push_back({i, s[best.plane], best.sigma, best.tau, best.mode});
     }
 #pragma omp critical
     breaks.insert(breaks.end(), mine.begin(), mine.end());

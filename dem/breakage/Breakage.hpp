@@ -57,13 +57,14 @@ class BreakageEffect final : public StepHook {
  private:
   void gatherContacts(const Simulation& sim);
   RigidState state(const Simulation& sim, std::size_t i) const;
-  std::vector<double> planesOf(const Particles& p, std::size_t i) const;
+  double spacingOf(const Particles& p, std::size_t i) const;  // plane spacing, m
   void split(Simulation& sim, const Break& b, long long id1, long long id2);
 
   BreakageOptions opt_;
   Vec3 gravity_;
   std::vector<double> tensile_, shear_, density_;  // per material
   std::vector<std::uint32_t> start_;               // contacts of particle k: contacts_[start_[k] .. start_[k+1])
+  std::vector<std::uint32_t> fill_;
   std::vector<AxialContact> contacts_;
   std::vector<BreakEvent> events_;
   double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;

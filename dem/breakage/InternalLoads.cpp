@@ -1,6 +1,7 @@
 // See InternalLoads.hpp.
 #include "dem/breakage/InternalLoads.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -10,22 +11,27 @@ Piece pieceBeyond(double R, double h, double rho, double s) {
   const double pi = std::numbers::pi;
   const double lc = h - s;                              // cylinder part of the piece
   const double mc = rho * pi * R * R * lc, mh = rho * 2.0 / 3.0 * pi * R * R * R;
-  const double zc = 0.5 * (s + h), zh = h + 3.0 * R / 8.0;  // their centres of mass
   Piece p;
   p.mass = mc + mh;
-  p.zeta_cm = (mc * zc + mh * zh) / p.mass;
+  p.first_moment = mc * lc / 2 + mh * (lc + 3.0 * R / 8.0);  // hemisphere CM 3R/8 beyond its base
   p.I_axial = mc * R * R / 2 + mh * 2.0 / 5.0 * R * R;
-  p.I_transverse = mc * (lc * lc / 12 + R * R / 4) + mc * (zc - p.zeta_cm) * (zc - p.zeta_cm) + mh * 83.0 / 320.0 * R * R +
-                   mh * (zh - p.zeta_cm) * (zh - p.zeta_cm);
+  // Cylinder about an end diameter: m (l²/3 + R²/4); hemisphere about its base diameter 2/5 m R²,
+  // moved to the plane through its CM (parallel axes).
+  p.I_plane = mc * (lc * lc / 3 + R * R / 4) + mh * (2.0 / 5.0 * R * R + lc * lc + 3.0 / 4.0 * R * lc);
   return p;
 }
 
-std::vector<double> breakagePlanes(double R, double h, double spacing) {
+void breakagePlanes(double R, double h, double spacing, std::vector<double>& s) {
+  s.clear();
   const double range = h - R;  // |s| <= h − R keeps both tip-to-cut lengths >= 2R
-  if (range < 0 || !(spacing > 0)) return {};
+  if (range < 0 || !(spacing > 0)) return;
   const int n = static_cast<int>(std::floor(2 * range / spacing + 1e-9)) + 1;
-  std::vector<double> s(n);
-  for (int k = 0; k < n; ++k) s[k] = (k - 0.5 * (n - 1)) * spacing;
+  for (int k = 0; k < n; ++k) s.push_back((k - 0.5 * (n - 1)) * spacing);
+}
+
+std::vector<double> breakagePlanes(double R, double h, double spacing) {
+  std::vector<double> s;
+  breakagePlanes(R, h, spacing, s);
   return s;
 }
 
@@ -33,67 +39,153 @@ namespace {
 // I ω for an axisymmetric inertia about an axis a.
 Vec3 apply(double Ia, double It, const Vec3& a, const Vec3& w) { return It * w + (Ia - It) * dot(a, w) * a; }
 Vec3 solve(double Ia, double It, const Vec3& a, const Vec3& t) { return (1.0 / It) * t + (1.0 / Ia - 1.0 / It) * dot(a, t) * a; }
-}  // namespace
 
-std::vector<PlaneLoad> internalLoads(const RigidState& st, const std::vector<AxialContact>& contacts,
-                                     const std::vector<double>& planes, bool minus_side) {
-  const double R = st.radius, h = st.half, pi = std::numbers::pi;
-  // The whole particle's motion, from the same forces the pieces see.
-  const Piece whole = pieceBeyond(R, h, st.density, -h);  // the cylinder and one cap ...
-  const double m_cap = st.density * 2.0 / 3.0 * pi * R * R * R;
-  const double m = whole.mass + m_cap;                    // ... plus the other cap
-  double Ia = 0, It = 0;
-  {
-    const double l = 2 * h, mc = st.density * pi * R * R * l;
-    Ia = mc * R * R / 2 + 2 * m_cap * 2.0 / 5.0 * R * R;
-    It = mc * (l * l / 12 + R * R / 4) + 2 * m_cap * (2 * R * R / 5 + l * l / 4 + 3 * l * R / 8);
-  }
+// The particle's motion from its contacts and weight (the same forces its pieces see), and the
+// terms every plane shares, seen from the side the pieces lie on (a = ±axis).
+struct SideFrame {
+  Vec3 a, u, w, alpha, p2, au, aw;
+  double sign, mass;  // a = sign·axis
+};
+
+SideFrame sideFrame(const RigidState& st, std::span<const AxialContact> contacts, bool minus_side) {
+  const double R = st.radius, h = st.half, rho = st.density, pi = std::numbers::pi;
+  const double l = 2 * h, mc = rho * pi * R * R * l, m_cap = rho * 2.0 / 3.0 * pi * R * R * R, m = mc + 2 * m_cap;
+  const double Ia = mc * R * R / 2 + 2 * m_cap * 2.0 / 5.0 * R * R;
+  const double It = mc * (l * l / 12 + R * R / 4) + 2 * m_cap * (2 * R * R / 5 + l * l / 4 + 3 * l * R / 8);
   Vec3 F_all = m * st.gravity, tau_all;
   for (const auto& c : contacts) {
     F_all += c.force;
     tau_all += cross(c.point - st.centre, c.force);
   }
+  SideFrame f;
+  f.mass = m;
   const Vec3 acc = (1.0 / m) * F_all;
-  const Vec3 alpha = solve(Ia, It, st.axis, tau_all - cross(st.omega, apply(Ia, It, st.axis, st.omega)));
+  f.alpha = solve(Ia, It, st.axis, tau_all - cross(st.omega, apply(Ia, It, st.axis, st.omega)));
+  f.sign = minus_side ? -1.0 : 1.0;
+  f.a = f.sign * st.axis;  // the piece lies beyond the plane along a
+  // A body point at ζ a from the centre accelerates as acc + ζ w; u is the acceleration less g.
+  f.u = acc - st.gravity;
+  f.w = cross(f.alpha, f.a) + cross(st.omega, cross(st.omega, f.a));
+  // I_P α + ω × I_P ω for an axisymmetric inertia (J transverse, Ia axial) = J α + (Ia − J) p2.
+  f.p2 = dot(f.a, f.alpha) * f.a + dot(f.a, st.omega) * cross(st.omega, f.a);
+  f.au = cross(f.a, f.u);
+  f.aw = cross(f.a, f.w);
+  return f;
+}
 
-  std::vector<PlaneLoad> out;
-  out.reserve(planes.size());
-  const double sgn = minus_side ? -1.0 : 1.0;
-  const Vec3 a = sgn * st.axis;  // the piece lies beyond the plane along a
-  const double A = pi * R * R, I = pi * R * R * R * R / 4, Ip = pi * R * R * R * R / 2;
-  for (double s_lab : planes) {
-    const double s = sgn * s_lab;  // in the piece's own axial coordinate
-    const Piece pc = pieceBeyond(R, h, st.density, s);
-    Vec3 Fc, Tc;  // contact forces on the piece, and their moments about the particle centre
-    for (const auto& c : contacts) {
-      const Vec3 r = c.point - st.centre;
-      if (dot(r, a) > s) {
-        Fc += c.force;
-        Tc += cross(r, c.force);
-      }
+// The loads at each plane, handed to `use(k, F_int, M_int)`: the one place the Newton–Euler
+// balance of a piece is written.
+template <class Use>
+void forEachPlane(const RigidState& st, const SideFrame& f, std::span<const AxialContact> contacts,
+                  std::span<const double> planes, std::vector<std::pair<double, std::uint32_t>>& order, Use&& use) {
+  const double R = st.radius, h = st.half, rho = st.density;
+  const Vec3& a = f.a;
+  const double sgn = f.sign;
+  // Contacts by their coordinate along a, farthest first: the piece beyond each plane, visited
+  // from the far tip inwards, gains the contacts that pass its plane.
+  order.clear();
+  for (std::uint32_t k = 0; k < contacts.size(); ++k) order.emplace_back(dot(contacts[k].point - st.centre, a), k);
+  std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  std::size_t next = 0;
+  Vec3 Fc, Tc;  // contact forces on the piece, and their moments about the particle centre
+  const std::size_t n = planes.size();
+  for (std::size_t visit = 0; visit < n; ++visit) {
+    const std::size_t k = sgn < 0 ? visit : n - 1 - visit;  // s = sgn·planes[k] decreasing
+    const double s = sgn * planes[k];  // in the piece's own axial coordinate
+    for (; next < order.size() && order[next].first > s; ++next) {
+      const AxialContact& c = contacts[order[next].second];
+      Fc += c.force;
+      Tc += cross(c.point - st.centre, c.force);
     }
-    const Vec3 rcm = pc.zeta_cm * a;
-    const Vec3 acm = acc + cross(alpha, rcm) + cross(st.omega, cross(st.omega, rcm));
-    const Vec3 F_int = pc.mass * acm - Fc - pc.mass * st.gravity;
-    // Moments about the piece's centre of mass: I α + ω × Iω = M_int + (P − CM) × F_int + Σ (x_c − CM) × F_c.
-    const Vec3 P_rel = s * a - rcm;  // plane centre relative to the piece CM
-    const Vec3 contact_moment = Tc - cross(rcm, Fc);
-    const Vec3 dyn = apply(pc.I_axial, pc.I_transverse, st.axis, alpha) +
-                     cross(st.omega, apply(pc.I_axial, pc.I_transverse, st.axis, st.omega));
-    const Vec3 M_int = dyn - contact_moment - cross(P_rel, F_int);
-    PlaneLoad L;
-    L.s = s_lab;
-    L.force = F_int;
-    L.moment = M_int;
-    const double along = dot(F_int, a);
-    L.N = -along;  // the − piece pulling the + piece back is tension
-    L.V = norm(F_int - along * a);
-    L.T = std::abs(dot(M_int, a));
-    L.M = norm(M_int - dot(M_int, a) * a);
-    L.sigma = L.N / A + L.M * R / I;
-    L.tau = 4 * L.V / (3 * A) + L.T * R / Ip;
-    out.push_back(L);
+    const Piece pc = pieceBeyond(R, h, rho, s);
+    // Newton: F_int + F_c + m g = m a_cm, a_cm = acc + ζ_cm w, m ζ_cm = Q + m s.
+    const Vec3 F_int = pc.mass * f.u + (pc.first_moment + pc.mass * s) * f.w - Fc;
+    // Euler about the plane centre P = s a (a body point): M_int + Σ (x_c − P) × F_c + Q a × m g
+    //   = I_P α + ω × I_P ω + Q a × a_P, with a_P = acc + s w (e.g. Meriam & Kraige, Dynamics §7).
+    const Vec3 M_int = pc.I_plane * f.alpha + (pc.I_axial - pc.I_plane) * f.p2 + pc.first_moment * (f.au + s * f.aw) - Tc +
+                       s * cross(a, Fc);
+    use(k, F_int, M_int);
   }
+}
+
+// Section constants of Eqs. 3–4 for a circle of radius R, as multipliers.
+struct Section {
+  double per_area, bending, shear, torsion;  // 1/A, R/I, 4/(3A), R/I_p
+  explicit Section(double R)
+      : per_area(1 / (std::numbers::pi * R * R)), bending(4 / (std::numbers::pi * R * R * R)),
+        shear(4 / (3 * std::numbers::pi * R * R)), torsion(2 / (std::numbers::pi * R * R * R)) {}
+};
+
+}  // namespace
+
+void internalLoads(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
+                   bool minus_side, std::span<PlaneLoad> out, std::vector<std::pair<double, std::uint32_t>>& order) {
+  const Section sec(st.radius);
+  const SideFrame f = sideFrame(st, contacts, minus_side);
+  const Vec3& a = f.a;
+  forEachPlane(st, f, contacts, planes, order, [&](std::size_t k, const Vec3& F, const Vec3& M) {
+    PlaneLoad& L = out[k];
+    L.s = planes[k];
+    L.force = F;
+    L.moment = M;
+    const double along = dot(F, a);
+    L.N = -along;  // the − piece pulling the + piece back is tension
+    L.V = norm(F - along * a);
+    L.T = std::abs(dot(M, a));
+    L.M = norm(M - dot(M, a) * a);
+    L.sigma = L.N * sec.per_area + L.M * sec.bending;
+    L.tau = L.V * sec.shear + L.T * sec.torsion;
+  });
+}
+
+StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
+                              double tensile, double shear, std::vector<std::pair<double, std::uint32_t>>& order) {
+  const Section sec(st.radius);
+  StrongestPlane best;
+  const SideFrame f = sideFrame(st, contacts, false);
+  const Vec3& a = f.a;
+  // A bound on the loads at any plane, from terms of the balance below: |F_int| ≤ m|u| +
+  // m(h+R)|w| + Σ|F_c|, |M_int| ≤ J|α| + max(Ia, J)|p2| + m L(|a×u| + h|a×w|) + (L+R) Σ|F_c|
+  // (J, Ia of the largest piece; every contact point lies within L+R of a plane centre). Most
+  // particles in a bed are far from breaking and end here, before any plane is visited.
+  {
+    const double R = st.radius, h = st.half, L = 2 * (h + R);
+    double F_sum = 0;
+    for (const auto& c : contacts) F_sum += norm(c.force);
+    const Piece big = pieceBeyond(R, h, st.density, -h);
+    const double Fb = f.mass * norm(f.u) + f.mass * (h + R) * norm(f.w) + F_sum;
+    const double Mb = big.I_plane * norm(f.alpha) + std::max(big.I_axial, big.I_plane) * norm(f.p2) +
+                      f.mass * L * (norm(f.au) + h * norm(f.aw)) + (L + R) * F_sum;
+    if (Fb * sec.per_area + Mb * sec.bending <= tensile && Fb * sec.shear + Mb * sec.torsion <= shear) return best;
+  }
+  forEachPlane(st, f, contacts, planes, order, [&](std::size_t k, const Vec3& F, const Vec3& M) {
+    // A plane can only win where σ > r σ_t or τ > r τ_s for the ratio r to beat; test that
+    // without square roots (σ − N/A = |M_b| R/I ≥ 0), since nearly every plane fails it.
+    const double r = best.ratio, N = -dot(F, a), T = dot(M, a);
+    const double V2 = std::max(0.0, dot(F, F) - N * N), Mb2 = std::max(0.0, dot(M, M) - T * T);
+    const double need_b = r * tensile - N * sec.per_area, need_v = r * shear - std::abs(T) * sec.torsion;
+    const bool may_t = need_b < 0 || Mb2 * sec.bending * sec.bending > need_b * need_b;
+    const bool may_s = need_v < 0 || V2 * sec.shear * sec.shear > need_v * need_v;
+    if (!may_t && !may_s) return;
+    const double sigma = N * sec.per_area + std::sqrt(Mb2) * sec.bending;
+    const double tau = std::sqrt(V2) * sec.shear + std::abs(T) * sec.torsion;
+    const double rs = sigma / tensile, rt = tau / shear;
+    if (std::max(rs, rt) > r) {
+      best.ratio = std::max(rs, rt);
+      best.plane = static_cast<int>(k);
+      best.sigma = sigma;
+      best.tau = tau;
+      best.mode = rs >= rt ? 1 : 2;
+    }
+  });
+  return best;
+}
+
+std::vector<PlaneLoad> internalLoads(const RigidState& st, const std::vector<AxialContact>& contacts,
+                                     const std::vector<double>& planes, bool minus_side) {
+  std::vector<PlaneLoad> out(planes.size());
+  std::vector<std::pair<double, std::uint32_t>> scratch;
+  internalLoads(st, contacts, planes, minus_side, out, scratch);
   return out;
 }
 

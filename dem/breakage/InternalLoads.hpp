@@ -5,16 +5,21 @@
 // the normal force N (tension > 0), shear V, bending moment M and twisting moment T, and the
 // stresses σ = N/A + M R/I and τ = 4|V|/(3A) + |T| R/I_p (Eqs. 3–4).
 #pragma once
+#include <cstdint>
+#include <span>
+#include <utility>
 #include <vector>
 
 #include "dem/math/Vec3.hpp"
 
 namespace needle::dem {
 
-// A piece of a capsule of radius R and core half-length h: the part beyond the plane at axial
-// coordinate s (towards +axis), s in [−h, h].
+// The piece of a capsule of radius R and core half-length h beyond the plane at axial
+// coordinate s (towards +axis), s in [−h, h]: its mass, first moment m·(ζ_cm − s) and
+// transverse inertia about the plane centre, and its axial inertia. Moments about the plane,
+// not the centre of mass, keep these polynomials in s (no division per plane).
 struct Piece {
-  double mass, zeta_cm, I_axial, I_transverse;  // kg, m from the particle centre along the axis, kg m² about its CM
+  double mass, first_moment, I_axial, I_plane;  // kg, kg m, kg m², kg m²
 };
 Piece pieceBeyond(double R, double h, double density, double s);
 
@@ -34,15 +39,31 @@ struct PlaneLoad {
   Vec3 force, moment;  // on the + piece from the − piece, N and N m about the plane centre
 };
 
-// Loads at the planes `s` (any order) from the + side, or from the − side when `minus_side`
+// Loads at the planes `s` (ascending) from the + side, or from the − side when `minus_side`
 // (then force and moment are those on the − piece; equal and opposite in exact arithmetic).
 // The particle's acceleration and angular acceleration are formed from the same contacts and
-// gravity, so the two sides agree to round-off.
+// gravity, so the two sides agree to round-off. One sweep from the far tip inwards adds each
+// contact once, so the cost is O(planes + contacts log contacts), not their product.
+// `out` must hold planes.size() loads; `scratch` is reordered work space (sized to contacts).
+void internalLoads(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
+                   bool minus_side, std::span<PlaneLoad> out, std::vector<std::pair<double, std::uint32_t>>& scratch);
 std::vector<PlaneLoad> internalLoads(const RigidState& st, const std::vector<AxialContact>& contacts,
                                      const std::vector<double>& planes, bool minus_side = false);
+
+// The plane where max(σ/σ_t, τ/τ_s) is largest, if that exceeds 1 (plane −1 otherwise): the
+// break test run every step, without forming the loads of planes that cannot break.
+struct StrongestPlane {
+  int plane = -1;
+  double ratio = 1.0, sigma = 0, tau = 0;
+  int mode = 0;  // 1: tensile, 2: shear
+};
+StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
+                              double tensile, double shear, std::vector<std::pair<double, std::uint32_t>>& scratch);
 
 // Planes spaced `spacing` apart, symmetric about the centre, where both daughters would be at
 // least a sphere (cut at least 2R from either tip): empty when the particle is too short.
 std::vector<double> breakagePlanes(double radius, double half, double spacing);
+// The same planes written into `out` (cleared first), without allocating once it has grown.
+void breakagePlanes(double radius, double half, double spacing, std::vector<double>& out);
 
 }  // namespace needle::dem

@@ -94,6 +94,38 @@ TEST_CASE("internal loads are the same computed from either side of a plane", "[
   }
 }
 
+TEST_CASE("the break test picks the plane of largest stress ratio that the full loads give", "[dem][breakage]") {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g;
+  std::vector<std::pair<double, std::uint32_t>> scratch;
+  int breaking = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    RigidState st{{g(rng), g(rng), g(rng)}, Vec3{0, 0, 1}, {g(rng), g(rng), g(rng)}, {0, 0, -9.81}, 1e-3, 9e-3, 1400};
+    std::vector<AxialContact> contacts;
+    for (int k = 0; k < 5; ++k)
+      contacts.push_back({st.centre + Vec3{1e-3, 0, st.half * (2 * std::uniform_real_distribution<double>(0, 1)(rng) - 1)},
+                          {g(rng), g(rng), g(rng)}});
+    const auto planes = breakagePlanes(st.radius, st.half, st.radius);
+    const double tensile = 2e6 * std::exp(2 * g(rng)), shear = 1.5e6 * std::exp(2 * g(rng));
+    double r_max = 1.0;
+    int at = -1;
+    const auto L = internalLoads(st, contacts, planes);
+    for (std::size_t k = 0; k < L.size(); ++k) {
+      const double r = std::max(L[k].sigma / tensile, L[k].tau / shear);
+      if (r > r_max) r_max = r, at = static_cast<int>(k);
+    }
+    const StrongestPlane best = strongestPlane(st, contacts, planes, tensile, shear, scratch);
+    REQUIRE(best.plane == at);
+    if (at < 0) continue;
+    ++breaking;
+    CHECK(best.ratio == Approx(r_max).epsilon(1e-12));
+    CHECK(best.sigma == Approx(L[at].sigma).epsilon(1e-12));
+    CHECK(best.tau == Approx(L[at].tau).epsilon(1e-12));
+  }
+  CHECK(breaking > 20);  // the strengths above make both outcomes common
+  CHECK(breaking < 180);
+}
+
 TEST_CASE("pure tension: N equals the pull at every plane and nothing else", "[dem][breakage]") {
   RigidState st{{0, 0, 0}, {1, 0, 0}, {}, {}, 1e-3, 9e-3, 1400};
   const double F = 2.0;
