@@ -102,7 +102,7 @@ void BreakageEffect::afterForces(Simulation& sim) {
   const std::size_t n = p.size();
   using Decision = Break;
   std::vector<Decision> breaks;
-  long long planes = 0;
+  long long planes = 0, swept = 0;
 #pragma omp parallel if (runParallel(n))
   {
     std::vector<Decision> mine;
@@ -110,13 +110,12 @@ void BreakageEffect::afterForces(Simulation& sim) {
     std::vector<double> s;
     std::vector<PlaneLoad> L, M;
     std::vector<std::pair<double, std::uint32_t>> scratch;
-#pragma omp for schedule(dynamic, 64) reduction(+ : planes) nowait
+#pragma omp for schedule(dynamic, 64) reduction(+ : planes, swept) nowait
     for (std::size_t i = 0; i < n; ++i) {
       const int mat = p.material[i];
       if (!(tensile_[mat] > 0)) continue;
       breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i), s);
       if (s.empty()) continue;
-      planes += static_cast<long long>(s.size());
       const std::span<const AxialContact> mine_c(contacts_.data() + start_[i], start_[i + 1] - start_[i]);
       const RigidState st = state(sim, i);
       if (opt_.check_both_sides) {
@@ -131,12 +130,16 @@ void BreakageEffect::afterForces(Simulation& sim) {
         }
       }
       const StrongestPlane best = strongestPlane(st, mine_c, s, tensile_[mat], shear_[mat], scratch);
+      planes += static_cast<long long>(s.size());
+      if (!best.bounded) swept += static_cast<long long>(s.size());
       if (best.plane >= 0) mine.push_back({i, s[best.plane], best.sigma, best.tau, best.mode});
     }
 #pragma omp critical
     breaks.insert(breaks.end(), mine.begin(), mine.end());
   }
   planes_evaluated_ += planes;
+  planes_swept_ += swept;
+  particle_steps_ += static_cast<long long>(n);
   if (!breaks.empty()) applyBreaks(sim, std::move(breaks));
 }
 
@@ -296,6 +299,10 @@ void BreakageEffect::write(const h5::Group& root) const {
   e.attribute("breakage_enabled_time", enabled_time_);
   e.attribute("breakage_enabled_work", 0.0);
   e.attribute("note", std::string("one row per break; W counts from the start of breakage"));
+  // The effect's own counters: what the break test covered (planes of tested particles).
+  e.attribute("planes_evaluated", static_cast<double>(planes_evaluated_));
+  e.attribute("planes_swept", static_cast<double>(planes_swept_));  // loads formed; the rest ruled out by a bound
+  e.attribute("particle_steps_tested", static_cast<double>(particle_steps_));
   auto col = [&](const char* name, const char* units, const char* what, auto get) {
     std::vector<double> v;
     for (const auto& x : events_) v.push_back(get(x));
@@ -339,6 +346,8 @@ void BreakageEffect::save(ArchiveWriter& a) const {
   a.put(enabled_time_);
   a.put(next_id_);
   a.put(planes_evaluated_);
+  a.put(particle_steps_);
+  a.put(planes_swept_);
   histo_time_.save(a);
   a.put(counts_);
   fines_.save(a);
@@ -351,6 +360,8 @@ void BreakageEffect::load(ArchiveReader& a) {
   a.get(enabled_time_);
   a.get(next_id_);
   a.get(planes_evaluated_);
+  a.get(particle_steps_);
+  a.get(planes_swept_);
   histo_time_.load(a);
   a.get(counts_);
   fines_.load(a);

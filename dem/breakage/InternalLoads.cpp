@@ -156,7 +156,10 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
     const double Fb = f.mass * norm(f.u) + f.mass * (h + R) * norm(f.w) + F_sum;
     const double Mb = big.I_plane * norm(f.alpha) + std::max(big.I_axial, big.I_plane) * norm(f.p2) +
                       f.mass * L * (norm(f.au) + h * norm(f.aw)) + (L + R) * F_sum;
-    if (Fb * sec.per_area + Mb * sec.bending <= tensile && Fb * sec.shear + Mb * sec.torsion <= shear) return best;
+    if (Fb * sec.per_area + Mb * sec.bending <= tensile && Fb * sec.shear + Mb * sec.torsion <= shear) {
+      best.bounded = true;
+      return best;
+    }
   }
   forEachPlane(st, f, contacts, planes, order, [&](std::size_t k, const Vec3& F, const Vec3& M) {
     // A plane can only win where σ > r σ_t or τ > r τ_s for the ratio r to beat; test that

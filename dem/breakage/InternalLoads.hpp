@@ -56,6 +56,7 @@ struct StrongestPlane {
   int plane = -1;
   double ratio = 1.0, sigma = 0, tau = 0;
   int mode = 0;  // 1: tensile, 2: shear
+  bool bounded = false;  // ruled out by the bound on its loads, no plane visited
 };
 StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
                               double tensile, double shear, std::vector<std::pair<double, std::uint32_t>>& scratch);

@@ -1,6 +1,7 @@
 // See Insertion.hpp.
 #include "dem/scene/Insertion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -99,7 +100,7 @@ void readCsv(const ParticleGroup& g, const Material& m, Particles& p) {
 
 }  // namespace
 
-void insertParticles(const Scene& scene, Particles& p, std::mt19937_64& rng) {
+void insertParticles(const Scene& scene, Particles& p, std::mt19937_64& rng, const std::vector<std::unique_ptr<Wall>>& walls) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   long long next_id = 1;
@@ -145,6 +146,7 @@ void insertParticles(const Scene& scene, Particles& p, std::mt19937_64& rng) {
           c = {g.cyl_center.x + rr * std::cos(phi), g.cyl_center.y + rr * std::sin(phi), zlo + (zhi - zlo) * unit(rng)};
         }
         if (placed.overlaps(c, a, R, h)) continue;
+        if (std::any_of(walls.begin(), walls.end(), [&](const auto& w) { return w->blocks(c, a, h, R); })) continue;
         const std::size_t i = p.add(next_id++, g.material_index, R, L, m.density, c, fromAxis(a));
         p.setVelocity(i, g.velocity);
         placed.insert(i);
@@ -153,7 +155,7 @@ void insertParticles(const Scene& scene, Particles& p, std::mt19937_64& rng) {
       if (!ok)
         throw InputError(scene.path.string() + ": /particles/" + std::to_string(gi) + "/region: could place only " +
                          std::to_string(k) + " of " + std::to_string(g.count) +
-                         " particles without overlap (enlarge the region or insert fewer)");
+                         " particles without overlap with each other or the walls (enlarge the region or insert fewer)");
     }
   }
 }

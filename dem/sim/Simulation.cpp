@@ -40,17 +40,20 @@ double rayleighTimeStep(const Particles& p, const MaterialTable& mt) {
 
 Simulation::Simulation(const Scene& scene) : scene_(scene), nl_(1.0, 1) {
   std::mt19937_64 rng(scene_.seed);
-  insertParticles(scene_, p_, rng);
+  for (const WallSpec& w : scene_.walls) walls_.push_back(makeWall(w));
+  insertParticles(scene_, p_, rng, walls_);
   if (p_.size() == 0) throw InputError(scene_.path.string() + ": /particles: no particles");
   const bool spheres = p_.allSpheres();
   double dmin = INFINITY;
   for (double r : p_.radius) dmin = std::min(dmin, 2 * r);
-  const double skin = scene_.skin > 0 ? scene_.skin : 0.1 * dmin;
+  // Default skins: 0.1 d for spheres (LIGGGHTS' usual choice, the shared bench); 0.5 d for
+  // capsules, whose spinning ends would otherwise force a rebuild every few steps (an agitated
+  // needle bed ran 1.5x faster with 0.5 d than with 0.1 d: bench/results/dem-skin.md).
+  const double skin = scene_.skin > 0 ? scene_.skin : (spheres ? 0.1 : 0.5) * dmin;
   nl_ = NeighborList(skin, spheres ? 1 : 3);
   kernel_.spheres = spheres;
   kernel_.friction = scene_.has("friction");
   kernel_.damping = scene_.has("contact_damping");
-  for (const WallSpec& w : scene_.walls) walls_.push_back(makeWall(w));
   for (auto& w : walls_) w->resize(p_.size());
   body_ = makeBodyForces(scene_);
   if (scene_.has("breakage")) hooks_.push_back(std::make_unique<BreakageEffect>(scene_, *this));

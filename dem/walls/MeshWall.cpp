@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "dem/geometry/SegmentDistance.hpp"
 #include "dem/geometry/TriangleDistance.hpp"
@@ -12,9 +13,46 @@
 
 namespace needle::dem {
 
+namespace {
+// Where the line o + t d crosses triangle t (Möller & Trumbore 1997), if it does.
+bool crossing(const Vec3& o, const Vec3& d, const Triangle& t, double& at) {
+  const Vec3 e1 = t[1] - t[0], e2 = t[2] - t[0], pv = cross(d, e2);
+  const double det = dot(e1, pv);
+  if (std::abs(det) < 1e-300) return false;
+  const Vec3 tv = o - t[0];
+  const double u = dot(tv, pv) / det;
+  if (u < 0 || u > 1) return false;
+  const Vec3 qv = cross(tv, e1);
+  const double v = dot(d, qv) / det;
+  if (v < 0 || u + v > 1) return false;
+  at = dot(e2, qv) / det;
+  return true;
+}
+
+// Every edge shared by exactly two faces: the mesh bounds a solid, so parity tells inside.
+bool closedMesh(const std::vector<Triangle>& tris) {
+  std::vector<std::array<double, 6>> edges;
+  for (const Triangle& t : tris)
+    for (int k = 0; k < 3; ++k) {
+      Vec3 a = t[k], b = t[(k + 1) % 3];
+      if (std::tie(b.x, b.y, b.z) < std::tie(a.x, a.y, a.z)) std::swap(a, b);
+      edges.push_back({a.x, a.y, a.z, b.x, b.y, b.z});
+    }
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t k = 0; k < edges.size();) {
+    std::size_t n = 1;
+    while (k + n < edges.size() && edges[k + n] == edges[k]) ++n;
+    if (n != 2) return false;
+    k += n;
+  }
+  return !edges.empty();
+}
+}  // namespace
+
 MeshWall::MeshWall(std::string name, int material, std::vector<Triangle> triangles, const Vec3& axis_point, const Vec3& axis)
     : Wall(std::move(name), material), tris_(std::move(triangles)), axis_point_(axis_point), axis_((1.0 / norm(axis)) * axis) {
   reference_ = axis_point_;
+  closed_ = closedMesh(tris_);
 }
 
 // Rotation by `angle_` about axis_ through axis_point_ (Rodrigues), then the offset.
@@ -218,6 +256,34 @@ void MeshWall::splitHistory(const Particles&, std::size_t parent, std::size_t da
     b[k] = a[k].slot == 0 ? a[k] : History{};  // slot 0: the +axis end
     if (a[k].slot != 1) a[k] = History{};      // slot 1: the −axis end stays; edge contacts restart
   }
+}
+
+
+bool MeshWall::blocks(const Vec3& centre, const Vec3& axis, double h, double R) const {
+  const Vec3 c = toBody(centre), a = dirToBody(axis);
+  // Segment–triangle distance: zero if the core crosses the face, else attained at a core end
+  // against the face or along the core against an edge.
+  for (const Triangle& t : tris_) {
+    double at = 0;
+    if (crossing(c, a, t, at) && std::abs(at) <= h) return true;
+    for (const Vec3& e : {c + h * a, c - h * a})
+      if (norm2(closestOnTriangle(e, t[0], t[1], t[2]).point - e) < R * R * (1 - 2 * kTouching)) return true;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 mid = 0.5 * (t[k] + t[(k + 1) % 3]), d = t[(k + 1) % 3] - t[k];
+      const double len = norm(d);
+      if (len == 0) continue;
+      const SegmentPair sp = closestPoints(c, a, h, mid, (1.0 / len) * d, 0.5 * len);
+      if (norm2(sp.p1 - sp.p2) < R * R * (1 - 2 * kTouching)) return true;
+    }
+  }
+  if (!closed_) return false;
+  int crossings = 0;
+  const Vec3 ray = (1.0 / norm(Vec3{0.5377, 0.6781, 0.4999})) * Vec3{0.5377, 0.6781, 0.4999};  // off any mesh symmetry
+  for (const Triangle& t : tris_) {
+    double at = 0;
+    if (crossing(c, ray, t, at) && at > 0) ++crossings;
+  }
+  return crossings % 2 == 1;
 }
 
 void MeshWall::clearHistory(std::size_t i) { std::fill_n(&history_[i * kMaxContacts], kMaxContacts, History{}); }

@@ -23,6 +23,8 @@ class MeshWall final : public Wall {
   void resize(std::size_t particles) override;
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override;
+  // Blocked within R of a face, or inside a closed mesh (a blade) by the parity of a ray.
+  bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
   void setRotation(double omega) override { omega_ = omega; }
@@ -47,6 +49,7 @@ class MeshWall final : public Wall {
   Vec3 dirToLab(const Vec3& body) const;
 
   std::vector<Triangle> tris_;
+  bool closed_ = false;  // every edge shared by two faces
   Vec3 axis_point_, axis_;
   double omega_ = 0, angle_ = 0;
   Vec3 velocity_, offset_;

@@ -145,6 +145,10 @@ double PlaneWall::overlap(const Particles& p, std::size_t i, int end) const {
   return p.radius[i] - dot(e - point_, normal_);
 }
 
+bool PlaneWall::blocks(const Vec3& c, const Vec3& a, double h, double R) const {
+  return std::min(dot(c + h * a - point_, normal_), dot(c - h * a - point_, normal_)) < R * (1 - kTouching);
+}
+
 void PlaneWall::clearHistory(std::size_t i) {
   offset_[2 * i] = offset_[2 * i + 1] = 0;
   std::fill_n(&xi_[6 * i], 6, 0.0);
@@ -308,6 +312,18 @@ double CylinderWall::overlap(const Particles& p, std::size_t i, int end) const {
   const SegmentPair sp = closestPoints(c, a, h, point_ + dot(c - point_, axis_) * axis_, axis_, 1e6 * radius_);
   if (std::abs(sp.s - (end == 0 ? h : -h)) > 1e-12 * (h + p.radius[i])) return 0;  // closest elsewhere: inherited
   return p.radius[i] + radius_ - norm(sp.p1 - sp.p2);
+}
+
+bool CylinderWall::blocks(const Vec3& c, const Vec3& a, double h, double R) const {
+  if (inside_) {  // the radial distance is convex along the core: its ends are the farthest
+    for (const Vec3& e : {c + h * a, c - h * a}) {
+      const Vec3 rel = e - point_;
+      if (norm(rel - dot(rel, axis_) * axis_) > radius_ - R * (1 - kTouching)) return true;
+    }
+    return false;
+  }
+  const SegmentPair sp = closestPoints(c, a, h, point_ + dot(c - point_, axis_) * axis_, axis_, 1e6 * radius_);
+  return norm(sp.p1 - sp.p2) < (radius_ + R) * (1 - kTouching);
 }
 
 void CylinderWall::clearHistory(std::size_t i) {

@@ -20,6 +20,7 @@ class PlaneWall final : public Wall {
   }
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override;
+  bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
   void setVelocity(const Vec3& v) override { motion_ = {v, {}, false, 0, 0}; }
@@ -63,6 +64,7 @@ class CylinderWall final : public Wall {
   }
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override;
+  bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
 

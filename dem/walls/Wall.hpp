@@ -49,6 +49,8 @@ struct LinearMotion {
   }
 };
 
+inline constexpr double kTouching = 1e-9;  // relative overlap that counts as touching, not blocking
+
 class Wall {
  public:
   virtual ~Wall() = default;
@@ -69,6 +71,10 @@ class Wall {
   // becomes an offset, as for pair contacts), contacts elsewhere start afresh.
   virtual void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) = 0;
   virtual void clearHistory(std::size_t particle) = 0;
+  // Whether a capsule (core centre, unit axis, core half-length, radius) placed now would
+  // overlap the wall (by more than kTouching of its radius: resting on it is allowed) or lie
+  // behind it: insertion places particles only where no wall blocks them.
+  virtual bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const = 0;
   // Serialises the motion state and histories (checkpoints).
   virtual void save(std::vector<double>& out) const = 0;
   virtual void load(const double*& in) = 0;

@@ -36,7 +36,7 @@ nlohmann::json threePointBending(double strength, double force, double rate) {
       {"interactions", {{{"between", {"chalk", "chalk"}}, {"friction", 0.624}, {"restitution", 0.95}},
                         {{"between", {"chalk", "steel"}}, {"friction", 0.4}, {"restitution", 0.9}}}},
       {"particles", {{{"material", "chalk"}, {"count", 1}, {"radius", R}, {"aspect_ratio", 8.0}, {"orientation", {1, 0, 0}},
-                      {"region", {{"box", {{"min", {-0.05, -0.01, -0.01}}, {"max", {0.05, 0.01, 0.01}}}}}}}}},
+                      {"region", {{"box", {{"min", {-0.04, -R, -R}}, {"max", {0.04, R, R}}}}}}}}},  // exactly on the rollers
       {"walls",
        {{{"name", "left"}, {"type", "cylinder"}, {"material", "steel"}, {"axis_point", {-S / 2, 0, -R - Rr}}, {"axis", {0, 1, 0}},
          {"radius", Rr}, {"inside", false}},

@@ -11,6 +11,8 @@
 #include "dem/geometry/SegmentDistance.hpp"
 #include "dem/geometry/TriangleDistance.hpp"
 #include "dem/particles/Particles.hpp"
+#include "dem/walls/MeshWall.hpp"
+#include "dem/walls/PrimitiveWalls.hpp"
 #include "dem/walls/Stl.hpp"
 
 using namespace needle;
@@ -142,4 +144,67 @@ TEST_CASE("STL meshes in ASCII and binary", "[dem][geometry]") {
   std::ofstream(dir / "bad.stl") << "not an stl";
   CHECK_THROWS_WITH(readStl(dir / "bad.stl"), Catch::Contains("bad.stl") && Catch::Contains("STL"));
   CHECK_THROWS_WITH(readStl(dir / "none.stl"), Catch::Contains("none.stl: STL file not found"));
+}
+
+namespace {
+// The 12 faces of the cube |x|,|y|,|z| <= a.
+std::vector<Triangle> cube(double a) {
+  std::vector<Triangle> t;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double side : {-a, a}) {
+      auto at = [&](double u, double v) {
+        Vec3 p;
+        double* c[3] = {&p.x, &p.y, &p.z};
+        *c[axis] = side;
+        *c[(axis + 1) % 3] = u;
+        *c[(axis + 2) % 3] = v;
+        return p;
+      };
+      t.push_back({at(-a, -a), at(a, -a), at(a, a)});
+      t.push_back({at(-a, -a), at(a, a), at(-a, a)});
+    }
+  return t;
+}
+// Signed distance of a point to that cube (negative inside), the oracle.
+double boxDistance(const Vec3& p, double a) {
+  const Vec3 q{std::abs(p.x) - a, std::abs(p.y) - a, std::abs(p.z) - a};
+  const Vec3 out{std::max(q.x, 0.0), std::max(q.y, 0.0), std::max(q.z, 0.0)};
+  return norm(out) + std::min(std::max({q.x, q.y, q.z}), 0.0);
+}
+}  // namespace
+
+TEST_CASE("walls block capsules that would overlap them: plane, cylinder, closed and open meshes", "[dem][geometry]") {
+  const PlaneWall floor("floor", 0, {0, 0, 0}, {0, 0, 1});
+  CHECK_FALSE(floor.blocks({0, 0, 1e-3}, {1, 0, 0}, 5e-3, 1e-3));  // resting on it
+  CHECK(floor.blocks({0, 0, 2e-3}, Vec3{1, 0, -1} * std::sqrt(0.5), 5e-3, 1e-3));
+  const CylinderWall drum("drum", 0, {0, 0, 0}, {0, 0, 1}, 0.05, true), shaft("shaft", 0, {0, 0, 0}, {0, 0, 1}, 0.005, false);
+  CHECK_FALSE(drum.blocks({0.03, 0, 0.1}, {1, 0, 0}, 0.01, 0.01));  // its end touches the drum
+  CHECK(drum.blocks({0.031, 0, 0.1}, {1, 0, 0}, 0.01, 0.01));
+  CHECK_FALSE(shaft.blocks({0.02, 0, 0.1}, {0, 1, 0}, 0.03, 1e-3));  // passes 2 cm from the axis
+  CHECK_FALSE(shaft.blocks({0.02, 0, 0.1}, {1, 0, 0}, 0.01, 1e-3));   // radial, tip 9 mm from the axis
+  CHECK(shaft.blocks({0.015, 0, 0.1}, {1, 0, 0}, 0.01, 1e-3));        // tip 4 mm from the axis
+
+  const double a = 0.01;
+  const MeshWall box("box", 0, cube(a), {0, 0, 0}, {0, 0, 1});
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g;
+  int blocked = 0, clear = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Vec3 c{0.012 * g(rng), 0.012 * g(rng), 0.012 * g(rng)};
+    Vec3 ax{g(rng), g(rng), g(rng)};
+    ax = (1.0 / norm(ax)) * ax;
+    const double h = 4e-3 * std::abs(g(rng)), R = 1e-3;
+    double d = INFINITY;
+    for (int k = 0; k <= 2000; ++k) d = std::min(d, boxDistance(c + (h * (2.0 * k / 2000 - 1)) * ax, a));
+    if (std::abs(d - R) < 2e-5) continue;  // within the oracle's sampling error
+    const bool expect = d < R;
+    CHECK(box.blocks(c, ax, h, R) == expect);
+    (expect ? blocked : clear) += 1;
+  }
+  CHECK(blocked > 300);
+  CHECK(clear > 300);
+  // A single face bounds nothing: only nearness to it blocks.
+  const MeshWall sheet("sheet", 0, {cube(a)[0], cube(a)[1]}, {0, 0, 0}, {0, 0, 1});
+  CHECK_FALSE(sheet.blocks({0.02, 0, 0}, {0, 1, 0}, 1e-3, 1e-3));
+  CHECK(sheet.blocks({-a + 5e-4, 0, 0}, {0, 1, 0}, 1e-3, 1e-3));
 }

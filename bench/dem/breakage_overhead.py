@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""What breakage bookkeeping costs per step of an agitated needle bed (issue target: <= 15 %).
+
+Runs one agitation-cell scene three ways, in the same run, on the same machine:
+  off     the scene without the breakage effect (no loads, no contact recording);
+  unbreakable  breakage named and on, strength 1e30 Pa: every plane's loads are evaluated each
+          step but nothing breaks, so the trajectory is the one of `off` and the wall-time
+          difference is the bookkeeping alone;
+  on      the scene as shipped: particles break (the count grows, so compare per particle-step).
+The agitation is shortened (agitate, then a breakage phase of --revolutions) to keep it quick.
+Reports the breakage phase's particle-steps per second, the ratio to `off`, the breakage timer
+and the planes evaluated per particle-step.
+
+Usage (from the repository root, built):
+  /usr/bin/python3 bench/dem/breakage_overhead.py --build build [--scene data/scenes/agitation-cell-small.json]
+      [--revolutions 0.5] [--threads 1] [--out bench/results/dem-breakage-overhead.md]
+"""
+import argparse
+import copy
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+
+import h5py
+
+
+def variant(scene, kind, revolutions):
+    s = copy.deepcopy(scene)
+    phases = s["phases"]
+    # Keep fill and compress; a short agitation to steady the flow, then the measured phase.
+    agit = next(i for i, p in enumerate(phases) if "walls" in p and any("rotate" in w for w in p["walls"].values()))
+    s["phases"] = phases[:agit] + [dict(phases[agit], until={"revolutions": 0.25, "max_time": 100}),
+                                   {"name": "measure", "until": {"revolutions": 0.25 + revolutions, "max_time": 100},
+                                    "check_every": 50, "breakage": kind != "off"}]
+    if kind == "off":
+        s["effects"] = [e for e in s["effects"] if e != "breakage"]
+        s.pop("breakage", None)
+        for p in s["phases"]:
+            p.pop("breakage", None)
+    if kind == "unbreakable":
+        for m in s["materials"]:
+            if "tensile_strength" in m:
+                m["tensile_strength"] = 1e30
+                m.pop("shear_strength", None)
+    s["output"] = dict(s["output"], folder="run", frames_every=0, snapshot_every=0)
+    return s
+
+
+def run(build, scene_path, scene, kind, revolutions, threads, work):
+    path = os.path.join(work, f"{kind}.json")
+    json.dump(variant(scene, kind, revolutions), open(path, "w"), indent=1)
+    # Relative paths in the scene (the STL) resolve against the scene's folder: copy the mesh.
+    for w in scene["walls"]:
+        if w.get("type") == "mesh":
+            src = os.path.normpath(os.path.join(os.path.dirname(scene_path), w["stl"]))
+            dst = os.path.normpath(os.path.join(work, w["stl"]))
+            os.makedirs(os.path.dirname(dst), exist_ok=True)
+            if not os.path.exists(dst):
+                open(dst, "wb").write(open(src, "rb").read())
+    out = os.path.join(work, f"out-{kind}")
+    cmd = [os.path.join(build, "dem", "needle-dem"), "run", path, "-o", out, "-t", str(threads), "--no-frames"]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with h5py.File(os.path.join(out, "dem.h5")) as f:
+        ph = f["phases"]
+        k = list(ph["name"][:]).index(b"measure") if isinstance(ph["name"][0], bytes) else list(ph["name"][:]).index("measure")
+        t = f["timings"].attrs
+        events = len(f["events/time"]) if "events" in f else 0
+        return {"kind": kind, "steps": int(ph["steps"][k]), "wall": float(ph["wall_seconds"][k]),
+                "psps": float(ph["particle_steps_per_second"][k]), "breakage_s": float(t["breakage"]),
+                "pair_s": float(t["pair"]), "events": events,
+                "n_end": int(f["series/n_particles"][-1]), "command": " ".join(cmd)}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--scene", default="data/scenes/agitation-cell-small.json")
+    ap.add_argument("--revolutions", type=float, default=0.5)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--out", default="bench/results/dem-breakage-overhead.md")
+    a = ap.parse_args()
+    scene = json.load(open(a.scene))
+    with tempfile.TemporaryDirectory() as work:
+        rows = [run(a.build, a.scene, scene, k, a.revolutions, a.threads, work) for k in ("off", "unbreakable", "on")]
+        # Planes per particle: the shipped spacing on the initial needles (the bench's own count).
+        with h5py.File(os.path.join(work, "out-unbreakable", "dem.h5")) as f:
+            e = f["events"].attrs
+            planes = e["planes_evaluated"] / e["particle_steps_tested"]
+            swept = e["planes_swept"] / e["planes_evaluated"]
+    off = rows[0]
+    lines = [f"# Breakage bookkeeping cost on an agitated needle bed",
+             "",
+             f"{datetime.date.today()}, {platform.node()}, {os.cpu_count()} cores, {a.threads} thread(s); "
+             f"scene {a.scene}, measured phase {a.revolutions} revolution(s) after 0.25 to steady.",
+             f"Command: `/usr/bin/python3 bench/dem/breakage_overhead.py --build {a.build} --scene {a.scene} "
+             f"--revolutions {a.revolutions} --threads {a.threads}`",
+             "",
+             f"Planes per particle and step (unbreakable run): {planes:.3g}; share whose loads were formed "
+             f"(the rest ruled out by the per-particle bound): {swept:.3g}",
+             "",
+             "| run | steps | wall s | particle-steps/s | cost per particle-step / off | breakage timer s | events | particles at end |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['kind']} | {r['steps']} | {r['wall']:.2f} | {r['psps']:.3g} | {off['psps'] / r['psps']:.3f} | "
+                     f"{r['breakage_s']:.2f} | {r['events']} | {r['n_end']} |")
+    lines += ["", "`off`: breakage not named. `unbreakable`: named, strength 1e30 Pa (same trajectory as off; the "
+              "difference is the bookkeeping: contact recording, internal loads, break test). `on`: as shipped.", ""]
+    text = "\n".join(lines)
+    print(text)
+    os.makedirs(os.path.dirname(a.out), exist_ok=True)
+    open(a.out, "w").write(text)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
