@@ -72,8 +72,8 @@ void BreakageEffect::gatherContacts(const Simulation& sim) {
       for (std::size_t k = 0; k < nl.pairs(); ++k) {
         if (!nl.touching_[k]) continue;
         for (int slot = 0; slot < 3; ++slot) {
+          if (!(nl.touching_[k] & (1 << slot))) continue;
           const double* r = &nl.contacts_[18 * k + 6 * slot];
-          if (r[3] == 0 && r[4] == 0 && r[5] == 0) continue;
           const Vec3 point{r[0], r[1], r[2]}, force{r[3], r[4], r[5]};
           fn(nl.first_[k], point, force);
           fn(nl.second_[k], point, -force);
@@ -176,8 +176,8 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
       const std::uint32_t a = nl.first_[k], c = nl.second_[k];
       if (!which.count(a) && !which.count(c)) continue;
       for (int slot = 0; slot < 3; ++slot) {
+        if (!(nl.touching_[k] & (1 << slot))) continue;
         const double* r = &nl.contacts_[18 * k + 6 * slot];
-        if (r[3] == 0 && r[4] == 0 && r[5] == 0) continue;
         const Vec3 point{r[0], r[1], r[2]};
         const long long na = newId(a, point), nc = newId(c, point);
         Moved& m = moved[NeighborList::key(na, nc)];

@@ -78,32 +78,47 @@ SideFrame sideFrame(const RigidState& st, std::span<const AxialContact> contacts
 template <class Use>
 void forEachPlane(const RigidState& st, const SideFrame& f, std::span<const AxialContact> contacts,
                   std::span<const double> planes, std::vector<std::pair<double, std::uint32_t>>& order, Use&& use) {
-  const double R = st.radius, h = st.half, rho = st.density;
+  const double R = st.radius, h = st.half, rho = st.density, pi = std::numbers::pi;
   const Vec3& a = f.a;
   const double sgn = f.sign;
+  // The balance of the piece beyond s (Newton; Euler about the plane centre P = s a, a body
+  // point — e.g. Meriam & Kraige, Dynamics §7):
+  //   F_int = m u + (Q + m s) w − F_c                       (m ζ_cm = Q + m s about the centre)
+  //   M_int = J α + (Ia − J) p2 + Q (a×u + s a×w) − T_c + s a × F_c
+  // with the piece's m, Q, Ia, J of pieceBeyond. Those are polynomials in s (lc = h − s), so the
+  // inertial terms are F(s) = f0 + f1 s + f2 s² and M(s) = g0 + … + g3 s³, and a plane costs
+  // two Horner evaluations; F_c and T_c change only where the sweep passes a contact.
+  const double Ac = rho * pi * R * R, mh = rho * 2.0 / 3.0 * pi * R * R * R;  // cylinder mass per length, a cap
+  const double m0 = Ac * h + mh;                                               // m = m0 − Ac s
+  const double Q0 = Ac * h * h / 2 + mh * h + 3.0 / 8.0 * R * mh, Q1 = -m0, Q2 = Ac / 2;  // Q = Q0 + Q1 s + Q2 s²
+  const double ia0 = Ac * h * R * R / 2 + 2.0 / 5.0 * mh * R * R, ia1 = -Ac * R * R / 2;
+  const double j0 = Ac * h * h * h / 3 + Ac * R * R * h / 4 + mh * (2.0 / 5.0 * R * R + h * h + 3.0 / 4.0 * R * h);
+  const double j1 = -Ac * h * h - Ac * R * R / 4 - mh * (2 * h + 3.0 / 4.0 * R), j2 = m0, j3 = -Ac / 3;
+  const Vec3 f0 = m0 * f.u + Q0 * f.w, f1 = -Ac * f.u, f2 = -0.5 * Ac * f.w;  // Q + m s = Q0 − Ac s²/2
+  const Vec3 ap = f.alpha - f.p2;
+  const Vec3 g0 = j0 * f.alpha + (ia0 - j0) * f.p2 + Q0 * f.au;
+  const Vec3 g1 = j1 * f.alpha + (ia1 - j1) * f.p2 + Q1 * f.au + Q0 * f.aw;
+  const Vec3 g2 = j2 * ap + Q2 * f.au + Q1 * f.aw;
+  const Vec3 g3 = j3 * ap + Q2 * f.aw;
   // Contacts by their coordinate along a, farthest first: the piece beyond each plane, visited
   // from the far tip inwards, gains the contacts that pass its plane.
   order.clear();
   for (std::uint32_t k = 0; k < contacts.size(); ++k) order.emplace_back(dot(contacts[k].point - st.centre, a), k);
   std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
   std::size_t next = 0;
-  Vec3 Fc, Tc;  // contact forces on the piece, and their moments about the particle centre
+  Vec3 F0 = f0, M0 = g0, M1 = g1;  // the constant and linear terms with the contacts passed so far
   const std::size_t n = planes.size();
   for (std::size_t visit = 0; visit < n; ++visit) {
     const std::size_t k = sgn < 0 ? visit : n - 1 - visit;  // s = sgn·planes[k] decreasing
     const double s = sgn * planes[k];  // in the piece's own axial coordinate
     for (; next < order.size() && order[next].first > s; ++next) {
       const AxialContact& c = contacts[order[next].second];
-      Fc += c.force;
-      Tc += cross(c.point - st.centre, c.force);
+      F0 -= c.force;
+      M0 -= cross(c.point - st.centre, c.force);
+      M1 += cross(a, c.force);
     }
-    const Piece pc = pieceBeyond(R, h, rho, s);
-    // Newton: F_int + F_c + m g = m a_cm, a_cm = acc + ζ_cm w, m ζ_cm = Q + m s.
-    const Vec3 F_int = pc.mass * f.u + (pc.first_moment + pc.mass * s) * f.w - Fc;
-    // Euler about the plane centre P = s a (a body point): M_int + Σ (x_c − P) × F_c + Q a × m g
-    //   = I_P α + ω × I_P ω + Q a × a_P, with a_P = acc + s w (e.g. Meriam & Kraige, Dynamics §7).
-    const Vec3 M_int = pc.I_plane * f.alpha + (pc.I_axial - pc.I_plane) * f.p2 + pc.first_moment * (f.au + s * f.aw) - Tc +
-                       s * cross(a, Fc);
+    const Vec3 F_int = F0 + s * (f1 + s * f2);
+    const Vec3 M_int = M0 + s * (M1 + s * (g2 + s * g3));
     use(k, F_int, M_int);
   }
 }

@@ -127,7 +127,8 @@ inline bool capsuleContact(const Particles& p, std::uint32_t i, std::uint32_t j,
 
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
 std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums) {
-  if constexpr (kRecord) nl.contacts_.assign(nl.pairs() * 18, 0.0);
+  // Only the slots this step marks touching are written (and read): no clearing of the rest.
+  if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * 18);
   const std::size_t P = nl.pairs();
   std::size_t touching = 0;
   Sink<kDirect> sink{nl, sums};
@@ -161,7 +162,6 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
       } else {
         xi[slot] = Vec3{};
         if (cs.delta[slot] <= 0) off[slot] = 0;
-        if constexpr (kRecord) std::fill_n(rec + 6 * slot, 6, 0.0);
       }
     }
     nl.touching_[k] = static_cast<std::uint8_t>(active);

@@ -94,6 +94,63 @@ TEST_CASE("internal loads are the same computed from either side of a plane", "[
   }
 }
 
+TEST_CASE("internal loads of a spinning, accelerating rod equal a slice-by-slice integration", "[dem][breakage]") {
+  // Oracle: the piece beyond each plane cut into thin disks (radius R in the cylinder,
+  // sqrt(R² − (ζ−h)²) in the cap), each a rigid disk moving with the particle; its force and its
+  // moment about the plane centre are summed directly, with no piece inertia formula.
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> g;
+  RigidState st{{1e-3, -2e-3, 5e-3}, Vec3{0.3, -0.5, 0.8}, {200, -350, 120}, {0, 0, -9.81}, 1e-3, 9e-3, 1400};
+  st.axis = (1.0 / norm(st.axis)) * st.axis;
+  Vec3 e1 = cross(st.axis, Vec3{1, 0, 0});
+  e1 = (1.0 / norm(e1)) * e1;
+  std::vector<AxialContact> contacts;
+  for (int k = 0; k < 6; ++k) {
+    const double s = (st.half + st.radius) * (2 * std::uniform_real_distribution<double>(0, 1)(rng) - 1);
+    contacts.push_back({st.centre + s * st.axis + st.radius * e1, {0.01 * g(rng), 0.01 * g(rng), 0.01 * g(rng)}});
+  }
+  const auto planes = breakagePlanes(st.radius, st.half, st.radius);
+  const auto L = internalLoads(st, contacts, planes);
+  // The particle's motion, from its total force and torque with the whole-body inertia.
+  const double R = st.radius, h = st.half, rho = st.density, pi = std::numbers::pi;
+  const CapsuleMass whole = capsuleMass(R, 2 * (h + R), rho);
+  Vec3 F = whole.mass * st.gravity, T;
+  for (const auto& c : contacts) {
+    F += c.force;
+    T += cross(c.point - st.centre, c.force);
+  }
+  const Vec3 a = st.axis, w = st.omega;
+  auto I = [&](double Ia, double It, const Vec3& v) { return It * v + (Ia - It) * dot(a, v) * a; };
+  const Vec3 rhs = T - cross(w, I(whole.axial, whole.transverse, w));
+  const Vec3 alpha = (1.0 / whole.transverse) * rhs + (1.0 / whole.axial - 1.0 / whole.transverse) * dot(a, rhs) * a;
+  const Vec3 acc = (1.0 / whole.mass) * F;
+  for (std::size_t k = 0; k < planes.size(); k += 4) {
+    const double s = planes[k];
+    const Vec3 P = st.centre + s * a;
+    Vec3 Fi, Mi;  // inertia less weight of the piece: what the plane and the contacts provide
+    const int n = 40000;
+    const double top = h + R, dz = (top - s) / n;
+    for (int q = 0; q < n; ++q) {
+      const double z = s + (q + 0.5) * dz;
+      const double r2 = z <= h ? R * R : R * R - (z - h) * (z - h);
+      const double dm = rho * pi * r2 * dz;
+      const Vec3 rz = z * a, az = acc + cross(alpha, rz) + cross(w, cross(w, rz));
+      Fi += dm * (az - st.gravity);
+      Mi += cross(rz - s * a, dm * (az - st.gravity)) + I(dm * r2 / 2, dm * r2 / 4, alpha) + cross(w, I(dm * r2 / 2, dm * r2 / 4, w));
+    }
+    Vec3 Fc, Mc;
+    for (const auto& c : contacts)
+      if (dot(c.point - st.centre, a) > s) {
+        Fc += c.force;
+        Mc += cross(c.point - P, c.force);
+      }
+    const Vec3 F_int = Fi - Fc, M_int = Mi - Mc;
+    CHECK(norm(L[k].force - F_int) < 1e-6 * norm(F_int) + 1e-12);
+    CHECK(norm(L[k].moment - M_int) < 1e-6 * norm(M_int) + 1e-15);
+    CHECK(norm(M_int) > 1e-6);  // the inertial terms matter here: spinning at ~400 rad/s
+  }
+}
+
 TEST_CASE("the break test picks the plane of largest stress ratio that the full loads give", "[dem][breakage]") {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> g;
