@@ -51,6 +51,19 @@ DemBreakageLog DemBreakageLog::read(const std::filesystem::path& path) {
              l2 = r.doubles("/events/daughter_length_2"), y = r.doubles("/events/cut_fraction");
   const auto pid = r.integers("/events/parent_id");
   const std::size_t E = w.size();
+  std::vector<double> ar1, ar2;
+  if (r.exists("/events/daughter_ar_1") && r.exists("/events/daughter_ar_2")) {
+    ar1 = r.doubles("/events/daughter_ar_1");
+    ar2 = r.doubles("/events/daughter_ar_2");
+    if (ar1.size() != E || ar2.size() != E) bad(path, "/events/daughter_ar_1", "needs one row per event, like /events/work");
+  } else {
+    for (std::size_t i = 0; i < E && i < L.size() && i < l1.size() && i < l2.size() && i < ar.size(); ++i) {
+      ar1.push_back(ar[i] * l1[i] / L[i]);
+      ar2.push_back(ar[i] * l2[i] / L[i]);
+    }
+    ar1.resize(E);
+    ar2.resize(E);
+  }
   for (const auto& [name, n] : {std::pair{"time", t.size()}, {"parent_length", L.size()}, {"parent_ar", ar.size()},
                                 {"daughter_length_1", l1.size()}, {"daughter_length_2", l2.size()},
                                 {"cut_fraction", y.size()}, {"parent_id", pid.size()}})
@@ -65,7 +78,8 @@ DemBreakageLog DemBreakageLog::read(const std::filesystem::path& path) {
     if (!(l1[i] > 0 && l2[i] > 0) || std::abs(l1[i] + l2[i] - L[i]) > 1e-9 * L[i])
       bad(path, "/events/daughter_length_1", row + ": daughter lengths must be > 0 and add up to the parent length");
     if (!(y[i] > 0 && y[i] < 1)) bad(path, "/events/cut_fraction", row + ": must lie in (0, 1)");
-    log.events.push_back({t[i], w[i], L[i], ar[i], l1[i], l2[i], y[i], pid[i]});
+    if (!(ar1[i] >= 1.0 - 1e-12) || !(ar2[i] >= 1.0 - 1e-12)) bad(path, "/events/daughter_ar_1", row + ": daughters need AR >= 1");
+    log.events.push_back({t[i], w[i], L[i], ar[i], l1[i], l2[i], y[i], pid[i], ar1[i], ar2[i]});
   }
   std::stable_sort(log.events.begin(), log.events.end(), [](const auto& a, const auto& b) { return a.work < b.work; });
   if (r.hasAttribute("/events", "breakage_enabled_work")) log.enabled_work = r.numberAttribute("/events", "breakage_enabled_work");

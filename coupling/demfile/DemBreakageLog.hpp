@@ -13,6 +13,9 @@ struct BreakageEvent {
   double daughter_length_1, daughter_length_2;  // m
   double cut_fraction;            // daughter 1 / parent length
   long long parent_id;
+  // L/D of the daughters as the DEM classified them (/events/daughter_ar_*; when a file lacks
+  // them, parent_ar × length / parent length, which may round differently at a class edge).
+  double daughter_ar_1, daughter_ar_2;
 };
 
 struct DemBreakageLog {

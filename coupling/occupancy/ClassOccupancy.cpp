@@ -103,8 +103,7 @@ Occupancy reconstructOccupancy(const DemBreakageLog& log, const ClassGrid& grid,
       const BreakageEvent& e = log.events[next_event];
       const double W = e.work - origin;
       const std::size_t cp = grid.locate(e.parent_ar);
-      const std::size_t c1 = grid.locate(e.parent_ar * e.daughter_length_1 / e.parent_length);
-      const std::size_t c2 = grid.locate(e.parent_ar * e.daughter_length_2 / e.parent_length);
+      const std::size_t c1 = grid.locate(e.daughter_ar_1), c2 = grid.locate(e.daughter_ar_2);
       for (std::size_t c : {cp, c1, c2})
         if (c != ClassGrid::npos) close(c, W, e.time);
       if (cp == ClassGrid::npos) {

@@ -60,36 +60,43 @@ RigidState BreakageEffect::state(const Simulation& sim, std::size_t i) const {
   return {p.position(i), p.axis(i), p.omega(i), gravity_, p.radius[i], p.half[i], density_[p.material[i]]};
 }
 
-void BreakageEffect::gatherContacts(const Simulation& sim) {
-  const Particles& p = sim.particles();
+void BreakageEffect::indexWallContacts(const Simulation& sim) {
+  const auto& rec = sim.wallContactRecord();
+  wall_start_.assign(sim.particles().size() + 1, 0);
+  for (const WallContact& w : rec) ++wall_start_[w.particle + 1];
+  for (std::size_t i = 0; i + 1 < wall_start_.size(); ++i) wall_start_[i + 1] += wall_start_[i];
+  wall_order_.resize(rec.size());
+  fill_.assign(wall_start_.begin(), wall_start_.end() - 1);
+  for (std::uint32_t k = 0; k < rec.size(); ++k) wall_order_[fill_[rec[k].particle]++] = k;
+}
+
+void BreakageEffect::contactsOf(const Simulation& sim, std::size_t i, std::vector<AxialContact>& out, bool indexed) const {
+  out.clear();
   const NeighborList& nl = sim.neighbors();
-  const std::size_t n = p.size();
-  // start_ counts, then offsets; fill_ the next free slot per particle. Members, to reuse them.
-  start_.assign(n + 1, 0);
-  const bool pairs = nl.contacts_.size() == 18 * nl.pairs();
-  auto each = [&](auto&& fn) {
-    if (pairs)
-      for (std::size_t k = 0; k < nl.pairs(); ++k) {
-        if (!nl.touching_[k]) continue;
-        for (int slot = 0; slot < 3; ++slot) {
-          if (!(nl.touching_[k] & (1 << slot))) continue;
-          const double* r = &nl.contacts_[18 * k + 6 * slot];
-          const Vec3 point{r[0], r[1], r[2]}, force{r[3], r[4], r[5]};
-          fn(nl.first_[k], point, force);
-          fn(nl.second_[k], point, -force);
-        }
+  if (nl.contacts_.size() == 18 * nl.pairs())
+    for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
+      const std::uint32_t code = nl.incidence_[e], k = code >> 1;
+      const std::uint8_t on = nl.touching_[k];
+      if (!on) continue;
+      const double sign = (code & 1) ? -1.0 : 1.0;  // recorded: the force on the pair's first particle
+      for (int slot = 0; slot < 3; ++slot) {
+        if (!(on & (1 << slot))) continue;
+        const double* r = &nl.contacts_[18 * k + 6 * slot];
+        out.push_back({{r[0], r[1], r[2]}, {sign * r[3], sign * r[4], sign * r[5]}});
       }
-    for (const WallContact& w : sim.wallContactRecord()) fn(w.particle, w.point, w.force);
-  };
-  each([&](std::uint32_t i, const Vec3&, const Vec3&) { ++start_[i + 1]; });
-  for (std::size_t i = 0; i < n; ++i) start_[i + 1] += start_[i];
-  contacts_.resize(start_[n]);
-  fill_.assign(start_.begin(), start_.end() - 1);
-  each([&](std::uint32_t i, const Vec3& point, const Vec3& force) { contacts_[fill_[i]++] = {point, force}; });
+    }
+  const auto& rec = sim.wallContactRecord();
+  if (indexed) {
+    for (std::uint32_t e = wall_start_[i]; e < wall_start_[i + 1]; ++e) out.push_back({rec[wall_order_[e]].point, rec[wall_order_[e]].force});
+  } else {
+    for (const WallContact& w : rec)
+      if (w.particle == i) out.push_back({w.point, w.force});
+  }
 }
 
 std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t i, bool minus_side) const {
-  std::vector<AxialContact> c(contacts_.begin() + start_[i], contacts_.begin() + start_[i + 1]);
+  std::vector<AxialContact> c;
+  contactsOf(sim, i, c, false);
   const Particles& p = sim.particles();
   return internalLoads(state(sim, i), c, breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i)), minus_side);
 }
@@ -97,7 +104,7 @@ std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t 
 void BreakageEffect::afterForces(Simulation& sim) {
   if (!sim.breakageOn()) return;
   if (enabled_time_ < 0) enabled_time_ = sim.time();
-  gatherContacts(sim);
+  indexWallContacts(sim);
   Particles& p = sim.particles();
   const std::size_t n = p.size();
   using Decision = Break;
@@ -110,13 +117,14 @@ void BreakageEffect::afterForces(Simulation& sim) {
     std::vector<double> s;
     std::vector<PlaneLoad> L, M;
     std::vector<std::pair<double, std::uint32_t>> scratch;
+    std::vector<AxialContact> mine_c;
 #pragma omp for schedule(dynamic, 64) reduction(+ : planes, swept) nowait
     for (std::size_t i = 0; i < n; ++i) {
       const int mat = p.material[i];
       if (!(tensile_[mat] > 0)) continue;
       breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i), s);
       if (s.empty()) continue;
-      const std::span<const AxialContact> mine_c(contacts_.data() + start_[i], start_[i + 1] - start_[i]);
+      contactsOf(sim, i, mine_c, true);
       const RigidState st = state(sim, i);
       if (opt_.check_both_sides) {
         L.resize(s.size());
@@ -269,6 +277,8 @@ void BreakageEffect::split(Simulation& sim, const Break& b, long long id1, long 
   ev.length_1 = L1;
   ev.length_2 = L2;
   ev.cut_fraction = L1 / L;
+  ev.ar_1 = p.aspectRatio(i);
+  ev.ar_2 = p.aspectRatio(j);
   ev.sigma = b.sigma;
   ev.tau = b.tau;
   ev.point = c + s * a;
@@ -324,6 +334,8 @@ void BreakageEffect::write(const h5::Group& root) const {
   col("parent_ar", "1", "L/D", [](const BreakEvent& x) { return x.parent_ar; });
   col("daughter_length_1", "m", "tip to cut", [](const BreakEvent& x) { return x.length_1; });
   col("daughter_length_2", "m", "cut to tip", [](const BreakEvent& x) { return x.length_2; });
+  col("daughter_ar_1", "1", "L/D of daughter 1, as the histograms classify it", [](const BreakEvent& x) { return x.ar_1; });
+  col("daughter_ar_2", "1", "L/D of daughter 2", [](const BreakEvent& x) { return x.ar_2; });
   col("cut_fraction", "1", "daughter_length_1 / parent_length", [](const BreakEvent& x) { return x.cut_fraction; });
   col("x", "m", "centre of the breakage plane", [](const BreakEvent& x) { return x.point.x; });
   col("y", "m", "", [](const BreakEvent& x) { return x.point.y; });

@@ -26,7 +26,7 @@ struct BreakEvent {
   double time, work;
   long long step, parent_id, daughter_1, daughter_2;
   int generation, mode;  // mode 1: tensile, 2: shear
-  double parent_length, parent_ar, length_1, length_2, cut_fraction, sigma, tau;
+  double parent_length, parent_ar, length_1, length_2, ar_1, ar_2, cut_fraction, sigma, tau;
   Vec3 point;
 };
 
@@ -55,7 +55,10 @@ class BreakageEffect final : public StepHook {
   void applyBreaks(Simulation& sim, std::vector<Break> breaks);
 
  private:
-  void gatherContacts(const Simulation& sim);
+  // The contacts on particle i from the last force computation: its touching pair slots (by
+  // the neighbour list's incidence) and its wall contacts (indexed: by indexWallContacts).
+  void contactsOf(const Simulation& sim, std::size_t i, std::vector<AxialContact>& out, bool indexed) const;
+  void indexWallContacts(const Simulation& sim);
   RigidState state(const Simulation& sim, std::size_t i) const;
   double spacingOf(const Particles& p, std::size_t i) const;  // plane spacing, m
   void split(Simulation& sim, const Break& b, long long id1, long long id2);
@@ -63,9 +66,7 @@ class BreakageEffect final : public StepHook {
   BreakageOptions opt_;
   Vec3 gravity_;
   std::vector<double> tensile_, shear_, density_;  // per material
-  std::vector<std::uint32_t> start_;               // contacts of particle k: contacts_[start_[k] .. start_[k+1])
-  std::vector<std::uint32_t> fill_;
-  std::vector<AxialContact> contacts_;
+  std::vector<std::uint32_t> wall_start_, wall_order_, fill_;  // wall contacts of particle k: record[wall_order_[wall_start_[k] ..]]
   std::vector<BreakEvent> events_;
   double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;
   long long next_id_ = 0, planes_evaluated_ = 0, planes_swept_ = 0, particle_steps_ = 0;
