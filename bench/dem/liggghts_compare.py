@@ -69,7 +69,9 @@ def needle_scene(shared_runs, n, out, nsettle, ntimed, aspect=None):
         "effects": ["gravity", "friction", "contact_damping"],
         "gravity": meta["gravity"],
         "time_step": {"value": meta["dt"]},
-        "neighbor": {"skin": 0.0002},
+        # The shared bench's skin for the LIGGGHTS comparison; the needle-cost beds use needle-dem's
+        # defaults (0.1 d for spheres, 0.5 d for capsules), as a user would.
+        **({"neighbor": {"skin": 0.0002}} if aspect is None else {}),
         "phases": [{"name": "settle", "steps": nsettle}, {"name": "timed", "steps": ntimed}],
         "output": {"folder": out, "series_every": 1000, "snapshot_every": nsettle, "progress_seconds": 60},
     }

@@ -24,7 +24,9 @@ struct ExtractionOptions {
   long min_events = 30;
   bool allow_sparse = false;
   std::string daughters_form = "gaussian";  // or "fraction_table"
-  std::size_t fraction_bins = 50;
+  // Odd and prime: 0.5 is a bin centre and no cut on a lattice k/n (planes at a fixed spacing,
+  // n not a multiple of 11) falls on a bin edge, which would make the histogram spiky.
+  std::size_t fraction_bins = 11;
 };
 
 struct Extraction {

@@ -89,13 +89,16 @@ GaussianFit fitTruncatedGaussian(const std::vector<double>& y, const std::vector
     if (gsl_multimin_fdfminimizer_iterate(s)) break;
     status = gsl_multimin_test_gradient(s->gradient, 1e-8 * (1.0 + out.events));
   }
-  out.converged = status == GSL_SUCCESS;
+  // BFGS stops without progress once the line search cannot improve in floating point; that is
+  // convergence if the gradient is small against the number of events (the NLL's scale).
+  const double grad = gsl_blas_dnrm2(s->gradient);
+  out.converged = status == GSL_SUCCESS || grad < 1e-6 * (1.0 + out.events);
   const double mu = gsl_vector_get(s->x, 0), ls = gsl_vector_get(s->x, 1);
   out.log_likelihood = -s->f;
   gsl_multimin_fdfminimizer_free(s);
   gsl_vector_free(x);
   gsl_set_error_handler(old);
-  if (!out.converged) out.flags.push_back("the minimiser did not converge");
+  if (!out.converged) out.flags.push_back("the minimiser did not converge (gradient norm " + std::to_string(grad) + ")");
   // Observed information by central differences of the analytic gradient.
   Eigen::Matrix2d H;
   const double h[2] = {1e-5, 1e-5};
@@ -139,8 +142,8 @@ int histResiduals(const gsl_vector* p, void* u, gsl_vector* r) {
   const auto* d = static_cast<HistData*>(u);
   const double mu = gsl_vector_get(p, 0), s = gsl_vector_get(p, 1);
   for (std::size_t k = 0; k < d->h->counts.size(); ++k) {
-    const double lo = d->h->edges[k], hi = d->h->edges[k + 1], c = 0.5 * (lo + hi);
-    const double model = d->total * (hi - lo) * gsl_ran_gaussian_pdf(c - mu, s);
+    const double lo = d->h->edges[k], hi = d->h->edges[k + 1];
+    const double model = d->total * (gsl_cdf_gaussian_P(hi - mu, s) - gsl_cdf_gaussian_P(lo - mu, s));  // the bin's share
     gsl_vector_set(r, k, (model - d->h->counts[k]) / std::sqrt(std::max(1.0, d->h->counts[k])));
   }
   return GSL_SUCCESS;

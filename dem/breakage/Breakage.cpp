@@ -60,43 +60,46 @@ RigidState BreakageEffect::state(const Simulation& sim, std::size_t i) const {
   return {p.position(i), p.axis(i), p.omega(i), gravity_, p.radius[i], p.half[i], density_[p.material[i]]};
 }
 
-void BreakageEffect::indexWallContacts(const Simulation& sim) {
-  const auto& rec = sim.wallContactRecord();
-  wall_start_.assign(sim.particles().size() + 1, 0);
-  for (const WallContact& w : rec) ++wall_start_[w.particle + 1];
-  for (std::size_t i = 0; i + 1 < wall_start_.size(); ++i) wall_start_[i + 1] += wall_start_[i];
-  wall_order_.resize(rec.size());
-  fill_.assign(wall_start_.begin(), wall_start_.end() - 1);
-  for (std::uint32_t k = 0; k < rec.size(); ++k) wall_order_[fill_[rec[k].particle]++] = k;
-}
-
-void BreakageEffect::contactsOf(const Simulation& sim, std::size_t i, std::vector<AxialContact>& out, bool indexed) const {
-  out.clear();
+void BreakageEffect::gatherContacts(const Simulation& sim, ContactsByParticle& out) {
+  // One pass over the pair list in order (sequential memory, unlike each particle's incidence
+  // list) counts the touching slots per particle, a second fills them in.
+  const Particles& p = sim.particles();
   const NeighborList& nl = sim.neighbors();
-  if (nl.contacts_.size() == 18 * nl.pairs())
-    for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
-      const std::uint32_t code = nl.incidence_[e], k = code >> 1;
+  const std::size_t n = p.size(), P = nl.pairs();
+  const bool pairs = nl.contacts_.size() == 18 * P;
+  const auto& walls = sim.wallContactRecord();
+  out.start.assign(n + 1, 0);
+  static constexpr std::uint8_t kSlots[8] = {0, 1, 1, 2, 1, 2, 2, 3};  // bits set in a 3-bit mask
+  if (pairs)
+    for (std::size_t k = 0; k < P; ++k)
+      if (const std::uint8_t on = nl.touching_[k]) {
+        out.start[nl.first_[k] + 1] += kSlots[on & 7];
+        out.start[nl.second_[k] + 1] += kSlots[on & 7];
+      }
+  for (const WallContact& w : walls) ++out.start[w.particle + 1];
+  for (std::size_t i = 0; i < n; ++i) out.start[i + 1] += out.start[i];
+  out.contacts.resize(out.start[n]);
+  out.fill.assign(out.start.begin(), out.start.end() - 1);
+  if (pairs)
+    for (std::size_t k = 0; k < P; ++k) {
       const std::uint8_t on = nl.touching_[k];
       if (!on) continue;
-      const double sign = (code & 1) ? -1.0 : 1.0;  // recorded: the force on the pair's first particle
       for (int slot = 0; slot < 3; ++slot) {
         if (!(on & (1 << slot))) continue;
         const double* r = &nl.contacts_[18 * k + 6 * slot];
-        out.push_back({{r[0], r[1], r[2]}, {sign * r[3], sign * r[4], sign * r[5]}});
+        const Vec3 point{r[0], r[1], r[2]}, force{r[3], r[4], r[5]};  // force on the first particle
+        out.contacts[out.fill[nl.first_[k]]++] = {point, force};
+        out.contacts[out.fill[nl.second_[k]]++] = {point, -1.0 * force};
       }
     }
-  const auto& rec = sim.wallContactRecord();
-  if (indexed) {
-    for (std::uint32_t e = wall_start_[i]; e < wall_start_[i + 1]; ++e) out.push_back({rec[wall_order_[e]].point, rec[wall_order_[e]].force});
-  } else {
-    for (const WallContact& w : rec)
-      if (w.particle == i) out.push_back({w.point, w.force});
-  }
+  for (const WallContact& w : walls) out.contacts[out.fill[w.particle]++] = {w.point, w.force};
 }
 
 std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t i, bool minus_side) const {
-  std::vector<AxialContact> c;
-  contactsOf(sim, i, c, false);
+  ContactsByParticle all;  // gathered afresh: this is a diagnostic, not the per-step path
+  gatherContacts(sim, all);
+  const auto mine = all.of(i);
+  std::vector<AxialContact> c(mine.begin(), mine.end());
   const Particles& p = sim.particles();
   return internalLoads(state(sim, i), c, breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i)), minus_side);
 }
@@ -104,7 +107,7 @@ std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t 
 void BreakageEffect::afterForces(Simulation& sim) {
   if (!sim.breakageOn()) return;
   if (enabled_time_ < 0) enabled_time_ = sim.time();
-  indexWallContacts(sim);
+  gatherContacts(sim, by_particle_);
   Particles& p = sim.particles();
   const std::size_t n = p.size();
   using Decision = Break;
@@ -117,14 +120,13 @@ void BreakageEffect::afterForces(Simulation& sim) {
     std::vector<double> s;
     std::vector<PlaneLoad> L, M;
     std::vector<std::pair<double, std::uint32_t>> scratch;
-    std::vector<AxialContact> mine_c;
 #pragma omp for schedule(dynamic, 64) reduction(+ : planes, swept) nowait
     for (std::size_t i = 0; i < n; ++i) {
       const int mat = p.material[i];
       if (!(tensile_[mat] > 0)) continue;
       breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i), s);
       if (s.empty()) continue;
-      contactsOf(sim, i, mine_c, true);
+      const std::span<const AxialContact> mine_c = by_particle_.of(i);
       const RigidState st = state(sim, i);
       if (opt_.check_both_sides) {
         L.resize(s.size());

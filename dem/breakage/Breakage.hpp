@@ -6,6 +6,7 @@
 #pragma once
 #include <nlohmann/json.hpp>
 
+#include <span>
 #include <vector>
 
 #include "dem/breakage/InternalLoads.hpp"
@@ -55,10 +56,14 @@ class BreakageEffect final : public StepHook {
   void applyBreaks(Simulation& sim, std::vector<Break> breaks);
 
  private:
-  // The contacts on particle i from the last force computation: its touching pair slots (by
-  // the neighbour list's incidence) and its wall contacts (indexed: by indexWallContacts).
-  void contactsOf(const Simulation& sim, std::size_t i, std::vector<AxialContact>& out, bool indexed) const;
-  void indexWallContacts(const Simulation& sim);
+  // The contacts on every particle from the last force computation (touching pair slots and
+  // wall contacts): contacts[start[i] .. start[i+1]).
+  struct ContactsByParticle {
+    std::vector<std::uint32_t> start, fill;
+    std::vector<AxialContact> contacts;
+    std::span<const AxialContact> of(std::size_t i) const { return {contacts.data() + start[i], start[i + 1] - start[i]}; }
+  };
+  static void gatherContacts(const Simulation& sim, ContactsByParticle& out);
   RigidState state(const Simulation& sim, std::size_t i) const;
   double spacingOf(const Particles& p, std::size_t i) const;  // plane spacing, m
   void split(Simulation& sim, const Break& b, long long id1, long long id2);
@@ -66,7 +71,7 @@ class BreakageEffect final : public StepHook {
   BreakageOptions opt_;
   Vec3 gravity_;
   std::vector<double> tensile_, shear_, density_;  // per material
-  std::vector<std::uint32_t> wall_start_, wall_order_, fill_;  // wall contacts of particle k: record[wall_order_[wall_start_[k] ..]]
+  ContactsByParticle by_particle_;  // reused each step
   std::vector<BreakEvent> events_;
   double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;
   long long next_id_ = 0, planes_evaluated_ = 0, planes_swept_ = 0, particle_steps_ = 0;
