@@ -1,6 +1,8 @@
 // See NeighborList.hpp.
 #include "dem/neighbor/NeighborList.hpp"
 
+#include "dem/math/Capacity.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -230,10 +232,9 @@ void NeighborList::derive(const Particles& p, const MaterialTable* mt) {
   }
 }
 
-double NeighborList::bytesPerParticle(std::size_t n) const {
-  if (n == 0) return 0;
-  const double per_pair = 2 * 4 + 2 * 8 + slots_ * 3 * 8 + 9 * 8 + 1 + 2 * 4 + sizeof(ContactConstants);
-  return (per_pair * pairs() + (n + 1) * 4.0 + 6 * 8.0 * n) / n;
+std::size_t NeighborList::bytes() const {
+  return capacityBytes(first_, second_, xi_, force_, torque_first_, torque_second_, touching_, offset_, constants_, contacts_,
+                       start_, incidence_, first_start_, ends_, first_id_, second_id_);
 }
 
 }  // namespace needle::dem

@@ -43,8 +43,8 @@ class NeighborList {
   // Pairs are sorted by their first particle: those of particle k are [first_start_[k], first_start_[k+1]).
   std::vector<std::uint32_t> first_start_;
 
-  // Bytes per particle of everything the list stores (for the memory budget).
-  double bytesPerParticle(std::size_t particles) const;
+  // Bytes the list holds: pairs with their contact histories, per-particle ranges, build state.
+  std::size_t bytes() const;
 
   // A pair key made of the two particle ids (smaller first).
   static std::uint64_t key(long long a, long long b);

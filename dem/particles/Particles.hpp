@@ -7,6 +7,7 @@
 
 #include "dem/checkpoint/Archive.hpp"
 #include "dem/math/Vec3.hpp"
+#include "dem/math/Capacity.hpp"
 
 namespace needle::dem {
 
@@ -36,6 +37,11 @@ struct Particles {
   std::vector<std::int32_t> generation;
 
   std::size_t size() const { return x.size(); }
+  std::size_t bytes() const {
+    return capacityBytes(x, y, z, qw, qx, qy, qz, ax, ay, az, vx, vy, vz, Lx, Ly, Lz, wx, wy, wz, fx, fy, fz, tx, ty, tz, radius,
+                         length, half, mass, inertia_axial, inertia_transverse, inv_axial, inv_transverse, id, material,
+                         parent_id, generation);
+  }
   // Appends a particle at rest; returns its index.
   std::size_t add(long long id, int material, double radius, double length, double density, const Vec3& centre,
                   const Quat& orientation);

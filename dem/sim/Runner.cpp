@@ -429,6 +429,18 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
     tim.attribute(name, v);
   tim.attribute("neighbor_builds", static_cast<long long>(sim.neighbors().builds()));
   tim.attribute("threads", static_cast<long long>(omp_get_max_threads()));
+  // Memory held at the end of the run (vector capacities), so the per-particle cost including
+  // contacts can be read off any run (issue 3: <= 1 KiB per particle).
+  std::size_t wall_bytes = 0;
+  for (const auto& wl : sim.walls()) wall_bytes += wl->bytes();
+  const std::size_t n_end = std::max<std::size_t>(sim.particles().size(), 1);
+  const double per_particle = static_cast<double>(sim.particles().bytes() + sim.neighbors().bytes() + wall_bytes) / n_end;
+  auto mem = w.group("memory");
+  mem.attribute("particles_bytes", static_cast<long long>(sim.particles().bytes()));
+  mem.attribute("neighbor_list_bytes", static_cast<long long>(sim.neighbors().bytes()));
+  mem.attribute("walls_bytes", static_cast<long long>(wall_bytes));
+  mem.attribute("pairs", static_cast<long long>(sim.neighbors().pairs()));
+  mem.attribute("bytes_per_particle", per_particle);
   w.group("scene").text("json", Provenance::canonical(scene.json));
   provenance.write(w.group("provenance"));
   w.root().attribute("time_step", sim.dt());
@@ -446,6 +458,9 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
                "{:.3g} s ({:.0f} %), body forces {:.3g} s, breakage {:.3g} s, output {:.3g} s",
                T.pair, 100 * T.pair / tt, T.neighbor, 100 * T.neighbor / tt, sim.neighbors().builds(), T.walls,
                100 * T.walls / tt, T.integrate, 100 * T.integrate / tt, T.body, T.breakage, T.output);
+  spdlog::info("memory: {:.0f} bytes per particle (particles {:.0f}, neighbour list {:.0f} with {:.2f} pairs per particle, walls {:.0f})",
+               per_particle, sim.particles().bytes() / double(n_end), sim.neighbors().bytes() / double(n_end),
+               sim.neighbors().pairs() / double(n_end), wall_bytes / double(n_end));
   summary.steps = sim.step();
   summary.time = sim.time();
   summary.dem_h5 = out / "dem.h5";

@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "dem/walls/Stl.hpp"
+#include "dem/math/Capacity.hpp"
 #include "dem/walls/Wall.hpp"
 
 namespace needle::dem {
@@ -25,6 +26,7 @@ class MeshWall final : public Wall {
   void clearHistory(std::size_t particle) override;
   // Blocked within R of a face, or inside a closed mesh (a blade) by the parity of a ray.
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
+  std::size_t bytes() const override { return capacityBytes(tris_, cell_start_, cell_tris_, history_); }
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
   void setRotation(double omega) override { omega_ = omega; }

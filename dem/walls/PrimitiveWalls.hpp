@@ -2,6 +2,7 @@
 // cylinder. For a spherocylinder the deepest point against either is at an end of its core
 // segment, so each end is a contact of its own: exact, with up to two contacts per particle.
 #pragma once
+#include "dem/math/Capacity.hpp"
 #include "dem/walls/Wall.hpp"
 
 namespace needle::dem {
@@ -21,6 +22,7 @@ class PlaneWall final : public Wall {
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override;
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
+  std::size_t bytes() const override { return capacityBytes(xi_, offset_, touching_); }
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
   void setVelocity(const Vec3& v) override { motion_ = {v, {}, false, 0, 0}; }
@@ -65,6 +67,7 @@ class CylinderWall final : public Wall {
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override;
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
+  std::size_t bytes() const override { return capacityBytes(xi_, offset_, touching_); }
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
 

@@ -75,6 +75,8 @@ class Wall {
   // overlap the wall (by more than kTouching of its radius: resting on it is allowed) or lie
   // behind it: insertion places particles only where no wall blocks them.
   virtual bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const = 0;
+  // Bytes held: per-particle histories, and a mesh's triangles and bins.
+  virtual std::size_t bytes() const = 0;
   // Serialises the motion state and histories (checkpoints).
   virtual void save(std::vector<double>& out) const = 0;
   virtual void load(const double*& in) = 0;

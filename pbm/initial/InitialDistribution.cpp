@@ -78,7 +78,7 @@ InitialDistribution table(const JsonInput& j, const SizeGrid& g, const std::stri
 }
 
 InitialDistribution hdf5Histogram(const JsonInput& j, const SizeGrid& g, const std::string& base) {
-  j.allowOnly({"form", "file", "dataset", "row", "edges_dataset"});
+  j.allowOnly({"form", "file", "dataset", "row", "edges_dataset", "work_dataset"});
   std::filesystem::path file = j.at("file").string();
   if (file.is_relative()) file = std::filesystem::path(base) / file;
   const std::string dataset = j.at("dataset").string();
@@ -86,11 +86,12 @@ InitialDistribution hdf5Histogram(const JsonInput& j, const SizeGrid& g, const s
   const auto shape = r.shape(dataset);
   const auto values = r.doubles(dataset);
   std::vector<double> counts;
+  long row = 0;
   if (shape.size() == 1) {
     if (j.has("row")) j.at("row").fail("the dataset " + dataset + " is 1-D; leave \"row\" out");
     counts = values;
   } else if (shape.size() == 2) {
-    long row = j.has("row") ? j.at("row").integer() : 0;
+    row = j.has("row") ? j.at("row").integer() : 0;
     const long rows = static_cast<long>(shape[0]);
     if (row < 0) row += rows;  // -1: the last row
     if (row < 0 || row >= rows)
@@ -112,6 +113,16 @@ InitialDistribution hdf5Histogram(const JsonInput& j, const SizeGrid& g, const s
   InitialDistribution d;
   d.form = "hdf5_histogram";
   d.N = checkedCounts(j.at("dataset"), counts, g);
+  // A DEM's histograms carry the work at each output (/histograms/work): continuing from one
+  // starts the PBM at that W.
+  if (auto w = j.find("work_dataset")) {
+    const auto work = r.doubles(w->string());
+    if (work.size() != (shape.size() == 2 ? shape[0] : 1))
+      w->fail(file.string() + ": " + w->string() + " needs one value per row of " + dataset + ", has " + std::to_string(work.size()));
+    d.work = work[static_cast<std::size_t>(row)];
+    if (!std::isfinite(*d.work) || *d.work < 0)
+      w->fail(file.string() + ": " + w->string() + " row " + std::to_string(row) + " is " + std::to_string(*d.work) + ", expected W >= 0");
+  }
   d.input_files.push_back(file.string());
   return d;
 }

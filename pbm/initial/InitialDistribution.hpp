@@ -3,6 +3,7 @@
 // histogram read from an HDF5 file (a row of a DEM or PBM output).
 #pragma once
 #include <string>
+#include <optional>
 #include <vector>
 
 #include "common/json/JsonInput.hpp"
@@ -15,6 +16,7 @@ struct InitialDistribution {
   double outside_grid = 0;        // share of a continuous form that falls outside the grid
   std::string form;
   std::vector<std::string> input_files;  // HDF5 files read (for provenance)
+  std::optional<double> work;     // the dimensionless work at the histogram read (work_dataset)
 };
 
 // `base` is the folder relative paths in the JSON are taken from (the run file's folder).

@@ -55,6 +55,7 @@ class WorkPowerExpRate final : public RateLaw {
     for (std::size_t i = 0; i < s_.size(); ++i) S[i] = k * s_[i];
   }
   bool dependsOnWork() const override { return p_ != 0; }
+  bool finiteAtZeroWork() const override { return p_ >= 0; }
   std::string form() const override { return "work_power_exp"; }
 
  private:
@@ -103,7 +104,6 @@ std::unique_ptr<RateLaw> makeWorkPowerExp(const JsonInput& j, const SizeGrid& g)
     per->fail("work_power_exp is per unit dimensionless work by definition; use \"work\" or leave it out");
   const double A = j.at("A").nonNegative();
   const double p = j.at("p").number();
-  if (p < 0) j.at("p").fail("must be >= 0 (S would be infinite at W = 0)");
   const double c = j.at("c").number();
   if (!std::isfinite(A * std::exp(c * g.pivots.back())))
     j.at("c").fail("exp(c x) overflows at the largest pivot " + std::to_string(g.pivots.back()));

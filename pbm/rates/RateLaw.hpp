@@ -23,6 +23,9 @@ class RateLaw {
   virtual void evaluate(double W, std::span<double> S) const = 0;
   virtual bool dependsOnWork() const = 0;
   virtual double maxWork() const { return std::numeric_limits<double>::infinity(); }
+  // False where S grows without bound as W -> 0 (a negative power of W, as DEM fits can give):
+  // a run must then start at W0 > 0.
+  virtual bool finiteAtZeroWork() const { return true; }
   virtual std::string form() const = 0;
 
  private:

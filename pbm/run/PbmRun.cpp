@@ -72,7 +72,12 @@ RunConfig RunConfig::fromJson(nlohmann::json json, const std::string& name, cons
   r.allowOnly({"description", "notes", "grid", "initial", "operating", "output", "solver", "fragments_below_grid"});
   c.grid = SizeGrid::fromJson(r.at("grid"));
   c.initial = makeInitialDistribution(r.at("initial"), c.grid, folder.string());
-  if (auto op = r.find("operating")) c.work = WorkRate::fromJson(*op);
+  if (auto op = r.find("operating")) {
+    c.work = WorkRate::fromJson(*op);
+    if (c.initial.work && !op->has("work_at_start")) c.work->work_at_start = *c.initial.work;
+  } else if (c.initial.work) {
+    r.at("initial").at("work_dataset").fail("the work at the start needs \"operating\" to continue it");
+  }
   const JsonInput out = r.at("output");
   out.allowOnly({"times", "lognormal_fit_times"});
   c.times = readTimes(out.at("times"));
@@ -103,6 +108,9 @@ BreakageModel buildModel(const RunConfig& run, const KernelsFile& kernels) {
     r.fail("the kernels' rate depends on dimensionless work: the run needs \"operating\": "
            "{\"omega_rad_s\" or \"omega_rpm\", \"sigma_lid_over_sigma_y\"}");
   const WorkRate w = run.work.value_or(WorkRate{});
+  if (!k.rate->finiteAtZeroWork() && !(w.work(0) > 0))
+    r.fail("the kernels' rate (" + kernels.path.string() + ", /rate) is infinite at W = 0 (a negative power of W): "
+           "the run needs \"operating\": {\"work_at_start\": W0 > 0}, the work already done when the run starts");
   if (run.work && w.work(run.times.back()) > k.rate->maxWork())
     r.at("output").at("times").fail("the run reaches W = " + std::to_string(w.work(run.times.back())) +
                                     " but the rate table ends at W = " + std::to_string(k.rate->maxWork()) +

@@ -115,4 +115,8 @@ TEST_CASE("needle-pbm refuses bad input clearly and writes nothing", "[pbm][cli]
                 {"paper-2019.json", "/size_variable", "aspect_ratio"});
   expectRefused("no-operating", "", replaced(kRun, R"("operating": {"omega_rpm": 45, "sigma_lid_over_sigma_y": 4.38e-4},)", ""),
                 {"run.json", "dimensionless work", "operating"});
+  expectRefused("negative-power-from-zero-work",
+                R"({"size_variable": "aspect_ratio", "rate": {"form": "work_power_exp", "A": 5.2, "p": -0.31, "c": -0.035},
+                    "daughters": {"form": "gaussian", "mean": 0.5, "sd": 0.16}})",
+                kRun, {"run.json", "infinite at W = 0", "work_at_start"});
 }
