@@ -69,10 +69,11 @@ def run(build, scene_path, scene, kind, revolutions, threads, work):
         k = list(ph["name"][:]).index(b"measure") if isinstance(ph["name"][0], bytes) else list(ph["name"][:]).index("measure")
         t = f["timings"].attrs
         events = len(f["events/time"]) if "events" in f else 0
+        swept = float(f["events"].attrs["planes_swept"] / f["events"].attrs["planes_evaluated"]) if "events" in f else 0.0
         return {"kind": kind, "steps": int(ph["steps"][k]), "wall": float(ph["wall_seconds"][k]),
                 "psps": float(ph["particle_steps_per_second"][k]), "breakage_s": float(t["breakage"]),
                 "pair_s": float(t["pair"]), "events": events,
-                "n_end": int(f["series/n_particles"][-1]), "command": " ".join(cmd)}
+                "n_end": int(f["series/n_particles"][-1]), "swept": swept, "command": " ".join(cmd)}
 
 
 def main():
@@ -102,13 +103,18 @@ def main():
              f"Planes per particle and step (unbreakable run): {planes:.3g}; share whose loads were formed "
              f"(the rest ruled out by the per-particle bound): {swept:.3g}",
              "",
-             "| run | steps | wall s | particle-steps/s | cost per particle-step / off | breakage timer s | events | particles at end |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| run | steps | wall s | particle-steps/s | cost per particle-step / off | breakage timer s | "
+             "breakage timer / rest of the phase | planes swept | events | particles at end |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['kind']} | {r['steps']} | {r['wall']:.2f} | {r['psps']:.3g} | {off['psps'] / r['psps']:.3f} | "
-                     f"{r['breakage_s']:.2f} | {r['events']} | {r['n_end']} |")
+                     f"{r['breakage_s']:.2f} | {r['breakage_s'] / (r['wall'] - r['breakage_s']):.3f} | {r['swept']:.3f} | "
+                     f"{r['events']} | {r['n_end']} |")
     lines += ["", "`off`: breakage not named. `unbreakable`: named, strength 1e30 Pa (same trajectory as off; the "
-              "difference is the bookkeeping: contact recording, internal loads, break test). `on`: as shipped.", ""]
+              "difference is the bookkeeping: contact recording, internal loads, break test). `on`: as shipped.",
+              "The host's speed drifts by 15-30 % between runs, so the ratio of the breakage timer to the rest of the "
+              "same run's phase is the steadier measure of the bookkeeping's cost. `planes swept`: the share of the "
+              "planes whose loads were formed; the rest were ruled out by the per-particle stress bound.", ""]
     text = "\n".join(lines)
     print(text)
     os.makedirs(os.path.dirname(a.out), exist_ok=True)

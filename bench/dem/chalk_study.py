@@ -12,9 +12,12 @@ Put next to the paper: load about 1025 N near 70 mm, the distribution's mode at 
 
 Needs python3-h5py. Usage (from the repository root, built):
   /usr/bin/python3 bench/dem/chalk_study.py --build build [--seeds 5] [--spacings 4,2,1,0.5,0]
-      [--out bench/results/dem-chalk-compression.md]
+      [--jobs 2] [--out bench/results/dem-chalk-compression.md]
+Each run uses one thread; --jobs runs that many at once (the wall times then include sharing
+the machine, equally for every spacing).
 """
 import argparse
+import concurrent.futures
 import copy
 import datetime
 import json
@@ -78,6 +81,7 @@ def main():
     ap.add_argument("--scene", default="data/scenes/chalk-compression.json")
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--spacings", default="4,2,1,0.5,0", help="plane spacings in radii; 0: unbreakable")
+    ap.add_argument("--jobs", type=int, default=1, help="runs at once (one thread each)")
     ap.add_argument("--out", default="bench/results/dem-chalk-compression.md")
     a = ap.parse_args()
     scene = json.load(open(a.scene))
@@ -85,16 +89,19 @@ def main():
     names = {4.0: "2D", 2.0: "D", 1.0: "R", 0.5: "R/2", 0.0: "unbreakable"}
     results = {}
     with tempfile.TemporaryDirectory() as work:
-        for sp in spacings:
-            results[sp] = [run_one(a.build, scene, sp, seed, work) for seed in range(1, a.seeds + 1)]
-            print(f"spacing {names.get(sp, sp)} done", file=sys.stderr)
+        with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
+            futures = {(sp, seed): pool.submit(run_one, a.build, scene, sp, seed, work)
+                       for sp in spacings for seed in range(1, a.seeds + 1)}
+            for sp in spacings:
+                results[sp] = [futures[(sp, seed)].result() for seed in range(1, a.seeds + 1)]
+                print(f"spacing {names.get(sp, sp)} done", file=sys.stderr)
     finest = min(sp for sp in spacings if sp > 0)
     mean_hist = {sp: np.mean([r["hist"] for r in rs], axis=0) for sp, rs in results.items()}
 
     L = [f"# Uni-axial compression of chalk sticks (paper section 3.3, Figs. 5-7)", "",
-         f"{datetime.date.today()}, {platform.node()}, {os.cpu_count()} cores, serial runs. Scene `{a.scene}` "
+         f"{datetime.date.today()}, {platform.node()}, {os.cpu_count()} cores, one thread per run, {a.jobs} run(s) at once. Scene `{a.scene}` "
          f"(300 sticks L = 80 mm, D = 10 mm, 0.2 m cylinder, lid at 0.05 m/s after first contact), seeds 1-{a.seeds}.",
-         f"Command: `/usr/bin/python3 bench/dem/chalk_study.py --build {a.build} --seeds {a.seeds} --spacings {a.spacings}`",
+         f"Command: `/usr/bin/python3 bench/dem/chalk_study.py --build {a.build} --seeds {a.seeds} --spacings {a.spacings} --jobs {a.jobs}`",
          "", "## Lid load against displacement (N, mean ± sd over the seeds)", "",
          "| spacing | " + " | ".join(f"{1000 * d:.0f} mm" for d in DISPLACEMENTS) + " |",
          "|---|" + "---|" * len(DISPLACEMENTS)]

@@ -159,18 +159,25 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
   StrongestPlane best;
   const SideFrame f = sideFrame(st, contacts, false);
   const Vec3& a = f.a;
-  // A bound on the loads at any plane, from terms of the balance below: |F_int| ≤ m|u| +
-  // m(h+R)|w| + Σ|F_c|, |M_int| ≤ J|α| + max(Ia, J)|p2| + m L(|a×u| + h|a×w|) + (L+R) Σ|F_c|
-  // (J, Ia of the largest piece; every contact point lies within L+R of a plane centre). Most
-  // particles in a bed are far from breaking and end here, before any plane is visited.
-  {
-    const double R = st.radius, h = st.half, L = 2 * (h + R);
-    double F_sum = 0;
-    for (const auto& c : contacts) F_sum += norm(c.force);
+  // A bound on the loads at any plane from the terms of the balance below. The loads are those
+  // of either piece, so |F_int| and |M_int| are at most the mean of the two pieces' bounds:
+  //   |F_int| ≤ ½ [m|u| + m(h+R)|w| + Σ|F_c|]
+  //   |M_int| ≤ J|α| + max(Ia, J)|p2| + ½ m L (|a×u| + h|a×w|) + ½ Σ|F_c| (d_c + R)
+  // (J, Ia of the largest piece, which bounds each piece; d_c the largest axial distance of
+  // contact c from any plane). Most particles in a bed are far from breaking and end here,
+  // before any plane is visited.
+  if (!planes.empty()) {
+    const double R = st.radius, h = st.half, L = 2 * (h + R), s_lo = planes.front(), s_hi = planes.back();
+    double F_sum = 0, lever_sum = 0;
+    for (const auto& c : contacts) {
+      const double fc = norm(c.force), z = dot(c.point - st.centre, st.axis);
+      F_sum += fc;
+      lever_sum += fc * (std::max(std::abs(z - s_lo), std::abs(z - s_hi)) + R);
+    }
     const Piece big = pieceBeyond(R, h, st.density, -h);
-    const double Fb = f.mass * norm(f.u) + f.mass * (h + R) * norm(f.w) + F_sum;
+    const double Fb = 0.5 * (f.mass * norm(f.u) + f.mass * (h + R) * norm(f.w) + F_sum);
     const double Mb = big.I_plane * norm(f.alpha) + std::max(big.I_axial, big.I_plane) * norm(f.p2) +
-                      f.mass * L * (norm(f.au) + h * norm(f.aw)) + (L + R) * F_sum;
+                      0.5 * f.mass * L * (norm(f.au) + h * norm(f.aw)) + 0.5 * lever_sum;
     if (Fb * sec.per_area + Mb * sec.bending <= tensile && Fb * sec.shear + Mb * sec.torsion <= shear) {
       best.bounded = true;
       return best;
