@@ -22,6 +22,17 @@ import h5py
 import numpy as np
 
 
+def run_rss(cmd, cwd=None, env=None):
+    """Runs cmd to the end; returns its peak resident memory in bytes (of the process started:
+    for mpirun that is the launcher, so only serial runs are reported)."""
+    proc = subprocess.Popen(cmd, cwd=cwd, env=env)
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode != 0:
+        raise subprocess.CalledProcessError(proc.returncode, cmd)
+    return usage.ru_maxrss * 1024  # Linux reports KiB
+
+
 def liggghts(workdir, n, procs, nsettle, ntimed):
     tag = f"N{n}_np{procs}"
     cmd = ["liggghts", "-in", "in.bench", "-var", "data", f"runs/init_N{n}.data", "-var", "out", f"runs/{tag}",
@@ -29,14 +40,14 @@ def liggghts(workdir, n, procs, nsettle, ntimed):
            "-log", f"log.{tag}", "-screen", "none"]
     if procs > 1:
         cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(procs)] + cmd
-    subprocess.run(cmd, cwd=workdir, check=True)
+    rss = run_rss(cmd, cwd=workdir)
     log = open(os.path.join(workdir, f"log.{tag}")).read()
     loops = [float(x) for x in re.findall(r"Loop time of ([0-9.eE+-]+) on", log)]
     # The log echoes the print command before its output: take the line with numbers.
     settled = re.findall(r"SETTLED step=\d+ ke_trans=\S+ ke_rot=\S+ zmax=(\S+) zmean=(\S+) Zpp=(\S+) pairs=(\S+)", log)[-1]
     # loops: settle, run 0, timed, run 0
     return {"settle_s": loops[0], "timed_s": loops[2], "zmean": float(settled[1]), "Z": float(settled[2]),
-            "command": " ".join(cmd)}
+            "rss": rss, "command": " ".join(cmd)}
 
 
 def needle_scene(shared_runs, n, out, nsettle, ntimed, aspect=None):
@@ -79,7 +90,7 @@ def needle_scene(shared_runs, n, out, nsettle, ntimed, aspect=None):
 
 def needle(build, scene_file, out, threads):
     cmd = [os.path.join(build, "dem", "needle-dem"), "run", scene_file, "--out", out, "--threads", str(threads), "--no-frames", "-q"]
-    subprocess.run(cmd, check=True, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
+    rss = run_rss(cmd, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
     with h5py.File(os.path.join(out, "dem.h5")) as f:
         ph = f["phases"]
         settled = f["snapshots/snapshot_%09d/position" % int(ph["steps"][0])][...]
@@ -88,7 +99,8 @@ def needle(build, scene_file, out, threads):
         n = settled.shape[0]
         return {"settle_s": float(ph["wall_seconds"][0]), "timed_s": float(ph["wall_seconds"][1]),
                 "zmean": float(settled[:, 2].mean()), "Z": 2.0 * float(f["series/n_contacts"][k]) / n,
-                "command": " ".join(cmd)}
+                "rss": rss, "held_per_particle": float(f["memory"].attrs["bytes_per_particle"]),
+                "pairs_per_particle": float(f["memory"].attrs["pairs"]) / n, "command": " ".join(cmd)}
 
 
 def main():
@@ -145,12 +157,23 @@ def main():
         for n, p, lig, ours, rl, ro in rows:
             f.write(f"| {n} | {p} | {rl:.3e} | {ro:.3e} | **{ro / rl:.2f}** | {lig['zmean'] * 1e3:.4f} mm, {ours['zmean'] * 1e3:.4f} mm "
                     f"({100 * (ours['zmean'] / lig['zmean'] - 1):+.2f} %) | {lig['Z']:.3f}, {ours['Z']:.3f} ({100 * (ours['Z'] / lig['Z'] - 1):+.1f} %) |\n")
+        serial = [(n, lig, ours) for n, p, lig, ours, _, _ in rows if p == 1]
+        if serial:
+            f.write("\n## Memory (serial runs)\n\n| N | LIGGGHTS peak RSS | needle-dem peak RSS | needle-dem held per particle "
+                    "(particles + neighbour list + wall histories, /memory) | pairs in the list per particle |\n|---|---|---|---|---|\n")
+            for n, lig, ours in serial:
+                f.write(f"| {n} | {lig['rss'] / 2**20:.1f} MiB | {ours['rss'] / 2**20:.1f} MiB | {ours['held_per_particle']:.0f} B | "
+                        f"{ours['pairs_per_particle']:.2f} |\n")
+            if len(serial) > 1:
+                (n0, l0, o0), (n1, l1, o1) = serial[0], serial[-1]
+                f.write(f"\nPeak RSS per added particle between N = {n0} and {n1}: LIGGGHTS "
+                        f"{(l1['rss'] - l0['rss']) / (n1 - n0):.0f} B, needle-dem {(o1['rss'] - o0['rss']) / (n1 - n0):.0f} B.\n")
         if needle_rows:
             f.write(f"\n## Needles: the same N = {args.needles} as AR 10 spherocylinders (random insertion in a box 10x taller, "
-                    "settled, then timed), one thread\n\n| aspect ratio | p-steps/s | cost per particle-step relative to spheres | Z |\n|---|---|---|---|\n")
+                    "settled, then timed), one thread, needle-dem's default skins\n\n| aspect ratio | p-steps/s | cost per particle-step relative to spheres | Z | held per particle | pairs per particle |\n|---|---|---|---|---|---|\n")
             base = needle_rows[0][2]
             for aspect, r, rate in needle_rows:
-                f.write(f"| {aspect} | {rate:.3e} | {base / rate:.2f} | {r['Z']:.2f} |\n")
+                f.write(f"| {aspect} | {rate:.3e} | {base / rate:.2f} | {r['Z']:.2f} | {r['held_per_particle']:.0f} B | {r['pairs_per_particle']:.2f} |\n")
         f.write("\nCommands, as run:\n\n")
         for n, p, lig, ours, _, _ in rows:
             f.write(f"    {lig['command']}\n    {ours['command']}\n")

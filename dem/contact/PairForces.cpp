@@ -217,6 +217,12 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
   if (!runParallel(n)) {
     touching = runFlags<true>(*this, p, nl, mt, dt, sums.data());
   } else {
+    const std::size_t P3 = 3 * nl.pairs();  // per-pair results, summed per particle by accumulate()
+    if (nl.force_.size() != P3) {
+      nl.force_.resize(P3);
+      nl.torque_first_.resize(P3);
+      nl.torque_second_.resize(P3);
+    }
     touching = runFlags<false>(*this, p, nl, mt, dt, sums.data());
     accumulate(p, nl, sums.data());
   }

@@ -211,9 +211,8 @@ void NeighborList::derive(const Particles& p, const MaterialTable* mt) {
       constants_[k] = contactConstants(mt->pair(p.material[i], p.material[j]), p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
                                        p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]));
   }
-  force_.assign(3 * P, 0.0);
-  torque_first_.assign(3 * P, 0.0);
-  torque_second_.assign(3 * P, 0.0);
+  // force_ and the torques are sized by the pair kernel, and only when it runs on several
+  // threads (one thread sums straight into the particles).
   first_start_.assign(n + 1, 0);
   for (std::size_t k = 0; k < P; ++k) ++first_start_[first_[k] + 1];
   for (std::size_t i = 0; i < n; ++i) first_start_[i + 1] += first_start_[i];
