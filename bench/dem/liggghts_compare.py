@@ -52,7 +52,17 @@ def liggghts(workdir, n, procs, nsettle, ntimed):
 
 def needle_scene(shared_runs, n, out, nsettle, ntimed, aspect=None):
     meta = json.load(open(os.path.join(shared_runs, f"scene_N{n}.json")))
-    box, mat = meta["box"], meta["material"]
+    box, mat = dict(meta["box"]), meta["material"]
+    r = mat["radius"]
+    if aspect is not None:
+        # The needle-cost beds: N particles of the same radius and material, as spheres (AR 1) or
+        # AR 10 needles, in one wider box (3 x 3 of the shared bed's footprint: a 20 mm needle
+        # does not fit the 20 mm box lying down) and poured from a region 10 % full of solid,
+        # so both settle into a bed within the settling steps.
+        box["xhi"], box["yhi"] = 3 * box["xhi"], 3 * box["yhi"]
+        volume = n * (4.0 / 3.0 * np.pi * r**3 + np.pi * r**2 * 2 * r * (aspect - 1))
+        region_h = volume / (0.1 * (box["xhi"] - 2 * r) * (box["yhi"] - 2 * r)) + 2 * r * aspect
+        box["zhi"] = region_h + 2 * r
     walls = []
     for axis, (lo, hi) in enumerate([(box["xlo"], box["xhi"]), (box["ylo"], box["yhi"]), (box["zlo"], box["zhi"])]):
         for side, pos in ((1, lo), (-1, hi)):
@@ -63,13 +73,10 @@ def needle_scene(shared_runs, n, out, nsettle, ntimed, aspect=None):
     if aspect is None:
         particles = [{"material": "glass", "csv": os.path.abspath(os.path.join(shared_runs, f"init_N{n}.csv"))}]
     else:
-        # The same number of needles of the same radius, inserted at random in a taller box.
-        particles = [{"material": "glass", "count": n, "radius": mat["radius"], "aspect_ratio": aspect,
-                      "region": {"box": {"min": [box["xlo"], box["ylo"], box["zlo"]],
-                                         "max": [box["xhi"], box["yhi"], box["zhi"] * aspect]}}}]
-        for w in walls:
-            if w["name"] == "z1":
-                w["point"][2] = box["zhi"] * aspect
+        # The region keeps a radius off the walls: insertion places no particle overlapping one.
+        particles = [{"material": "glass", "count": n, "radius": r, "aspect_ratio": aspect,
+                      "region": {"box": {"min": [box["xlo"] + r, box["ylo"] + r, box["zlo"] + r],
+                                         "max": [box["xhi"] - r, box["yhi"] - r, box["zhi"] - r]}}}]
     return {
         "description": f"The shared LIGGGHTS sphere bed, N = {n}" + (f", as AR {aspect} needles" if aspect else ""),
         "seed": 12345,
@@ -169,8 +176,8 @@ def main():
                 f.write(f"\nPeak RSS per added particle between N = {n0} and {n1}: LIGGGHTS "
                         f"{(l1['rss'] - l0['rss']) / (n1 - n0):.0f} B, needle-dem {(o1['rss'] - o0['rss']) / (n1 - n0):.0f} B.\n")
         if needle_rows:
-            f.write(f"\n## Needles: the same N = {args.needles} as AR 10 spherocylinders (random insertion in a box 10x taller, "
-                    "settled, then timed), one thread, needle-dem's default skins\n\n| aspect ratio | p-steps/s | cost per particle-step relative to spheres | Z | held per particle | pairs per particle |\n|---|---|---|---|---|---|\n")
+            f.write(f"\n## Needles: N = {args.needles} spheres (AR 1) and AR 10 spherocylinders of the same radius and material "
+                    "(poured at random from a region 10 % full into a box of 3 x 3 times the shared footprint, settled, then timed), one thread, needle-dem's default skins\n\n| aspect ratio | p-steps/s | cost per particle-step relative to spheres | Z | held per particle | pairs per particle |\n|---|---|---|---|---|---|\n")
             base = needle_rows[0][2]
             for aspect, r, rate in needle_rows:
                 f.write(f"| {aspect} | {rate:.3e} | {base / rate:.2f} | {r['Z']:.2f} | {r['held_per_particle']:.0f} B | {r['pairs_per_particle']:.2f} |\n")

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "dem/geometry/SegmentDistance.hpp"
+#include "dem/sim/Parallel.hpp"
 
 namespace needle::dem {
 
@@ -49,10 +50,9 @@ bool NeighborList::needsRebuild(const Particles& p) const {
 void NeighborList::build(const Particles& p, const MaterialTable* mt) {
   const std::size_t n = p.size();
   ++builds_;
-  // Old histories by pair key, to hand over.
-  std::unordered_map<std::uint64_t, std::uint32_t> old;
-  old.reserve(first_id_.size() * 2);
-  for (std::uint32_t k = 0; k < first_id_.size(); ++k) old.emplace(key(first_id_[k], second_id_[k]), k);
+  // The old list, to hand its histories over.
+  const std::vector<std::uint32_t> old_first = std::move(first_), old_second = std::move(second_);
+  const std::vector<long long> old_first_id = std::move(first_id_), old_second_id = std::move(second_id_);
   const std::vector<double> old_xi = std::move(xi_);
   const std::vector<std::uint8_t> old_touching = std::move(touching_);
   const std::vector<double> old_offset = std::move(offset_);
@@ -80,53 +80,66 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
     next[i] = head[cell[i]];
     head[cell[i]] = static_cast<std::uint32_t>(i);
   }
+  // Candidates particle by particle, each particle's partners sorted: the list is ordered by
+  // (first, second) whatever the binning and the thread count. Threads take contiguous ranges
+  // of particles and their lists are joined in order.
+  const int threads = runParallel(n) ? omp_get_max_threads() : 1;
+  std::vector<std::vector<std::uint32_t>> part_first(threads), part_second(threads);
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = threads > 1 ? omp_get_thread_num() : 0;
+    const std::size_t i0 = n * t / threads, i1 = n * (t + 1) / threads;
+    auto& F = part_first[t];
+    auto& S = part_second[t];
+    for (std::size_t i = i0; i < i1; ++i) {
+      const std::size_t from = S.size();
+      const long cx = cell[i] % nb[0], cy = (cell[i] / nb[0]) % nb[1], cz = cell[i] / (nb[0] * nb[1]);
+      for (long dz = -1; dz <= 1; ++dz)
+        for (long dy = -1; dy <= 1; ++dy)
+          for (long dx = -1; dx <= 1; ++dx) {
+            const long x = cx + dx, y = cy + dy, z = cz + dz;
+            if (x < 0 || y < 0 || z < 0 || x >= nb[0] || y >= nb[1] || z >= nb[2]) continue;
+            for (std::uint32_t j = head[(z * nb[1] + y) * nb[0] + x]; j != UINT32_MAX; j = next[j])
+              if (j > i && withinSkin(p, i, j)) S.push_back(j);
+          }
+      std::sort(S.begin() + static_cast<long>(from), S.end());
+      F.resize(S.size(), static_cast<std::uint32_t>(i));
+    }
+  }
+  std::size_t P = 0;
+  for (const auto& S : part_second) P += S.size();
   first_.clear();
   second_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const long cx = cell[i] % nb[0], cy = (cell[i] / nb[0]) % nb[1], cz = cell[i] / (nb[0] * nb[1]);
-    for (long dz = -1; dz <= 1; ++dz)
-      for (long dy = -1; dy <= 1; ++dy)
-        for (long dx = -1; dx <= 1; ++dx) {
-          const long x = cx + dx, y = cy + dy, z = cz + dz;
-          if (x < 0 || y < 0 || z < 0 || x >= nb[0] || y >= nb[1] || z >= nb[2]) continue;
-          for (std::uint32_t j = head[(z * nb[1] + y) * nb[0] + x]; j != UINT32_MAX; j = next[j])
-            if (j > i && withinSkin(p, i, j)) {
-              first_.push_back(static_cast<std::uint32_t>(i));
-              second_.push_back(j);
-            }
-        }
+  first_.reserve(P);
+  second_.reserve(P);
+  for (int t = 0; t < threads; ++t) {
+    first_.insert(first_.end(), part_first[t].begin(), part_first[t].end());
+    second_.insert(second_.end(), part_second[t].begin(), part_second[t].end());
   }
-  // Pairs sorted by (first, second) so the list (and so the results) do not depend on binning.
-  std::vector<std::size_t> order(first_.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return first_[a] != first_[b] ? first_[a] < first_[b] : second_[a] < second_[b];
-  });
-  std::vector<std::uint32_t> f(order.size()), s(order.size());
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    f[k] = first_[order[k]];
-    s[k] = second_[order[k]];
-  }
-  first_ = std::move(f);
-  second_ = std::move(s);
-  const std::size_t P = first_.size();
   derive(p, mt);
   xi_.assign(P * slots_ * 3, 0.0);
   offset_.assign(P * slots_, 0.0);
   touching_.assign(P, 0);
+  // Histories: both lists are sorted by (first, second) index, so one merge finds each pair's
+  // old entry. Particles keep their index between builds (breakage gives the parent's index to
+  // one daughter, with a new id, and appends the other), so a match also needs the same ids;
+  // a daughter's pairs get their histories from the hand-over instead.
+  std::size_t o = 0;
+  const std::size_t O = old_first.size();
   for (std::size_t k = 0; k < P; ++k) {
-    const auto ho = handover_.find(key(first_id_[k], second_id_[k]));
+    const auto ho = handover_.empty() ? handover_.end() : handover_.find(key(first_id_[k], second_id_[k]));
     if (ho != handover_.end()) {
       std::copy(ho->second.xi.begin(), ho->second.xi.end(), &xi_[k * slots_ * 3]);
       std::copy(ho->second.offset.begin(), ho->second.offset.end(), &offset_[k * slots_]);
       touching_[k] = ho->second.touching;
       continue;
     }
-    const auto it = old.find(key(first_id_[k], second_id_[k]));
-    if (it == old.end()) continue;
-    std::copy_n(&old_xi[it->second * slots_ * 3], slots_ * 3, &xi_[k * slots_ * 3]);
-    std::copy_n(&old_offset[it->second * slots_], slots_, &offset_[k * slots_]);
-    touching_[k] = old_touching[it->second];
+    while (o < O && (old_first[o] < first_[k] || (old_first[o] == first_[k] && old_second[o] < second_[k]))) ++o;
+    if (o == O || old_first[o] != first_[k] || old_second[o] != second_[k]) continue;
+    if (old_first_id[o] != first_id_[k] || old_second_id[o] != second_id_[k]) continue;
+    std::copy_n(&old_xi[o * slots_ * 3], slots_ * 3, &xi_[k * slots_ * 3]);
+    std::copy_n(&old_offset[o * slots_], slots_, &offset_[k * slots_]);
+    touching_[k] = old_touching[o];
   }
   handover_.clear();
   ends_.resize(6 * n);
