@@ -50,7 +50,9 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, d
   std::size_t touching = 0;
   Sink<kDirect> sink{nl, sums};
   // Particle by particle over its pairs (sorted by first particle): i's state is read once.
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : touching) if (!kDirect)
+  // Static blocks, as every other particle loop: each thread keeps working on the particles
+  // whose data its cache holds (dynamic chunks made the arrays migrate between cores).
+#pragma omp parallel for schedule(static) reduction(+ : touching) if (!kDirect)
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t k0 = nl.first_start_[i], k1 = nl.first_start_[i + 1];
     if (k0 == k1) continue;
@@ -179,6 +181,7 @@ void accumulate(Particles& p, const NeighborList& nl, double* sums) {
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     double* s = sums + 6 * i;
+    std::fill_n(s, 6, 0.0);
     for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
       const std::uint32_t code = nl.incidence_[e], k = code >> 1;
       if (!nl.touching_[k]) continue;
@@ -212,9 +215,9 @@ std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const 
 std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const {
   const std::size_t n = p.size();
   std::vector<double>& sums = sums_;
-  sums.assign(6 * n, 0.0);
   std::size_t touching;
   if (!runParallel(n)) {
+    sums.assign(6 * n, 0.0);
     touching = runFlags<true>(*this, p, nl, mt, dt, sums.data());
   } else {
     const std::size_t P3 = 3 * nl.pairs();  // per-pair results, summed per particle by accumulate()
@@ -223,6 +226,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       nl.torque_first_.resize(P3);
       nl.torque_second_.resize(P3);
     }
+    sums.resize(6 * n);  // accumulate() writes every particle's sums
     touching = runFlags<false>(*this, p, nl, mt, dt, sums.data());
     accumulate(p, nl, sums.data());
   }

@@ -68,32 +68,28 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
     for (std::size_t i = i0; i < i1; ++i) {
       const double h = p.half[i];
       if (gap[i - i0] >= 0) {
-        if (touching_[i]) {
-          std::fill_n(&xi_[6 * i], 6, 0.0);
-          offset_[2 * i] = offset_[2 * i + 1] = 0;
-          touching_[i] = 0;
-        }
+        if (hist_.touching[i]) hist_.clear(i);
         continue;
       }
       const PairProperties& pp = mt.pair(p.material[i], material_);
       const Vec3 c = p.position(i), a = p.axis(i);
       const int ends = h > 0 ? 2 : 1;
-      touching_[i] = 0;
+      hist_.touching[i] = 0;
       for (int e = 0; e < 2; ++e) {
-        Vec3* xi = reinterpret_cast<Vec3*>(&xi_[6 * i + 3 * e]);
+        Vec3* xi = reinterpret_cast<Vec3*>(&hist_.xi[6 * i + 3 * e]);
         if (e >= ends) {
           *xi = Vec3{};
           continue;
         }
         const Vec3 end = c + (e == 0 ? h : -h) * a;
         double delta = p.radius[i] - dot(end - point_, normal_);
-        double& off = offset_[2 * i + e];
+        double& off = hist_.offset[2 * i + e];
         if (delta <= 0) {
           *xi = Vec3{};
           off = 0;
           continue;
         }
-        touching_[i] = 1;
+        hist_.touching[i] = 1;
         if (off > 0) {  // born touching (breakage): only the overlap beyond the birth overlap pushes
           off = std::min(off, delta);
           delta -= off;
@@ -130,15 +126,7 @@ void PlaneWall::advance(double dt) {
 }
 
 void PlaneWall::splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) {
-  // End 0 is the +axis end (centre + h·axis), end 1 the −axis end. The daughter at `parent`
-  // keeps end 1, the new one takes end 0; each one's other end is its new cap.
-  std::copy_n(&xi_[6 * parent], 3, &xi_[6 * daughter]);
-  offset_[2 * daughter] = offset_[2 * parent];
-  std::fill_n(&xi_[6 * daughter + 3], 3, 0.0);
-  std::fill_n(&xi_[6 * parent], 3, 0.0);
-  offset_[2 * parent] = std::max(0.0, overlap(p, parent, 0));
-  offset_[2 * daughter + 1] = std::max(0.0, overlap(p, daughter, 1));
-  touching_[daughter] = touching_[parent] = 1;
+  hist_.split(parent, daughter, overlap(p, parent, 0), overlap(p, daughter, 1));
 }
 double PlaneWall::overlap(const Particles& p, std::size_t i, int end) const {
   const Vec3 e = p.position(i) + (end == 0 ? p.half[i] : -p.half[i]) * p.axis(i);
@@ -149,18 +137,10 @@ bool PlaneWall::blocks(const Vec3& c, const Vec3& a, double h, double R) const {
   return std::min(dot(c + h * a - point_, normal_), dot(c - h * a - point_, normal_)) < R * (1 - kTouching);
 }
 
-void PlaneWall::clearHistory(std::size_t i) {
-  offset_[2 * i] = offset_[2 * i + 1] = 0;
-  std::fill_n(&xi_[6 * i], 6, 0.0);
-  touching_[i] = 0;
-}
-
 void PlaneWall::save(std::vector<double>& out) const {
   for (double v : {point_.x, point_.y, point_.z, work_, force_.x, force_.y, force_.z}) out.push_back(v);
   motion_.save(out);
-  out.push_back(static_cast<double>(xi_.size()));
-  out.insert(out.end(), xi_.begin(), xi_.end());
-  out.insert(out.end(), offset_.begin(), offset_.end());
+  hist_.save(out);
 }
 
 void PlaneWall::load(const double*& in) {
@@ -170,12 +150,7 @@ void PlaneWall::load(const double*& in) {
   reference_ = point_;
   in += 7;
   motion_.load(in);
-  const auto n = static_cast<std::size_t>(*in++);
-  xi_.assign(in, in + n);
-  in += n;
-  offset_.assign(in, in + n / 3);
-  in += n / 3;
-  touching_.assign(xi_.size() / 6, 1);  // clears stale histories on the first step
+  hist_.load(in);
 }
 
 CylinderWall::CylinderWall(std::string name, int material, const Vec3& axis_point, const Vec3& axis, double radius, bool inside)
@@ -204,26 +179,22 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
       const Vec3 rho_c = rc - dot(rc, axis_) * axis_;
       const double rr = norm(rho_c);
       if (inside_ ? rr + p.half[i] + p.radius[i] <= radius_ : rr - p.half[i] - p.radius[i] >= radius_) {
-        if (touching_[i]) {
-          std::fill_n(&xi_[6 * i], 6, 0.0);
-          offset_[2 * i] = offset_[2 * i + 1] = 0;
-          touching_[i] = 0;
-        }
+        if (hist_.touching[i]) hist_.clear(i);
         continue;
       }
-      touching_[i] = 1;
+      hist_.touching[i] = 1;
       const PairProperties& pp = mt.pair(p.material[i], material_);
       const Vec3 c = p.position(i), a = p.axis(i);
       if (!inside_) {
         // Outside (a shaft, a roller): one contact where the core comes closest to the axis
         // line; a long stand-in segment for the line keeps the closest-point code robust.
-        Vec3* xi = reinterpret_cast<Vec3*>(&xi_[6 * i]);
-        std::fill_n(&xi_[6 * i + 3], 3, 0.0);
+        Vec3* xi = reinterpret_cast<Vec3*>(&hist_.xi[6 * i]);
+        std::fill_n(&hist_.xi[6 * i + 3], 3, 0.0);
         const SegmentPair sp = closestPoints(c, a, p.half[i], point_ + dot(c - point_, axis_) * axis_, axis_, 1e6 * radius_);
         const Vec3 rho = sp.p1 - sp.p2;
         const double r = norm(rho);
         double delta = p.radius[i] + radius_ - r;
-        double& off = offset_[2 * i];
+        double& off = hist_.offset[2 * i];
         if (delta <= 0 || r <= 0) {
           *xi = Vec3{};
           off = 0;
@@ -245,7 +216,7 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
       }
       const int ends = p.half[i] > 0 ? 2 : 1;
       for (int e = 0; e < 2; ++e) {
-        Vec3* xi = reinterpret_cast<Vec3*>(&xi_[6 * i + 3 * e]);
+        Vec3* xi = reinterpret_cast<Vec3*>(&hist_.xi[6 * i + 3 * e]);
         if (e >= ends) {
           *xi = Vec3{};
           continue;
@@ -255,7 +226,7 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
         const Vec3 rho = rel - dot(rel, axis_) * axis_;
         const double r = norm(rho);
         double delta = p.radius[i] + r - radius_;
-        double& off = offset_[2 * i + e];
+        double& off = hist_.offset[2 * i + e];
         if (delta <= 0 || r <= 0) {
           *xi = Vec3{};
           off = 0;
@@ -291,15 +262,7 @@ std::size_t CylinderWall::apply(Particles& p, const MaterialTable& mt, ContactFl
 }
 
 void CylinderWall::splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) {
-  // End 0 is the +axis end (centre + h·axis), end 1 the −axis end. The daughter at `parent`
-  // keeps end 1, the new one takes end 0; each one's other end is its new cap.
-  std::copy_n(&xi_[6 * parent], 3, &xi_[6 * daughter]);
-  offset_[2 * daughter] = offset_[2 * parent];
-  std::fill_n(&xi_[6 * daughter + 3], 3, 0.0);
-  std::fill_n(&xi_[6 * parent], 3, 0.0);
-  offset_[2 * parent] = std::max(0.0, overlap(p, parent, 0));
-  offset_[2 * daughter + 1] = std::max(0.0, overlap(p, daughter, 1));
-  touching_[daughter] = touching_[parent] = 1;
+  hist_.split(parent, daughter, overlap(p, parent, 0), overlap(p, daughter, 1));
 }
 // Inside: the overlap of one end; outside: of the closest point, if that is this end of the core.
 double CylinderWall::overlap(const Particles& p, std::size_t i, int end) const {
@@ -326,18 +289,10 @@ bool CylinderWall::blocks(const Vec3& c, const Vec3& a, double h, double R) cons
   return norm(sp.p1 - sp.p2) < (radius_ + R) * (1 - kTouching);
 }
 
-void CylinderWall::clearHistory(std::size_t i) {
-  offset_[2 * i] = offset_[2 * i + 1] = 0;
-  std::fill_n(&xi_[6 * i], 6, 0.0);
-  touching_[i] = 0;
-}
-
 void CylinderWall::save(std::vector<double>& out) const {
   for (double v : {point_.x, point_.y, point_.z, work_, force_.x, force_.y, force_.z}) out.push_back(v);
   motion_.save(out);
-  out.push_back(static_cast<double>(xi_.size()));
-  out.insert(out.end(), xi_.begin(), xi_.end());
-  out.insert(out.end(), offset_.begin(), offset_.end());
+  hist_.save(out);
 }
 
 void CylinderWall::load(const double*& in) {
@@ -347,12 +302,7 @@ void CylinderWall::load(const double*& in) {
   reference_ = point_;
   in += 7;
   motion_.load(in);
-  const auto n = static_cast<std::size_t>(*in++);
-  xi_.assign(in, in + n);
-  in += n;
-  offset_.assign(in, in + n / 3);
-  in += n / 3;
-  touching_.assign(xi_.size() / 6, 1);
+  hist_.load(in);
 }
 
 }  // namespace needle::dem

@@ -2,7 +2,7 @@
 // cylinder. For a spherocylinder the deepest point against either is at an end of its core
 // segment, so each end is a contact of its own: exact, with up to two contacts per particle.
 #pragma once
-#include "dem/math/Capacity.hpp"
+#include "dem/walls/EndHistories.hpp"
 #include "dem/walls/Wall.hpp"
 
 namespace needle::dem {
@@ -14,15 +14,11 @@ class PlaneWall final : public Wall {
   std::size_t apply(Particles& p, const MaterialTable& mt, ContactFlags flags, double dt,
                     std::vector<WallContact>* record) override;
   void advance(double dt) override;
-  void resize(std::size_t particles) override {
-    xi_.resize(6 * particles, 0.0);
-    offset_.resize(2 * particles, 0.0);
-    touching_.resize(particles, 0);
-  }
+  void resize(std::size_t particles) override { hist_.resize(particles); }
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
-  void clearHistory(std::size_t particle) override;
+  void clearHistory(std::size_t particle) override { hist_.clear(particle); }
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
-  std::size_t bytes() const override { return capacityBytes(xi_, offset_, touching_); }
+  std::size_t bytes() const override { return hist_.bytes(); }
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
   void setVelocity(const Vec3& v) override { motion_ = {v, {}, false, 0, 0}; }
@@ -41,9 +37,7 @@ class PlaneWall final : public Wall {
   std::size_t applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record);
   Vec3 point_, normal_;
   LinearMotion motion_;
-  std::vector<double> xi_;             // particles × 2 ends × 3
-  std::vector<double> offset_;         // particles × 2 ends: overlap a new end was born with
-  std::vector<std::uint8_t> touching_;  // particles: had a contact last step (history to clear)
+  EndHistories hist_;
 };
 
 // The inside of a cylinder (a drum: the deepest point is at a core end, up to two contacts), or
@@ -59,15 +53,11 @@ class CylinderWall final : public Wall {
   void setServo(double target_force, double max_speed, const Vec3& direction) override {
     motion_ = {{}, (1.0 / norm(direction)) * direction, true, target_force, max_speed};
   }
-  void resize(std::size_t particles) override {
-    xi_.resize(6 * particles, 0.0);
-    offset_.resize(2 * particles, 0.0);
-    touching_.resize(particles, 0);
-  }
+  void resize(std::size_t particles) override { hist_.resize(particles); }
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
-  void clearHistory(std::size_t particle) override;
+  void clearHistory(std::size_t particle) override { hist_.clear(particle); }
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
-  std::size_t bytes() const override { return capacityBytes(xi_, offset_, touching_); }
+  std::size_t bytes() const override { return hist_.bytes(); }
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
 
@@ -78,9 +68,7 @@ class CylinderWall final : public Wall {
   double radius_;
   bool inside_;
   LinearMotion motion_;
-  std::vector<double> xi_;
-  std::vector<double> offset_;
-  std::vector<std::uint8_t> touching_;
+  EndHistories hist_;
   double overlap(const Particles& p, std::size_t i, int end) const;
 };
 
