@@ -58,7 +58,7 @@ def run_one(build, scene, spacing, seed, work):
         se = f["series"]
         phase, z, F = se["phase"][:], se["lid_z"][:], se["lid_force"][:]
         comp = phase == 2  # the "compress" phase
-        disp = z[comp][0] - z[comp]
+        disp = np.abs(z[comp][0] - z[comp])  # the lid's travel since the phase began
         load = F[comp]
         # The load at each displacement: mean over +-1 mm (the series is sampled every 200 steps).
         at = [float(np.mean(load[np.abs(disp - d) <= 0.001])) for d in DISPLACEMENTS]

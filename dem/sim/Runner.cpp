@@ -32,7 +32,7 @@ ColumnTable seriesTable() {
   return ColumnTable({{"time", "s", "simulated time"},
                       {"work", "1", "dimensionless work W since breakage was enabled (omega in rad/s)"},
                       {"kinetic_energy", "J", "translational + rotational"},
-                      {"lid_z", "m", "lid position along its normal (0 without a lid)"},
+                      {"lid_z", "m", "lid height: its position against its normal, z for a lid facing down (0 without a lid)"},
                       {"lid_force", "N", "force the particles press on the lid with (0 without a lid)"},
                       {"torque", "N m", "torque of the particles on the impeller about its axis (0 without an impeller)"},
                       {"impeller_work", "J", "cumulative mechanical work of the impeller on the particles"},
@@ -254,7 +254,7 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
     std::size_t n = sim.particles().size();
     double lid_pos = 0, lid_f = 0, torque = 0, imp_work = 0;
     if (lid) {
-      lid_pos = lid->position();
+      lid_pos = -lid->position();  // a lid's normal points into the bed, down
       lid_f = norm(lid->force());
     }
     if (impeller) {
