@@ -7,7 +7,7 @@
 
 namespace needle::dem {
 
-inline constexpr std::size_t kParallelMinParticles = 2048;
+inline constexpr std::size_t kParallelMinParticles = 1000;
 inline bool runParallel(std::size_t particles) { return particles >= kParallelMinParticles && omp_get_max_threads() > 1; }
 
 }  // namespace needle::dem
