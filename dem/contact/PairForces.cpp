@@ -230,7 +230,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
     touching = runFlags<false>(*this, p, nl, mt, dt, sums.data());
     accumulate(p, nl, sums.data());
   }
-#pragma omp parallel for schedule(static) if (runParallel(n))
+#pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t i = 0; i < n; ++i) {
     const double* s = &sums[6 * i];
     p.fx[i] += s[0];

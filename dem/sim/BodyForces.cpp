@@ -12,7 +12,7 @@ class Gravity final : public BodyForce {
   const char* name() const override { return "gravity"; }
   void apply(Particles& p) const override {
     const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (runParallel(n))
+#pragma omp parallel for schedule(static) if (runParallelLight(n))
     for (std::size_t i = 0; i < n; ++i) {
       p.fx[i] += p.mass[i] * g_.x;
       p.fy[i] += p.mass[i] * g_.y;
@@ -31,7 +31,7 @@ class ViscousDamping final : public BodyForce {
   const char* name() const override { return "viscous_damping"; }
   void apply(Particles& p) const override {
     const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (runParallel(n))
+#pragma omp parallel for schedule(static) if (runParallelLight(n))
     for (std::size_t i = 0; i < n; ++i) {
       p.fx[i] -= c_ * p.mass[i] * p.vx[i];
       p.fy[i] -= c_ * p.mass[i] * p.vy[i];

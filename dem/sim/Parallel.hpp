@@ -1,5 +1,9 @@
-// When the particle loops run on several threads: not below a couple of thousand particles,
-// where OpenMP's fork and join cost more than the loop. Results do not depend on it.
+// When particle loops run on several threads. A parallel region costs about 5 µs here, so a
+// loop pays only when its work is well above that: the pair kernel, the neighbour search,
+// breakage and mesh walls from a thousand particles, the light per-particle loops
+// (integration, zeroing, body forces, analytic walls) from 4,096 (measured on 2 threads:
+// 2,000 settled spheres ran slower with every loop parallel, 8,000 faster). Results do not
+// depend on either.
 #pragma once
 #include <omp.h>
 
@@ -8,6 +12,10 @@
 namespace needle::dem {
 
 inline constexpr std::size_t kParallelMinParticles = 1000;
+inline constexpr std::size_t kParallelMinParticlesLight = 4096;
 inline bool runParallel(std::size_t particles) { return particles >= kParallelMinParticles && omp_get_max_threads() > 1; }
+inline bool runParallelLight(std::size_t particles) {
+  return particles >= kParallelMinParticlesLight && omp_get_max_threads() > 1;
+}
 
 }  // namespace needle::dem

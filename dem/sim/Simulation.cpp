@@ -103,7 +103,7 @@ void Simulation::computeForces() {
   timings_.neighbor += since(t0);
   const std::size_t n = p_.size();
   t0 = Clock::now();
-#pragma omp parallel for schedule(static) if (runParallel(n))
+#pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t i = 0; i < n; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
   for (const auto& b : body_) b->apply(p_);
   timings_.body += since(t0);
@@ -120,7 +120,7 @@ void Simulation::computeForces() {
 void Simulation::firstHalf() {
   const std::size_t n = p_.size();
   const double h = 0.5 * dt_;
-#pragma omp parallel for schedule(static) if (runParallel(n))
+#pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t i = 0; i < n; ++i) {
     const double im = 1.0 / p_.mass[i];
     p_.vx[i] += h * im * p_.fx[i];
@@ -143,7 +143,7 @@ void Simulation::firstHalf() {
 void Simulation::secondHalf() {
   const std::size_t n = p_.size();
   const double h = 0.5 * dt_;
-#pragma omp parallel for schedule(static) if (runParallel(n))
+#pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t i = 0; i < n; ++i) {
     const double im = 1.0 / p_.mass[i];
     p_.vx[i] += h * im * p_.fx[i];

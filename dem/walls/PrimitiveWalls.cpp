@@ -22,6 +22,26 @@ void finish(const std::vector<Partial>& parts, Vec3& force, Vec3& torque, std::s
   contacts = static_cast<std::size_t>(s[6]);
 }
 
+// The wall's resultant from the blocks' partial sums, and the blocks' contact records in order.
+std::size_t finishWall(const std::vector<Partial>& parts, std::vector<std::vector<WallContact>>& recs,
+                       std::vector<WallContact>* record, Vec3& force, Vec3& torque) {
+  std::size_t contacts = 0;
+  finish(parts, force, torque, contacts);
+  if (record)
+    for (auto& r : recs) record->insert(record->end(), r.begin(), r.end());
+  return contacts;
+}
+
+// A contact end born touching (breakage) pushes only with the overlap beyond the one it was
+// born with; the offset shrinks as the bodies separate. False while nothing is left to push.
+bool pushingOverlap(double& delta, double& offset) {
+  if (offset > 0) {
+    offset = std::min(offset, delta);
+    delta -= offset;
+  }
+  return delta > 0;
+}
+
 void addReaction(Partial& q, const Vec3& F, const Vec3& point, const Vec3& reference) {
   // The wall feels −F at the contact point.
   const Vec3 t = cross(point - reference, -F);
@@ -45,7 +65,7 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
   std::vector<Partial> parts(blocks, Partial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
-#pragma omp parallel for schedule(static) if (runParallel(n))
+#pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t b = 0; b < blocks; ++b) {
     Partial& q = parts[b];
     // First the gap of every particle of the block (a loop the compiler vectorises), then the
@@ -90,13 +110,9 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
           continue;
         }
         hist_.touching[i] = 1;
-        if (off > 0) {  // born touching (breakage): only the overlap beyond the birth overlap pushes
-          off = std::min(off, delta);
-          delta -= off;
-          if (delta <= 0) {
-            *xi = Vec3{};
-            continue;
-          }
+        if (!pushingOverlap(delta, off)) {
+          *xi = Vec3{};
+          continue;
         }
         Vec3 point;
         const Vec3 force = wallContact<F, D>(p, i, end, normal_, delta, motion_.velocity, pp, *xi, dt, point);
@@ -105,11 +121,7 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
       }
     }
   }
-  std::size_t contacts = 0;
-  finish(parts, force_, torque_, contacts);
-  if (record)
-    for (auto& r : recs) record->insert(record->end(), r.begin(), r.end());
-  return contacts;
+  return finishWall(parts, recs, record, force_, torque_);
 }
 
 std::size_t PlaneWall::apply(Particles& p, const MaterialTable& mt, ContactFlags f, double dt,
@@ -170,7 +182,7 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
   std::vector<Partial> parts(blocks, Partial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
-#pragma omp parallel for schedule(static) if (runParallel(n))
+#pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t b = 0; b < blocks; ++b) {
     Partial& q = parts[b];
     for (std::size_t i = b * kReductionBlock; i < std::min(n, (b + 1) * kReductionBlock); ++i) {
@@ -200,13 +212,9 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
           off = 0;
           continue;
         }
-        if (off > 0) {
-          off = std::min(off, delta);
-          delta -= off;
-          if (delta <= 0) {
-            *xi = Vec3{};
-            continue;
-          }
+        if (!pushingOverlap(delta, off)) {
+          *xi = Vec3{};
+          continue;
         }
         Vec3 point;
         const Vec3 force = wallContact<F, D>(p, i, sp.p1, (1.0 / r) * rho, delta, motion_.velocity, pp, *xi, dt, point);
@@ -232,13 +240,9 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
           off = 0;
           continue;
         }
-        if (off > 0) {
-          off = std::min(off, delta);
-          delta -= off;
-          if (delta <= 0) {
-            *xi = Vec3{};
-            continue;
-          }
+        if (!pushingOverlap(delta, off)) {
+          *xi = Vec3{};
+          continue;
         }
         const Vec3 normal = (-1.0 / r) * rho;  // from the wall towards the axis
         Vec3 point;
@@ -248,11 +252,7 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
       }
     }
   }
-  std::size_t contacts = 0;
-  finish(parts, force_, torque_, contacts);
-  if (record)
-    for (auto& r : recs) record->insert(record->end(), r.begin(), r.end());
-  return contacts;
+  return finishWall(parts, recs, record, force_, torque_);
 }
 
 std::size_t CylinderWall::apply(Particles& p, const MaterialTable& mt, ContactFlags f, double dt,
