@@ -42,6 +42,23 @@ bool pushingOverlap(double& delta, double& offset) {
   return delta > 0;
 }
 
+// The checkpoint record of an analytic wall: its point, work, force, motion and end histories.
+void saveAnalytic(std::vector<double>& out, const Vec3& point, double work, const Vec3& force, const LinearMotion& motion,
+                  const EndHistories& hist) {
+  for (double v : {point.x, point.y, point.z, work, force.x, force.y, force.z}) out.push_back(v);
+  motion.save(out);
+  hist.save(out);
+}
+
+void loadAnalytic(const double*& in, Vec3& point, double& work, Vec3& force, LinearMotion& motion, EndHistories& hist) {
+  point = {in[0], in[1], in[2]};
+  work = in[3];
+  force = {in[4], in[5], in[6]};
+  in += 7;
+  motion.load(in);
+  hist.load(in);
+}
+
 void addReaction(Partial& q, const Vec3& F, const Vec3& point, const Vec3& reference) {
   // The wall feels −F at the contact point.
   const Vec3 t = cross(point - reference, -F);
@@ -149,20 +166,11 @@ bool PlaneWall::blocks(const Vec3& c, const Vec3& a, double h, double R) const {
   return std::min(dot(c + h * a - point_, normal_), dot(c - h * a - point_, normal_)) < R * (1 - kTouching);
 }
 
-void PlaneWall::save(std::vector<double>& out) const {
-  for (double v : {point_.x, point_.y, point_.z, work_, force_.x, force_.y, force_.z}) out.push_back(v);
-  motion_.save(out);
-  hist_.save(out);
-}
+void PlaneWall::save(std::vector<double>& out) const { saveAnalytic(out, point_, work_, force_, motion_, hist_); }
 
 void PlaneWall::load(const double*& in) {
-  point_ = {in[0], in[1], in[2]};
-  work_ = in[3];
-  force_ = {in[4], in[5], in[6]};
+  loadAnalytic(in, point_, work_, force_, motion_, hist_);
   reference_ = point_;
-  in += 7;
-  motion_.load(in);
-  hist_.load(in);
 }
 
 CylinderWall::CylinderWall(std::string name, int material, const Vec3& axis_point, const Vec3& axis, double radius, bool inside)
@@ -289,20 +297,11 @@ bool CylinderWall::blocks(const Vec3& c, const Vec3& a, double h, double R) cons
   return norm(sp.p1 - sp.p2) < (radius_ + R) * (1 - kTouching);
 }
 
-void CylinderWall::save(std::vector<double>& out) const {
-  for (double v : {point_.x, point_.y, point_.z, work_, force_.x, force_.y, force_.z}) out.push_back(v);
-  motion_.save(out);
-  hist_.save(out);
-}
+void CylinderWall::save(std::vector<double>& out) const { saveAnalytic(out, point_, work_, force_, motion_, hist_); }
 
 void CylinderWall::load(const double*& in) {
-  point_ = {in[0], in[1], in[2]};
-  work_ = in[3];
-  force_ = {in[4], in[5], in[6]};
+  loadAnalytic(in, point_, work_, force_, motion_, hist_);
   reference_ = point_;
-  in += 7;
-  motion_.load(in);
-  hist_.load(in);
 }
 
 }  // namespace needle::dem

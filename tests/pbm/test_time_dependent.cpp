@@ -10,6 +10,23 @@ using namespace needle;
 using namespace needle::pbm;
 using namespace needle::pbm::test;
 
+namespace {
+// The largest difference, as a share of the total number, between the timed run at times t and
+// the autonomous run at the matching tau, both integrated tightly.
+double differenceInTau(const BreakageModel& timed, const BreakageModel& autonomous, const std::vector<double>& N0,
+                       const std::vector<double>& t, const std::vector<double>& tau) {
+  SolverOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-14 * total(N0);
+  const auto a = integrate(timed, N0, t, o);
+  const auto b = integrate(autonomous, N0, tau, o);
+  double err = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    for (std::size_t i = 0; i < N0.size(); ++i) err = std::max(err, std::abs(a.N(k, i) - b.N(k, i)));
+  return err / total(N0);
+}
+}  // namespace
+
 TEST_CASE("time-dependent rates equal the autonomous run in tau", "[pbm][oracle]") {
   const SizeGrid g = SizeGrid::uniform(SizeVariable::AspectRatio, 0.9, 20.9, 50);
   const nlohmann::json daughters = {{"form", "gaussian"}, {"mean", 0.5}, {"sd", 0.11}, {"min_fragment", 1.0}};
@@ -28,16 +45,9 @@ TEST_CASE("time-dependent rates equal the autonomous run in tau", "[pbm][oracle]
     const std::vector<double> t{0, 10, 50, 150, 400, 750};
     std::vector<double> tau;
     for (double ti : t) tau.push_back(std::pow(work.work(ti), p + 1) / (p + 1));
-    SolverOptions o;
-    o.rtol = 1e-10;
-    o.atol = 1e-14 * total(N0);
-    const auto a = integrate(timed, N0, t, o);
-    const auto b = integrate(autonomous, N0, tau, o);
-    double err = 0;
-    for (std::size_t k = 0; k < t.size(); ++k)
-      for (std::size_t i = 0; i < 50; ++i) err = std::max(err, std::abs(a.N(k, i) - b.N(k, i)));
-    INFO("p = " << p << ": max difference " << err / total(N0) << " of the total");
-    CHECK(err / total(N0) < 1e-7);
+    const double err = differenceInTau(timed, autonomous, N0, t, tau);
+    INFO("p = " << p << ": max difference " << err << " of the total");
+    CHECK(err < 1e-7);
   }
 }
 
@@ -56,15 +66,9 @@ TEST_CASE("a negative power of W from work already done equals the autonomous ru
   const std::vector<double> t{0, 5, 30, 100, 400};
   std::vector<double> tau;
   for (double ti : t) tau.push_back((std::pow(work.work(ti), p + 1) - std::pow(W0, p + 1)) / (p + 1));
+  const double err = differenceInTau(timed, autonomous, N0, t, tau);
+  INFO("max difference " << err << " of the total");
+  CHECK(err < 1e-7);
   SolverOptions o;
-  o.rtol = 1e-10;
-  o.atol = 1e-14 * total(N0);
-  const auto a = integrate(timed, N0, t, o);
-  const auto b = integrate(autonomous, N0, tau, o);
-  double err = 0;
-  for (std::size_t k = 0; k < t.size(); ++k)
-    for (std::size_t i = 0; i < 11; ++i) err = std::max(err, std::abs(a.N(k, i) - b.N(k, i)));
-  INFO("max difference " << err / total(N0) << " of the total");
-  CHECK(err / total(N0) < 1e-7);
-  CHECK(a.N(4, 10) < 0.5 * N0[10]);  // it did break
+  CHECK(integrate(timed, N0, t, o).N(4, 10) < 0.5 * N0[10]);  // it did break
 }
