@@ -10,6 +10,7 @@ add_library(needle_pbm STATIC
   initial/InitialDistribution.cpp
   model/BreakageModel.cpp
   solver/CvodeIntegrator.cpp
+  solver/SerialVectorOps.cpp
   solver/TriangularLinearSolver.cpp
   fit/LogNormalFit.cpp
   run/PbmRun.cpp)

@@ -47,6 +47,22 @@ Timed timeSolve(const BreakageModel& m, const std::vector<double>& N0, const std
   return out;
 }
 
+// The arithmetic no BDF integrator of this system can avoid: one right-hand side per RHS
+// evaluation and one triangular back-substitution (the same n²/2 multiply-adds) per Newton
+// iteration. Timed as repeated RHS evaluations; what CVODE adds is the rest of the wall time.
+double arithmeticFloorSeconds(const BreakageModel& m, const std::vector<double>& N0, const SolverStats& s) {
+  std::vector<double> dNdt(N0.size());
+  long calls = 0;
+  const auto t0 = Clock::now();
+  double elapsed = 0;
+  while (calls < 1000 || elapsed < 0.05) {
+    m.rhs(1.0 + 1e-9 * static_cast<double>(calls), N0.data(), dNdt.data());
+    ++calls;
+    elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  return elapsed / static_cast<double>(calls) * static_cast<double>(s.rhs_evals + s.nonlinear_iters);
+}
+
 std::vector<double> splitNumbers(const std::string& s) {
   std::vector<double> v;
   std::size_t pos = 0;
@@ -125,13 +141,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cannot write %s\n", csv_path.c_str());
     return 1;
   }
-  if (csv) std::fprintf(csv, "classes,solver,rtol,wall_s,steps,rhs_evals,max_error_over_total,length_drift,min_N_over_total\n");
+  if (csv) std::fprintf(csv, "classes,solver,rtol,wall_s,steps,rhs_evals,max_error_over_total,length_drift,min_N_over_total,floor_s\n");
   std::unique_ptr<h5::Writer> peer;
   if (!peer_h5.empty()) peer = std::make_unique<h5::Writer>(peer_h5);
 
   std::printf("## (a) paper-extended, 0-750 s, outputs at 150/375/750 s: error against the exact discrete solution\n\n");
-  std::printf("| classes | solver | rtol | wall ms (median) | steps | RHS evals | max error / total N | length drift | min N / total |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("RHS + Newton ms: the time of the right-hand sides and back-substitutions alone (a floor for\n"
+              "any BDF solve with these step and iteration counts; the rest of the wall time is CVODE's).\n\n");
+  std::printf("| classes | solver | rtol | wall ms (median) | RHS + Newton ms | steps | RHS evals | max error / total N | length drift | min N / total |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (double nd : ns) {
     const auto n = static_cast<std::size_t>(nd);
     const PaperCase pc = paperCase(source, n);
@@ -176,13 +194,15 @@ int main(int argc, char** argv) {
           }
           drift = std::max(drift, std::abs(L - L0) / L0);
         }
-        std::printf("| %zu | %s | %.0e | %.3f | %ld | %ld | %.2e | %.1e | %.1e |\n", n, solver.c_str(), rtol,
-                    1e3 * r.median_s, r.trajectory.stats.steps, r.trajectory.stats.rhs_evals, err / total0, drift,
-                    min_n / total0);
+        const double floor_s = arithmeticFloorSeconds(pc.model, N0, r.trajectory.stats);
+        std::printf("| %zu | %s | %.0e | %.3f | %.3f | %ld | %ld | %.2e | %.1e | %.1e |\n", n, solver.c_str(), rtol,
+                    1e3 * r.median_s, 1e3 * floor_s, r.trajectory.stats.steps, r.trajectory.stats.rhs_evals,
+                    err / total0, drift, min_n / total0);
         std::fflush(stdout);
         if (csv)
-          std::fprintf(csv, "%zu,%s,%.1e,%.6e,%ld,%ld,%.3e,%.2e,%.2e\n", n, solver.c_str(), rtol, r.median_s,
-                       r.trajectory.stats.steps, r.trajectory.stats.rhs_evals, err / total0, drift, min_n / total0);
+          std::fprintf(csv, "%zu,%s,%.1e,%.6e,%ld,%ld,%.3e,%.2e,%.2e,%.6e\n", n, solver.c_str(), rtol, r.median_s,
+                       r.trajectory.stats.steps, r.trajectory.stats.rhs_evals, err / total0, drift, min_n / total0,
+                       floor_s);
       }
   }
 

@@ -61,11 +61,12 @@ def main():
     with open(args.needle_csv) as f:
         for row in csv.DictReader(f):
             if row["solver"] == "triangular":
-                ours.setdefault(int(row["classes"]), []).append((float(row["max_error_over_total"]), float(row["wall_s"]), float(row["rtol"])))
+                ours.setdefault(int(row["classes"]), []).append((float(row["max_error_over_total"]), float(row["wall_s"]),
+                                                                 float(row["rtol"]), float(row["floor_s"])))
 
     print(f"SciPy solve_ivp(BDF), {args.jac} Jacobian, atol = {args.atol_rel:g} x total\n")
-    print("| classes | SciPy rtol | SciPy wall s (median) | SciPy RHS evals | SciPy max error / total | needle-pbm rtol at <= that error | needle-pbm wall s | speed-up |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| classes | SciPy rtol | SciPy wall s (median) | SciPy RHS evals | SciPy max error / total | needle-pbm rtol at <= that error | needle-pbm wall s | speed-up | speed-up if CVODE cost nothing |")
+    print("|---|---|---|---|---|---|---|---|---|")
     with h5py.File(args.peer_h5, "r") as h5:
         for name in sorted(h5.keys(), key=lambda k: int(k[1:])):
             n = int(name[1:])
@@ -78,10 +79,10 @@ def main():
                 # needle-pbm's fastest setting that is at least as accurate.
                 candidates = [o for o in ours.get(n, []) if o[0] <= err]
                 if candidates:
-                    e, w, r = min(candidates, key=lambda o: o[1])
-                    print(f"| {n} | {rtol:.0e} | {wall:.4f} | {nfev} | {err:.2e} | {r:.0e} ({e:.1e}) | {w:.5f} | {wall / w:.0f}x |")
+                    e, w, r, fl = min(candidates, key=lambda o: o[1])
+                    print(f"| {n} | {rtol:.0e} | {wall:.4f} | {nfev} | {err:.2e} | {r:.0e} ({e:.1e}) | {w:.5f} | {wall / w:.0f}x | {wall / fl:.0f}x |")
                 else:
-                    print(f"| {n} | {rtol:.0e} | {wall:.4f} | {nfev} | {err:.2e} | none as accurate | - | - |")
+                    print(f"| {n} | {rtol:.0e} | {wall:.4f} | {nfev} | {err:.2e} | none as accurate | - | - | - |")
 
 
 if __name__ == "__main__":

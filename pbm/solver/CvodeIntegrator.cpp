@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "common/errors/InputError.hpp"
+#include "pbm/solver/SerialVectorOps.hpp"
 #include "pbm/solver/TriangularLinearSolver.hpp"
 
 namespace needle::pbm {
@@ -171,6 +172,8 @@ Trajectory integrate(const BreakageModel& model, std::span<const double> N0, std
   f.y = checkNew(N_VNew_Serial(static_cast<sunindextype>(n), ctx), "a vector");
   // Fused vector operations: CVODE updates the Nordsieck history in one pass instead of q.
   check(N_VEnableFusedOps_Serial(f.y, SUNTRUE), "N_VEnableFusedOps_Serial", session);
+  // ... with the operations compiled here; every vector below is a clone of y and has them.
+  useCompiledSerialOps(f.y);
   std::copy(N0.begin(), N0.end(), N_VGetArrayPointer(f.y));
   f.cvode = checkNew(CVodeCreate(CV_BDF, ctx), "the CVODE solver");
   check(CVodeSetErrHandlerFn(f.cvode, errorHandler, &session), "CVodeSetErrHandlerFn", session);
@@ -181,7 +184,7 @@ Trajectory integrate(const BreakageModel& model, std::span<const double> N0, std
   check(CVodeSetMaxOrd(f.cvode, o.max_order), "CVodeSetMaxOrd", session);
   if (o.initial_step > 0) check(CVodeSetInitStep(f.cvode, o.initial_step), "CVodeSetInitStep", session);
   if (o.positivity) {
-    f.constraints = checkNew(N_VNew_Serial(static_cast<sunindextype>(n), ctx), "a vector");
+    f.constraints = checkNew(N_VClone(f.y), "a vector");
     N_VConst(1.0, f.constraints);  // 1.0: N_i >= 0
     check(CVodeSetConstraints(f.cvode, f.constraints), "CVodeSetConstraints", session);
   }

@@ -1,0 +1,14 @@
+// The N_Vector operations CVODE calls every step, for SUNDIALS' serial vector, compiled with
+// this project's flags. Debian 12's libsundials is built without optimisation: its serial
+// weighted-RMS norm alone was a third of a 100-class solve (perf, bench/pbm/run.sh).
+#pragma once
+#include <nvector/nvector_serial.h>
+
+namespace needle::pbm {
+
+// Replaces the hot operations of a serial vector's operation table (its clones copy the table,
+// so every vector CVODE makes from it uses them). The data layout stays SUNDIALS' own
+// (NV_DATA_S, NV_LENGTH_S): N_VGetArrayPointer and everything else work unchanged. Returns v.
+N_Vector useCompiledSerialOps(N_Vector v);
+
+}  // namespace needle::pbm
