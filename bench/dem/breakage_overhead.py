@@ -70,10 +70,11 @@ def run(build, scene_path, scene, kind, revolutions, threads, work):
         t = f["timings"].attrs
         events = len(f["events/time"]) if "events" in f else 0
         swept = float(f["events"].attrs["planes_swept"] / f["events"].attrs["planes_evaluated"]) if "events" in f else 0.0
+        ordered = float(f["events"].attrs["ordered_bounds"] / f["events"].attrs["particle_steps_tested"]) if "events" in f else 0.0
         return {"kind": kind, "steps": int(ph["steps"][k]), "wall": float(ph["wall_seconds"][k]),
                 "psps": float(ph["particle_steps_per_second"][k]), "breakage_s": float(t["breakage"]),
                 "pair_s": float(t["pair"]), "events": events,
-                "n_end": int(f["series/n_particles"][-1]), "swept": swept, "command": " ".join(cmd)}
+                "n_end": int(f["series/n_particles"][-1]), "swept": swept, "ordered": ordered, "command": " ".join(cmd)}
 
 
 def main():
@@ -101,20 +102,22 @@ def main():
              f"--revolutions {a.revolutions} --threads {a.threads}`",
              "",
              f"Planes per particle and step (unbreakable run): {planes:.3g}; share whose loads were formed "
-             f"(the rest ruled out by the per-particle bound): {swept:.3g}",
+             f"(the rest ruled out by the stress bounds): {swept:.3g}",
              "",
              "| run | steps | wall s | particle-steps/s | cost per particle-step / off | breakage timer s | "
-             "breakage timer / rest of the phase | planes swept | events | particles at end |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "breakage timer / rest of the phase | ordered bounds | planes swept | events | particles at end |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['kind']} | {r['steps']} | {r['wall']:.2f} | {r['psps']:.3g} | {off['psps'] / r['psps']:.3f} | "
-                     f"{r['breakage_s']:.2f} | {r['breakage_s'] / (r['wall'] - r['breakage_s']):.3f} | {r['swept']:.3f} | "
+                     f"{r['breakage_s']:.2f} | {r['breakage_s'] / (r['wall'] - r['breakage_s']):.3f} | {r['ordered']:.3f} | {r['swept']:.2e} | "
                      f"{r['events']} | {r['n_end']} |")
     lines += ["", "`off`: breakage not named. `unbreakable`: named, strength 1e30 Pa (same trajectory as off; the "
               "difference is the bookkeeping: contact recording, internal loads, break test). `on`: as shipped.",
               "The host's speed drifts by 15-30 % between runs, so the ratio of the breakage timer to the rest of the "
-              "same run's phase is the steadier measure of the bookkeeping's cost. `planes swept`: the share of the "
-              "planes whose loads were formed; the rest were ruled out by the per-particle stress bound.", ""]
+              "same run's phase is the steadier measure of the bookkeeping's cost. Each particle is tested in up to three "
+              "stages: a bound from its contacts one by one (no ordering), then, where that does not settle it, a "
+              "tighter bound with its contacts in axial order (`ordered bounds`: the share of particle-steps that "
+              "needed it), then the loads at every plane (`planes swept`: the share of planes whose loads were formed).", ""]
     text = "\n".join(lines)
     print(text)
     os.makedirs(os.path.dirname(a.out), exist_ok=True)

@@ -112,7 +112,7 @@ void BreakageEffect::afterForces(Simulation& sim) {
   const std::size_t n = p.size();
   using Decision = Break;
   std::vector<Decision> breaks;
-  long long planes = 0, swept = 0;
+  long long planes = 0, swept = 0, ordered = 0;
 #pragma omp parallel if (runParallel(n))
   {
     std::vector<Decision> mine;
@@ -120,7 +120,7 @@ void BreakageEffect::afterForces(Simulation& sim) {
     std::vector<double> s;
     std::vector<PlaneLoad> L, M;
     std::vector<std::pair<double, std::uint32_t>> scratch;
-#pragma omp for schedule(dynamic, 64) reduction(+ : planes, swept) nowait
+#pragma omp for schedule(dynamic, 64) reduction(+ : planes, swept, ordered) nowait
     for (std::size_t i = 0; i < n; ++i) {
       const int mat = p.material[i];
       if (!(tensile_[mat] > 0)) continue;
@@ -142,6 +142,7 @@ void BreakageEffect::afterForces(Simulation& sim) {
       const StrongestPlane best = strongestPlane(st, mine_c, s, tensile_[mat], shear_[mat], scratch);
       planes += static_cast<long long>(s.size());
       if (!best.bounded) swept += static_cast<long long>(s.size());
+      if (best.ordered) ++ordered;
       if (best.plane >= 0) mine.push_back({i, s[best.plane], best.sigma, best.tau, best.mode});
     }
 #pragma omp critical
@@ -149,6 +150,7 @@ void BreakageEffect::afterForces(Simulation& sim) {
   }
   planes_evaluated_ += planes;
   planes_swept_ += swept;
+  ordered_bounds_ += ordered;
   particle_steps_ += static_cast<long long>(n);
   if (!breaks.empty()) applyBreaks(sim, std::move(breaks));
 }
@@ -315,6 +317,9 @@ void BreakageEffect::write(const h5::Group& root) const {
   e.attribute("planes_evaluated", static_cast<double>(planes_evaluated_));
   e.attribute("planes_swept", static_cast<double>(planes_swept_));  // loads formed; the rest ruled out by a bound
   e.attribute("particle_steps_tested", static_cast<double>(particle_steps_));
+  // Tests that the loose per-contact bound could not settle and that needed the contacts in
+  // axial order (the tighter bound, then the planes if that fails too).
+  e.attribute("ordered_bounds", static_cast<double>(ordered_bounds_));
   auto col = [&](const char* name, const char* units, const char* what, auto get) {
     std::vector<double> v;
     for (const auto& x : events_) v.push_back(get(x));
@@ -362,6 +367,7 @@ void BreakageEffect::save(ArchiveWriter& a) const {
   a.put(planes_evaluated_);
   a.put(particle_steps_);
   a.put(planes_swept_);
+  a.put(ordered_bounds_);
   histo_time_.save(a);
   a.put(counts_);
   fines_.save(a);
@@ -376,6 +382,7 @@ void BreakageEffect::load(ArchiveReader& a) {
   a.get(planes_evaluated_);
   a.get(particle_steps_);
   a.get(planes_swept_);
+  a.get(ordered_bounds_);
   histo_time_.load(a);
   a.get(counts_);
   fines_.load(a);

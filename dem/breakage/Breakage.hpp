@@ -74,7 +74,7 @@ class BreakageEffect final : public StepHook {
   ContactsByParticle by_particle_;  // reused each step
   std::vector<BreakEvent> events_;
   double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;
-  long long next_id_ = 0, planes_evaluated_ = 0, planes_swept_ = 0, particle_steps_ = 0;
+  long long next_id_ = 0, planes_evaluated_ = 0, planes_swept_ = 0, particle_steps_ = 0, ordered_bounds_ = 0;
   ColumnTable histo_time_{std::vector<Column>{{"time", "s", ""}, {"work", "1", ""}, {"mean_ar", "1", "number-mean aspect ratio"},
                                               {"sd_ar", "1", "number standard deviation of the aspect ratio"},
                                               {"n_particles", "1", "", true}}};

@@ -73,52 +73,77 @@ SideFrame sideFrame(const RigidState& st, std::span<const AxialContact> contacts
   return f;
 }
 
-// The loads at each plane, handed to `use(k, F_int, M_int)`: the one place the Newton–Euler
-// balance of a piece is written.
-template <class Use>
-void forEachPlane(const RigidState& st, const SideFrame& f, std::span<const AxialContact> contacts,
-                  std::span<const double> planes, std::vector<std::pair<double, std::uint32_t>>& order, Use&& use) {
+// The balance of the piece beyond s (Newton; Euler about the plane centre P = s a, a body
+// point — e.g. Meriam & Kraige, Dynamics §7):
+//   F_int = m u + (Q + m s) w − F_c                       (m ζ_cm = Q + m s about the centre)
+//   M_int = J α + (Ia − J) p2 + Q (a×u + s a×w) − T_c + s a × F_c
+// with the piece's m, Q, Ia, J of pieceBeyond. Those are polynomials in s (lc = h − s), so the
+// inertial terms are F(s) = f0 + f1 s + f2 s² and M(s) = g0 + … + g3 s³, and a plane costs
+// two Horner evaluations; F_c and T_c change only where a sweep passes a contact.
+struct LoadPolynomials {
+  Vec3 f0, f1, f2, g0, g1, g2, g3;
+};
+
+LoadPolynomials loadPolynomials(const RigidState& st, const SideFrame& f) {
   const double R = st.radius, h = st.half, rho = st.density, pi = std::numbers::pi;
-  const Vec3& a = f.a;
-  const double sgn = f.sign;
-  // The balance of the piece beyond s (Newton; Euler about the plane centre P = s a, a body
-  // point — e.g. Meriam & Kraige, Dynamics §7):
-  //   F_int = m u + (Q + m s) w − F_c                       (m ζ_cm = Q + m s about the centre)
-  //   M_int = J α + (Ia − J) p2 + Q (a×u + s a×w) − T_c + s a × F_c
-  // with the piece's m, Q, Ia, J of pieceBeyond. Those are polynomials in s (lc = h − s), so the
-  // inertial terms are F(s) = f0 + f1 s + f2 s² and M(s) = g0 + … + g3 s³, and a plane costs
-  // two Horner evaluations; F_c and T_c change only where the sweep passes a contact.
   const double Ac = rho * pi * R * R, mh = rho * 2.0 / 3.0 * pi * R * R * R;  // cylinder mass per length, a cap
   const double m0 = Ac * h + mh;                                               // m = m0 − Ac s
   const double Q0 = Ac * h * h / 2 + mh * h + 3.0 / 8.0 * R * mh, Q1 = -m0, Q2 = Ac / 2;  // Q = Q0 + Q1 s + Q2 s²
   const double ia0 = Ac * h * R * R / 2 + 2.0 / 5.0 * mh * R * R, ia1 = -Ac * R * R / 2;
   const double j0 = Ac * h * h * h / 3 + Ac * R * R * h / 4 + mh * (2.0 / 5.0 * R * R + h * h + 3.0 / 4.0 * R * h);
   const double j1 = -Ac * h * h - Ac * R * R / 4 - mh * (2 * h + 3.0 / 4.0 * R), j2 = m0, j3 = -Ac / 3;
-  const Vec3 f0 = m0 * f.u + Q0 * f.w, f1 = -Ac * f.u, f2 = -0.5 * Ac * f.w;  // Q + m s = Q0 − Ac s²/2
+  LoadPolynomials P;
+  P.f0 = m0 * f.u + Q0 * f.w;  // Q + m s = Q0 − Ac s²/2
+  P.f1 = -Ac * f.u;
+  P.f2 = -0.5 * Ac * f.w;
   const Vec3 ap = f.alpha - f.p2;
-  const Vec3 g0 = j0 * f.alpha + (ia0 - j0) * f.p2 + Q0 * f.au;
-  const Vec3 g1 = j1 * f.alpha + (ia1 - j1) * f.p2 + Q1 * f.au + Q0 * f.aw;
-  const Vec3 g2 = j2 * ap + Q2 * f.au + Q1 * f.aw;
-  const Vec3 g3 = j3 * ap + Q2 * f.aw;
-  // Contacts by their coordinate along a, farthest first: the piece beyond each plane, visited
-  // from the far tip inwards, gains the contacts that pass its plane.
-  order.clear();
-  for (std::uint32_t k = 0; k < contacts.size(); ++k) order.emplace_back(dot(contacts[k].point - st.centre, a), k);
-  std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  P.g0 = j0 * f.alpha + (ia0 - j0) * f.p2 + Q0 * f.au;
+  P.g1 = j1 * f.alpha + (ia1 - j1) * f.p2 + Q1 * f.au + Q0 * f.aw;
+  P.g2 = j2 * ap + Q2 * f.au + Q1 * f.aw;
+  P.g3 = j3 * ap + Q2 * f.aw;
+  return P;
+}
+
+// Contacts by their coordinate along a, farthest first: the piece beyond each plane, visited
+// from the far tip inwards, gains the contacts that pass its plane.
+void orderAlong(const RigidState& st, const Vec3& a, std::span<const AxialContact> contacts,
+                std::vector<std::pair<double, std::uint32_t>>& order) {
+  // Insertion sort: a particle has a handful of contacts, and this runs for many particles a step.
+  order.resize(contacts.size());
+  for (std::uint32_t k = 0; k < contacts.size(); ++k) {
+    const std::pair<double, std::uint32_t> e{dot(contacts[k].point - st.centre, a), k};
+    std::size_t j = k;
+    for (; j > 0 && order[j - 1].first < e.first; --j) order[j] = order[j - 1];
+    order[j] = e;
+  }
+}
+
+// The constant and linear terms of F_int and M_int with the contacts passed so far.
+struct SweepTerms {
+  Vec3 F0, M0, M1;
+  void pass(const RigidState& st, const Vec3& a, const AxialContact& c) {
+    F0 -= c.force;
+    M0 -= cross(c.point - st.centre, c.force);
+    M1 += cross(a, c.force);
+  }
+};
+
+// The loads at each plane, handed to `use(k, F_int, M_int)`: the one place the Newton–Euler
+// balance of a piece is evaluated. `order` from orderAlong.
+template <class Use>
+void forEachPlane(const RigidState& st, const SideFrame& f, const LoadPolynomials& P,
+                  std::span<const AxialContact> contacts, std::span<const double> planes,
+                  const std::vector<std::pair<double, std::uint32_t>>& order, Use&& use) {
+  const double sgn = f.sign;
   std::size_t next = 0;
-  Vec3 F0 = f0, M0 = g0, M1 = g1;  // the constant and linear terms with the contacts passed so far
+  SweepTerms t{P.f0, P.g0, P.g1};
   const std::size_t n = planes.size();
   for (std::size_t visit = 0; visit < n; ++visit) {
     const std::size_t k = sgn < 0 ? visit : n - 1 - visit;  // s = sgn·planes[k] decreasing
     const double s = sgn * planes[k];  // in the piece's own axial coordinate
-    for (; next < order.size() && order[next].first > s; ++next) {
-      const AxialContact& c = contacts[order[next].second];
-      F0 -= c.force;
-      M0 -= cross(c.point - st.centre, c.force);
-      M1 += cross(a, c.force);
-    }
-    const Vec3 F_int = F0 + s * (f1 + s * f2);
-    const Vec3 M_int = M0 + s * (M1 + s * (g2 + s * g3));
+    for (; next < order.size() && order[next].first > s; ++next) t.pass(st, f.a, contacts[order[next].second]);
+    const Vec3 F_int = t.F0 + s * (P.f1 + s * P.f2);
+    const Vec3 M_int = t.M0 + s * (t.M1 + s * (P.g2 + s * P.g3));
     use(k, F_int, M_int);
   }
 }
@@ -131,6 +156,39 @@ struct Section {
         shear(4 / (3 * std::numbers::pi * R * R)), torsion(2 / (std::numbers::pi * R * R * R)) {}
 };
 
+// Bounds on σ and τ over the whole range [s_lo, s_hi] of planes. Between two consecutive
+// contacts the loads are F = F_L(s) + f2 s² and M = M_L(s) + (g2 + g3 s) s² with F_L, M_L
+// linear in s; |F_L|/A + |M_L| R/I is convex there, so its largest value is at an end of the
+// interval, and the rest is at most s_max² |f2| and s_max² (|g2| + s_max |g3|). With
+// σ ≤ |F|/A + |M| R/I and τ ≤ 4|F|/(3A) + |M| R/I_p this bounds every plane — and, unlike the
+// per-contact bound, keeps the cancellation between the contacts on either side, which is
+// what makes the loads of a particle squeezed from all sides small.
+StressBound boundOverRange(const RigidState& st, const Vec3& a, const LoadPolynomials& P,
+                           std::span<const AxialContact> contacts,
+                           const std::vector<std::pair<double, std::uint32_t>>& order, double s_lo, double s_hi,
+                           const Section& sec) {
+  const double s_max = std::max(std::abs(s_lo), std::abs(s_hi));
+  const double Fq = s_max * s_max * norm(P.f2), Mq = s_max * s_max * (norm(P.g2) + s_max * norm(P.g3));
+  SweepTerms t{P.f0, P.g0, P.g1};
+  double sigma = 0, tau = 0;
+  auto at = [&](double s) {
+    const double F = norm(t.F0 + s * P.f1) + Fq, M = norm(t.M0 + s * t.M1) + Mq;
+    sigma = std::max(sigma, F * sec.per_area + M * sec.bending);
+    tau = std::max(tau, F * sec.shear + M * sec.torsion);
+  };
+  std::size_t next = 0;
+  for (; next < order.size() && order[next].first > s_hi; ++next) t.pass(st, a, contacts[order[next].second]);
+  at(s_hi);
+  for (; next < order.size() && order[next].first > s_lo; ++next) {
+    const double z = order[next].first;
+    at(z);  // the end of the interval above the contact, then the start of the one below
+    t.pass(st, a, contacts[order[next].second]);
+    at(z);
+  }
+  at(s_lo);
+  return {sigma, tau};
+}
+
 }  // namespace
 
 void internalLoads(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
@@ -138,7 +196,8 @@ void internalLoads(const RigidState& st, std::span<const AxialContact> contacts,
   const Section sec(st.radius);
   const SideFrame f = sideFrame(st, contacts, minus_side);
   const Vec3& a = f.a;
-  forEachPlane(st, f, contacts, planes, order, [&](std::size_t k, const Vec3& F, const Vec3& M) {
+  orderAlong(st, a, contacts, order);
+  forEachPlane(st, f, loadPolynomials(st, f), contacts, planes, order, [&](std::size_t k, const Vec3& F, const Vec3& M) {
     PlaneLoad& L = out[k];
     L.s = planes[k];
     L.force = F;
@@ -162,18 +221,21 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
   // A bound on the loads at any plane from the terms of the balance below. The loads are those
   // of either piece, so |F_int| and |M_int| are at most the mean of the two pieces' bounds:
   //   |F_int| ≤ ½ [m|u| + m(h+R)|w| + Σ|F_c|]
-  //   |M_int| ≤ J|α| + max(Ia, J)|p2| + ½ m L (|a×u| + h|a×w|) + ½ Σ|F_c| (d_c + R)
-  // (J, Ia of the largest piece, which bounds each piece; d_c the largest axial distance of
-  // contact c from any plane). Most particles in a bed are far from breaking and end here,
-  // before any plane is visited.
+  //   |M_int| ≤ J|α| + max(Ia, J)|p2| + ½ m L (|a×u| + h|a×w|) + ½ max_s Σ|F_c| (|z_c − s| + R)
+  // (J, Ia of the largest piece, which bounds each piece; z_c the axial coordinate of contact
+  // c, each contact acting on one of the two pieces). Most particles in a bed are far from
+  // breaking and end here, before any plane is visited.
   if (!planes.empty()) {
     const double R = st.radius, h = st.half, L = 2 * (h + R), s_lo = planes.front(), s_hi = planes.back();
-    double F_sum = 0, lever_sum = 0;
+    // Σ|F_c| |z_c − s| is convex in s, so over the planes it is largest at the first or the last.
+    double F_sum = 0, lever_lo = 0, lever_hi = 0;
     for (const auto& c : contacts) {
       const double fc = norm(c.force), z = dot(c.point - st.centre, st.axis);
       F_sum += fc;
-      lever_sum += fc * (std::max(std::abs(z - s_lo), std::abs(z - s_hi)) + R);
+      lever_lo += fc * std::abs(z - s_lo);
+      lever_hi += fc * std::abs(z - s_hi);
     }
+    const double lever_sum = std::max(lever_lo, lever_hi) + R * F_sum;
     const Piece big = pieceBeyond(R, h, st.density, -h);
     const double Fb = 0.5 * (f.mass * norm(f.u) + f.mass * (h + R) * norm(f.w) + F_sum);
     const double Mb = big.I_plane * norm(f.alpha) + std::max(big.I_axial, big.I_plane) * norm(f.p2) +
@@ -183,7 +245,19 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
       return best;
     }
   }
-  forEachPlane(st, f, contacts, planes, order, [&](std::size_t k, const Vec3& F, const Vec3& M) {
+  const LoadPolynomials P = loadPolynomials(st, f);
+  orderAlong(st, a, contacts, order);
+  best.ordered = true;
+  // Then the tighter bound with the contacts in order (the loose one above is about 13x the
+  // largest stress of the particles it lets through in the agitated bed; this one a few x).
+  if (!planes.empty()) {
+    const StressBound b = boundOverRange(st, a, P, contacts, order, planes.front(), planes.back(), sec);
+    if (b.sigma <= tensile && b.tau <= shear) {
+      best.bounded = true;
+      return best;
+    }
+  }
+  forEachPlane(st, f, P, contacts, planes, order, [&](std::size_t k, const Vec3& F, const Vec3& M) {
     // A plane can only win where σ > r σ_t or τ > r τ_s for the ratio r to beat; test that
     // without square roots (σ − N/A = |M_b| R/I ≥ 0), since nearly every plane fails it.
     const double r = best.ratio, N = -dot(F, a), T = dot(M, a);
@@ -204,6 +278,14 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
     }
   });
   return best;
+}
+
+StressBound stressBound(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
+                        std::vector<std::pair<double, std::uint32_t>>& order) {
+  if (planes.empty()) return {};
+  const SideFrame f = sideFrame(st, contacts, false);
+  orderAlong(st, f.a, contacts, order);
+  return boundOverRange(st, f.a, loadPolynomials(st, f), contacts, order, planes.front(), planes.back(), Section(st.radius));
 }
 
 std::vector<PlaneLoad> internalLoads(const RigidState& st, const std::vector<AxialContact>& contacts,

@@ -50,13 +50,23 @@ void internalLoads(const RigidState& st, std::span<const AxialContact> contacts,
 std::vector<PlaneLoad> internalLoads(const RigidState& st, const std::vector<AxialContact>& contacts,
                                      const std::vector<double>& planes, bool minus_side = false);
 
+// Upper bounds on σ and τ at any plane in [planes.front(), planes.back()] (ascending), exact for
+// the part of the loads linear in s between contacts; what strongestPlane tests before it
+// visits planes.
+struct StressBound {
+  double sigma = 0, tau = 0;  // Pa
+};
+StressBound stressBound(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
+                        std::vector<std::pair<double, std::uint32_t>>& scratch);
+
 // The plane where max(σ/σ_t, τ/τ_s) is largest, if that exceeds 1 (plane −1 otherwise): the
 // break test run every step, without forming the loads of planes that cannot break.
 struct StrongestPlane {
   int plane = -1;
   double ratio = 1.0, sigma = 0, tau = 0;
   int mode = 0;  // 1: tensile, 2: shear
-  bool bounded = false;  // ruled out by the bound on its loads, no plane visited
+  bool bounded = false;  // ruled out by a bound on its loads, no plane visited
+  bool ordered = false;  // the per-contact bound did not settle it: contacts were put in axial order
 };
 StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
                               double tensile, double shear, std::vector<std::pair<double, std::uint32_t>>& scratch);

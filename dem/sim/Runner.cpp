@@ -107,7 +107,7 @@ void writeSnapshot(const std::filesystem::path& file, const Simulation& sim) {
   w.commit();
 }
 
-constexpr const char* kMagic = "needlebreak-dem-checkpoint-1";
+constexpr const char* kMagic = "needlebreak-dem-checkpoint-2";  // -2: breakage counts ordered bounds
 
 void saveCheckpoint(const std::filesystem::path& file, Simulation& sim, const State& st, const Recorder& rec,
                     const std::string& scene_sha) {
@@ -153,7 +153,9 @@ void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, State& s
   try {
     std::string magic, sha;
     a.get(magic);
-    if (magic != kMagic) throw InputError(file.string() + ": not a needle-dem checkpoint");
+    if (magic != kMagic)
+      throw InputError(file.string() + ": not a needle-dem checkpoint of this version (expected \"" + kMagic +
+                       "\", found \"" + magic.substr(0, 40) + "\"); rerun from the scene");
     a.get(sha);
     if (sha != scene_sha)
       throw InputError(file.string() + ": was written for a different scene (its SHA-256 differs); restart with the same scene file");

@@ -183,6 +183,77 @@ TEST_CASE("the break test picks the plane of largest stress ratio that the full 
   CHECK(breaking < 180);
 }
 
+namespace {
+// A rod with random motion (spinning up to a few hundred rad/s) and random contacts, some
+// beyond the range of planes and off the axis by up to R.
+Vec3 unit(const Vec3& v) { return (1.0 / norm(v)) * v; }
+
+RigidState randomRod(std::mt19937_64& rng, std::vector<AxialContact>& contacts) {
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> u(-1, 1);
+  RigidState st{{g(rng), g(rng), g(rng)}, unit(Vec3{g(rng), g(rng), g(rng)}),
+                200.0 * Vec3{g(rng), g(rng), g(rng)}, {0, 0, -9.81}, 1e-3, 9e-3, 1400};
+  contacts.clear();
+  const int n = 1 + static_cast<int>(std::uniform_int_distribution<int>(0, 9)(rng));
+  for (int k = 0; k < n; ++k) {
+    const Vec3 radial = unit(cross(st.axis, Vec3{g(rng), g(rng), g(rng)}));
+    contacts.push_back({st.centre + (st.half + st.radius) * u(rng) * st.axis + st.radius * std::abs(u(rng)) * radial,
+                        {g(rng), g(rng), g(rng)}});
+  }
+  return st;
+}
+}  // namespace
+
+TEST_CASE("the stress bound holds at every plane, and is tight for a rod squeezed from both sides", "[dem][breakage]") {
+  std::mt19937_64 rng(5);
+  std::vector<std::pair<double, std::uint32_t>> scratch;
+  std::vector<AxialContact> contacts;
+  for (int trial = 0; trial < 500; ++trial) {
+    const RigidState st = randomRod(rng, contacts);
+    const auto planes = breakagePlanes(st.radius, st.half, st.radius);
+    double sigma = 0, tau = 0;
+    for (const PlaneLoad& L : internalLoads(st, contacts, planes)) sigma = std::max(sigma, L.sigma), tau = std::max(tau, L.tau);
+    const StressBound b = stressBound(st, contacts, planes, scratch);
+    REQUIRE(b.sigma >= sigma * (1 - 1e-12));
+    REQUIRE(b.tau >= tau * (1 - 1e-12));
+  }
+  // Three-point bending at rest, F at mid-span and F/2 at each end: the moment F l/4 at the
+  // middle is what the bound sees (the contacts cancel), plus the shear F/2 counted as a pull.
+  const RigidState st{{0, 0, 0}, {1, 0, 0}, {}, {}, 1e-3, 9e-3, 1400};
+  const double F = 2.0, l = 2 * st.half;
+  const std::vector<AxialContact> bend = {{{-st.half, 0, -1e-3}, {0, 0, F / 2}}, {{st.half, 0, -1e-3}, {0, 0, F / 2}},
+                                          {{0, 0, 1e-3}, {0, 0, -F}}};
+  const auto planes = breakagePlanes(st.radius, st.half, st.radius);
+  const double sigma_beam = (F * l / 4) * st.radius / (kPi * std::pow(st.radius, 4) / 4);
+  const StressBound b = stressBound(st, bend, planes, scratch);
+  CHECK(b.sigma >= sigma_beam);
+  CHECK(b.sigma < 1.1 * sigma_beam);
+}
+
+TEST_CASE("a rod loaded just above its strength breaks and just below does not", "[dem][breakage]") {
+  // Sets the strength within 1e-9 of the largest stress: neither bound may rule the plane out.
+  std::mt19937_64 rng(9);
+  std::vector<std::pair<double, std::uint32_t>> scratch;
+  std::vector<AxialContact> contacts;
+  for (int trial = 0; trial < 300; ++trial) {
+    const RigidState st = randomRod(rng, contacts);
+    const auto planes = breakagePlanes(st.radius, st.half, st.radius);
+    const auto L = internalLoads(st, contacts, planes);
+    const bool by_tension = trial % 2 == 0;
+    int at = 0;
+    for (std::size_t k = 1; k < L.size(); ++k)
+      if ((by_tension ? L[k].sigma > L[at].sigma : L[k].tau > L[at].tau)) at = static_cast<int>(k);
+    const double peak = by_tension ? L[at].sigma : L[at].tau;
+    REQUIRE(peak > 0);
+    for (const double f : {1 - 1e-9, 1 + 1e-9}) {
+      const double tensile = by_tension ? f * peak : 1e30, shear = by_tension ? 1e30 : f * peak;
+      const StrongestPlane best = strongestPlane(st, contacts, planes, tensile, shear, scratch);
+      CHECK(best.plane == (f < 1 ? at : -1));
+      CHECK_FALSE((f < 1 && best.bounded));
+    }
+  }
+}
+
 TEST_CASE("pure tension: N equals the pull at every plane and nothing else", "[dem][breakage]") {
   RigidState st{{0, 0, 0}, {1, 0, 0}, {}, {}, 1e-3, 9e-3, 1400};
   const double F = 2.0;
