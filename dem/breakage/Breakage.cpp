@@ -60,14 +60,46 @@ RigidState BreakageEffect::state(const Simulation& sim, std::size_t i) const {
   return {p.position(i), p.axis(i), p.omega(i), gravity_, p.radius[i], p.half[i], density_[p.material[i]]};
 }
 
-void BreakageEffect::gatherContacts(const Simulation& sim, ContactsByParticle& out) {
-  // One pass over the pair list in order (sequential memory, unlike each particle's incidence
-  // list) counts the touching slots per particle, a second fills them in.
+void BreakageEffect::indexWallContacts(const Simulation& sim, WallContactsByParticle& out) {
+  const std::size_t n = sim.particles().size();
+  const auto& walls = sim.wallContactRecord();
+  out.start.assign(n + 1, 0);
+  for (const WallContact& w : walls) ++out.start[w.particle + 1];
+  for (std::size_t i = 0; i < n; ++i) out.start[i + 1] += out.start[i];
+  out.contacts.resize(out.start[n]);
+  out.fill.assign(out.start.begin(), out.start.end() - 1);
+  for (const WallContact& w : walls) out.contacts[out.fill[w.particle]++] = {w.point, w.force};
+}
+
+void BreakageEffect::contactsOf(const Simulation& sim, const WallContactsByParticle& walls, std::size_t i,
+                                std::vector<AxialContact>& out) {
+  // Through the particle's incidence list: only the particles the first bound cannot settle
+  // get here, so there is no per-step copy of every contact.
+  const NeighborList& nl = sim.neighbors();
+  out.clear();
+  if (nl.contacts_.size() == NeighborList::kRecordStride * nl.pairs())
+    for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
+      const std::uint32_t k = nl.incidence_[e] >> 1;
+      const std::uint8_t on = nl.touching_[k];
+      if (!on) continue;
+      const double sign = (nl.incidence_[e] & 1) ? -1.0 : 1.0;  // the record holds the force on the first
+      for (int slot = 0; slot < 3; ++slot) {
+        if (!(on & (1 << slot))) continue;
+        const double* r = &nl.contacts_[NeighborList::kRecordStride * k + 6 * slot];
+        out.push_back({{r[0], r[1], r[2]}, {sign * r[3], sign * r[4], sign * r[5]}});
+      }
+    }
+  const auto w = walls.of(i);
+  out.insert(out.end(), w.begin(), w.end());
+}
+
+void BreakageEffect::gatherContacts(const Simulation& sim, const WallContactsByParticle& walls, ContactsByParticle& out) {
+  // One pass over the pair list in order (sequential memory) counts the touching slots per
+  // particle, a second fills them in, then the wall contacts.
   const Particles& p = sim.particles();
   const NeighborList& nl = sim.neighbors();
   const std::size_t n = p.size(), P = nl.pairs();
-  const bool pairs = nl.contacts_.size() == 18 * P;
-  const auto& walls = sim.wallContactRecord();
+  const bool pairs = nl.contacts_.size() == NeighborList::kRecordStride * P;
   out.start.assign(n + 1, 0);
   static constexpr std::uint8_t kSlots[8] = {0, 1, 1, 2, 1, 2, 2, 3};  // bits set in a 3-bit mask
   if (pairs)
@@ -76,8 +108,7 @@ void BreakageEffect::gatherContacts(const Simulation& sim, ContactsByParticle& o
         out.start[nl.first_[k] + 1] += kSlots[on & 7];
         out.start[nl.second_[k] + 1] += kSlots[on & 7];
       }
-  for (const WallContact& w : walls) ++out.start[w.particle + 1];
-  for (std::size_t i = 0; i < n; ++i) out.start[i + 1] += out.start[i];
+  for (std::size_t i = 0; i < n; ++i) out.start[i + 1] += out.start[i] + (walls.start[i + 1] - walls.start[i]);
   out.contacts.resize(out.start[n]);
   out.fill.assign(out.start.begin(), out.start.end() - 1);
   if (pairs)
@@ -86,20 +117,42 @@ void BreakageEffect::gatherContacts(const Simulation& sim, ContactsByParticle& o
       if (!on) continue;
       for (int slot = 0; slot < 3; ++slot) {
         if (!(on & (1 << slot))) continue;
-        const double* r = &nl.contacts_[18 * k + 6 * slot];
+        const double* r = &nl.contacts_[NeighborList::kRecordStride * k + 6 * slot];
         const Vec3 point{r[0], r[1], r[2]}, force{r[3], r[4], r[5]};  // force on the first particle
         out.contacts[out.fill[nl.first_[k]]++] = {point, force};
         out.contacts[out.fill[nl.second_[k]]++] = {point, -1.0 * force};
       }
     }
-  for (const WallContact& w : walls) out.contacts[out.fill[w.particle]++] = {w.point, w.force};
+  for (std::size_t i = 0; i < n; ++i)
+    for (const AxialContact& w : walls.of(i)) out.contacts[out.fill[i]++] = w;
+}
+
+bool BreakageEffect::summaryOf(const Simulation& sim, std::size_t i, ContactSummary& out) const {
+  const auto& sums = sim.kernel().pairSums();
+  const auto& loads = sim.kernel().contactLoads();
+  const Particles& p = sim.particles();
+  if (loads.size() != 2 * p.size() || sums.size() != 6 * p.size()) return false;
+  const double* s = &sums[6 * i];
+  out.force = {s[0], s[1], s[2]};
+  out.moment = {s[3], s[4], s[5]};
+  out.force_sum = loads[2 * i];
+  out.lever_sum = loads[2 * i + 1];
+  const Vec3 c = p.position(i), a = p.axis(i);
+  for (const AxialContact& w : wall_contacts_.of(i)) {
+    const double f = norm(w.force);
+    out.force += w.force;
+    out.moment += cross(w.point - c, w.force);
+    out.force_sum += f;
+    out.lever_sum += f * std::abs(dot(w.point - c, a));
+  }
+  return true;
 }
 
 std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t i, bool minus_side) const {
-  ContactsByParticle all;  // gathered afresh: this is a diagnostic, not the per-step path
-  gatherContacts(sim, all);
-  const auto mine = all.of(i);
-  std::vector<AxialContact> c(mine.begin(), mine.end());
+  WallContactsByParticle walls;  // indexed afresh: this is a diagnostic, not the per-step path
+  indexWallContacts(sim, walls);
+  std::vector<AxialContact> c;
+  contactsOf(sim, walls, i, c);
   const Particles& p = sim.particles();
   return internalLoads(state(sim, i), c, breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i)), minus_side);
 }
@@ -107,27 +160,60 @@ std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t 
 void BreakageEffect::afterForces(Simulation& sim) {
   if (!sim.breakageOn()) return;
   if (enabled_time_ < 0) enabled_time_ = sim.time();
-  gatherContacts(sim, by_particle_);
+  indexWallContacts(sim, wall_contacts_);
   Particles& p = sim.particles();
   const std::size_t n = p.size();
   using Decision = Break;
   std::vector<Decision> breaks;
   long long planes = 0, swept = 0, ordered = 0;
+  // First the bound from the sums the force kernels formed, for every particle: most end
+  // there, before their planes or contacts are listed.
+  needs_contacts_.assign(n, 0);
+  long long needing = 0;
+  const bool summed = !opt_.check_both_sides;
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : planes, needing) if (runParallel(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    const int mat = p.material[i];
+    if (!(tensile_[mat] > 0)) continue;
+    const double spacing = spacingOf(p, i);
+    const int count = breakagePlaneCount(p.radius[i], p.half[i], spacing);
+    if (count == 0) continue;
+    planes += count;
+    const double reach = 0.5 * (count - 1) * spacing;
+    ContactSummary summary;
+    if (summed && summaryOf(sim, i, summary) && ruledOut(state(sim, i), summary, -reach, reach, tensile_[mat], shear_[mat]))
+      continue;
+    needs_contacts_[i] = 1;
+    ++needing;
+  }
+  // The contacts of the rest: each one's own through its incidence list, or one pass over all
+  // pairs when most need them (on the agitated bed, one thread: with 37 % needing them the
+  // incidence lists cost 0.24 of the rest of the step against 0.275 for the full pass; with
+  // all needing them, 0.33 against 0.27).
+  const bool all_gathered = needing > static_cast<long long>(0.6 * static_cast<double>(n));
+  if (all_gathered) gatherContacts(sim, wall_contacts_, by_particle_);
 #pragma omp parallel if (runParallel(n))
   {
     std::vector<Decision> mine;
-    // Work space per thread, grown once: this loop runs every step for every particle.
+    // Work space per thread, grown once: this loop runs every step.
     std::vector<double> s;
     std::vector<PlaneLoad> L, M;
     std::vector<std::pair<double, std::uint32_t>> scratch;
-#pragma omp for schedule(dynamic, 64) reduction(+ : planes, swept, ordered) nowait
+    std::vector<AxialContact> own;
+    ContactSummary summary;
+#pragma omp for schedule(dynamic, 64) reduction(+ : swept, ordered) nowait
     for (std::size_t i = 0; i < n; ++i) {
+      if (!needs_contacts_[i]) continue;
       const int mat = p.material[i];
-      if (!(tensile_[mat] > 0)) continue;
-      breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i), s);
-      if (s.empty()) continue;
-      const std::span<const AxialContact> mine_c = by_particle_.of(i);
       const RigidState st = state(sim, i);
+      breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i), s);
+      std::span<const AxialContact> mine_c;
+      if (all_gathered) {
+        mine_c = by_particle_.of(i);
+      } else {
+        contactsOf(sim, wall_contacts_, i, own);
+        mine_c = own;
+      }
       if (opt_.check_both_sides) {
         L.resize(s.size());
         M.resize(s.size());
@@ -139,8 +225,9 @@ void BreakageEffect::afterForces(Simulation& sim) {
             spdlog::error("breakage: loads of particle {} at plane {} differ between its two sides", p.id[i], k);
         }
       }
-      const StrongestPlane best = strongestPlane(st, mine_c, s, tensile_[mat], shear_[mat], scratch);
-      planes += static_cast<long long>(s.size());
+      const bool has_summary = summed && summaryOf(sim, i, summary);
+      const StrongestPlane best =
+          strongestPlane(st, mine_c, s, tensile_[mat], shear_[mat], scratch, has_summary ? &summary : nullptr);
       if (!best.bounded) swept += static_cast<long long>(s.size());
       if (best.ordered) ++ordered;
       if (best.plane >= 0) mine.push_back({i, s[best.plane], best.sigma, best.tau, best.mode});
@@ -175,7 +262,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
   };
   // Every touching pair with a breaking particle: its slots go to the pair of new ids that
   // holds each contact point (both sides may have broken in this step).
-  if (nl.contacts_.size() == 18 * nl.pairs()) {
+  if (nl.contacts_.size() == NeighborList::kRecordStride * nl.pairs()) {
     struct Moved {
       long long a = 0, b = 0;
       std::array<double, 9> xi{};
@@ -189,7 +276,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
       if (!which.count(a) && !which.count(c)) continue;
       for (int slot = 0; slot < 3; ++slot) {
         if (!(nl.touching_[k] & (1 << slot))) continue;
-        const double* r = &nl.contacts_[18 * k + 6 * slot];
+        const double* r = &nl.contacts_[NeighborList::kRecordStride * k + 6 * slot];
         const Vec3 point{r[0], r[1], r[2]};
         const long long na = newId(a, point), nc = newId(c, point);
         Moved& m = moved[NeighborList::key(na, nc)];

@@ -51,19 +51,35 @@ class BreakageEffect final : public StepHook {
     double s, sigma, tau;  // plane (axial, from the centre), its stresses
     int mode;
   };
-  // Splits the particles (each at most once), hands their contact histories to the daughters
-  // holding the contact points, and rebuilds the neighbour list. Public for the hard-case tests.
-  void applyBreaks(Simulation& sim, std::vector<Break> breaks);
-
- private:
-  // The contacts on every particle from the last force computation (touching pair slots and
-  // wall contacts): contacts[start[i] .. start[i+1]).
+  // Public for the tests: both ways of listing contacts must agree.
+  // The wall contacts of every particle from the last force computation:
+  // contacts[start[i] .. start[i+1]).
+  struct WallContactsByParticle {
+    std::vector<std::uint32_t> start, fill;
+    std::vector<AxialContact> contacts;
+    std::span<const AxialContact> of(std::size_t i) const { return {contacts.data() + start[i], start[i + 1] - start[i]}; }
+  };
+  static void indexWallContacts(const Simulation& sim, WallContactsByParticle& out);
+  // Particle i's contacts (its touching pair slots in pair order, then its wall contacts),
+  // through its incidence list: cheap when few particles need them.
+  static void contactsOf(const Simulation& sim, const WallContactsByParticle& walls, std::size_t i,
+                         std::vector<AxialContact>& out);
+  // Every particle's contacts in the same order, in one pass over the pair list: cheaper when
+  // many do. contacts[start[i] .. start[i+1]).
   struct ContactsByParticle {
     std::vector<std::uint32_t> start, fill;
     std::vector<AxialContact> contacts;
     std::span<const AxialContact> of(std::size_t i) const { return {contacts.data() + start[i], start[i + 1] - start[i]}; }
   };
-  static void gatherContacts(const Simulation& sim, ContactsByParticle& out);
+  static void gatherContacts(const Simulation& sim, const WallContactsByParticle& walls, ContactsByParticle& out);
+  // Splits the particles (each at most once), hands their contact histories to the daughters
+  // holding the contact points, and rebuilds the neighbour list. Public for the hard-case tests.
+  void applyBreaks(Simulation& sim, std::vector<Break> breaks);
+
+ private:
+  // Particle i's contact summary for the first stress bound, from the pair kernel's sums and
+  // its wall contacts; false where the pair kernel did not measure (no capsule kernel).
+  bool summaryOf(const Simulation& sim, std::size_t i, ContactSummary& out) const;
   RigidState state(const Simulation& sim, std::size_t i) const;
   double spacingOf(const Particles& p, std::size_t i) const;  // plane spacing, m
   void split(Simulation& sim, const Break& b, long long id1, long long id2);
@@ -71,7 +87,9 @@ class BreakageEffect final : public StepHook {
   BreakageOptions opt_;
   Vec3 gravity_;
   std::vector<double> tensile_, shear_, density_;  // per material
-  ContactsByParticle by_particle_;  // reused each step
+  WallContactsByParticle wall_contacts_;  // reused each step
+  ContactsByParticle by_particle_;         // reused each step where many particles need their contacts
+  std::vector<std::uint8_t> needs_contacts_;  // per particle, this step: not settled by the first bound
   std::vector<BreakEvent> events_;
   double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;
   long long next_id_ = 0, planes_evaluated_ = 0, planes_swept_ = 0, particle_steps_ = 0, ordered_bounds_ = 0;

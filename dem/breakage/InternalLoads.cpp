@@ -21,11 +21,15 @@ Piece pieceBeyond(double R, double h, double rho, double s) {
   return p;
 }
 
+int breakagePlaneCount(double R, double h, double spacing) {
+  const double range = h - R;  // |s| <= h − R keeps both tip-to-cut lengths >= 2R
+  if (range < 0 || !(spacing > 0)) return 0;
+  return static_cast<int>(std::floor(2 * range / spacing + 1e-9)) + 1;
+}
+
 void breakagePlanes(double R, double h, double spacing, std::vector<double>& s) {
   s.clear();
-  const double range = h - R;  // |s| <= h − R keeps both tip-to-cut lengths >= 2R
-  if (range < 0 || !(spacing > 0)) return;
-  const int n = static_cast<int>(std::floor(2 * range / spacing + 1e-9)) + 1;
+  const int n = breakagePlaneCount(R, h, spacing);
   for (int k = 0; k < n; ++k) s.push_back((k - 0.5 * (n - 1)) * spacing);
 }
 
@@ -47,20 +51,17 @@ struct SideFrame {
   double sign, mass;  // a = sign·axis
 };
 
-SideFrame sideFrame(const RigidState& st, std::span<const AxialContact> contacts, bool minus_side) {
+// From the resultant force and moment (about the centre) of the particle's contacts.
+SideFrame sideFrame(const RigidState& st, const Vec3& F_contacts, const Vec3& T_contacts, bool minus_side) {
   const double R = st.radius, h = st.half, rho = st.density, pi = std::numbers::pi;
   const double l = 2 * h, mc = rho * pi * R * R * l, m_cap = rho * 2.0 / 3.0 * pi * R * R * R, m = mc + 2 * m_cap;
   const double Ia = mc * R * R / 2 + 2 * m_cap * 2.0 / 5.0 * R * R;
   const double It = mc * (l * l / 12 + R * R / 4) + 2 * m_cap * (2 * R * R / 5 + l * l / 4 + 3 * l * R / 8);
-  Vec3 F_all = m * st.gravity, tau_all;
-  for (const auto& c : contacts) {
-    F_all += c.force;
-    tau_all += cross(c.point - st.centre, c.force);
-  }
+  const Vec3 F_all = m * st.gravity + F_contacts;
   SideFrame f;
   f.mass = m;
   const Vec3 acc = (1.0 / m) * F_all;
-  f.alpha = solve(Ia, It, st.axis, tau_all - cross(st.omega, apply(Ia, It, st.axis, st.omega)));
+  f.alpha = solve(Ia, It, st.axis, T_contacts - cross(st.omega, apply(Ia, It, st.axis, st.omega)));
   f.sign = minus_side ? -1.0 : 1.0;
   f.a = f.sign * st.axis;  // the piece lies beyond the plane along a
   // A body point at ζ a from the centre accelerates as acc + ζ w; u is the acceleration less g.
@@ -71,6 +72,33 @@ SideFrame sideFrame(const RigidState& st, std::span<const AxialContact> contacts
   f.au = cross(f.a, f.u);
   f.aw = cross(f.a, f.w);
   return f;
+}
+
+SideFrame sideFrame(const RigidState& st, std::span<const AxialContact> contacts, bool minus_side) {
+  Vec3 F, T;
+  for (const auto& c : contacts) {
+    F += c.force;
+    T += cross(c.point - st.centre, c.force);
+  }
+  return sideFrame(st, F, T, minus_side);
+}
+
+// A bound on the loads at any plane from the terms of the balance below. The loads are those
+// of either piece, so |F_int| and |M_int| are at most the mean of the two pieces' bounds:
+//   |F_int| ≤ ½ [m|u| + m(h+R)|w| + Σ|F_c|]
+//   |M_int| ≤ J|α| + max(Ia, J)|p2| + ½ m L (|a×u| + h|a×w|) + ½ max_s Σ|F_c| (|z_c − s| + R)
+// (J, Ia of the largest piece, which bounds each piece; z_c the axial coordinate of contact
+// c, each contact acting on one of the two pieces; `lever` is the last sum). True when neither
+// strength can be reached.
+bool firstBoundHolds(const RigidState& st, const SideFrame& f, double F_sum, double lever, double tensile, double shear) {
+  const double R = st.radius, h = st.half, L = 2 * (h + R);
+  const double per_area = 1 / (std::numbers::pi * R * R), bending = 4 / (std::numbers::pi * R * R * R);
+  const double shear_k = 4 / (3 * std::numbers::pi * R * R), torsion = 2 / (std::numbers::pi * R * R * R);
+  const Piece big = pieceBeyond(R, h, st.density, -h);
+  const double Fb = 0.5 * (f.mass * norm(f.u) + f.mass * (h + R) * norm(f.w) + F_sum);
+  const double Mb = big.I_plane * norm(f.alpha) + std::max(big.I_axial, big.I_plane) * norm(f.p2) +
+                    0.5 * f.mass * L * (norm(f.au) + h * norm(f.aw)) + 0.5 * lever;
+  return Fb * per_area + Mb * bending <= tensile && Fb * shear_k + Mb * torsion <= shear;
 }
 
 // The balance of the piece beyond s (Newton; Euler about the plane centre P = s a, a body
@@ -213,20 +241,16 @@ void internalLoads(const RigidState& st, std::span<const AxialContact> contacts,
 }
 
 StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
-                              double tensile, double shear, std::vector<std::pair<double, std::uint32_t>>& order) {
+                              double tensile, double shear, std::vector<std::pair<double, std::uint32_t>>& order,
+                              const ContactSummary* summary) {
   const Section sec(st.radius);
   StrongestPlane best;
-  const SideFrame f = sideFrame(st, contacts, false);
+  const SideFrame f = summary ? sideFrame(st, summary->force, summary->moment, false) : sideFrame(st, contacts, false);
   const Vec3& a = f.a;
-  // A bound on the loads at any plane from the terms of the balance below. The loads are those
-  // of either piece, so |F_int| and |M_int| are at most the mean of the two pieces' bounds:
-  //   |F_int| ≤ ½ [m|u| + m(h+R)|w| + Σ|F_c|]
-  //   |M_int| ≤ J|α| + max(Ia, J)|p2| + ½ m L (|a×u| + h|a×w|) + ½ max_s Σ|F_c| (|z_c − s| + R)
-  // (J, Ia of the largest piece, which bounds each piece; z_c the axial coordinate of contact
-  // c, each contact acting on one of the two pieces). Most particles in a bed are far from
-  // breaking and end here, before any plane is visited.
+  // Most particles in a bed are far from breaking and end at the first bound, before any
+  // plane is visited.
   if (!planes.empty()) {
-    const double R = st.radius, h = st.half, L = 2 * (h + R), s_lo = planes.front(), s_hi = planes.back();
+    const double s_lo = planes.front(), s_hi = planes.back();
     // Σ|F_c| |z_c − s| is convex in s, so over the planes it is largest at the first or the last.
     double F_sum = 0, lever_lo = 0, lever_hi = 0;
     for (const auto& c : contacts) {
@@ -235,12 +259,7 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
       lever_lo += fc * std::abs(z - s_lo);
       lever_hi += fc * std::abs(z - s_hi);
     }
-    const double lever_sum = std::max(lever_lo, lever_hi) + R * F_sum;
-    const Piece big = pieceBeyond(R, h, st.density, -h);
-    const double Fb = 0.5 * (f.mass * norm(f.u) + f.mass * (h + R) * norm(f.w) + F_sum);
-    const double Mb = big.I_plane * norm(f.alpha) + std::max(big.I_axial, big.I_plane) * norm(f.p2) +
-                      0.5 * f.mass * L * (norm(f.au) + h * norm(f.aw)) + 0.5 * lever_sum;
-    if (Fb * sec.per_area + Mb * sec.bending <= tensile && Fb * sec.shear + Mb * sec.torsion <= shear) {
+    if (firstBoundHolds(st, f, F_sum, std::max(lever_lo, lever_hi) + st.radius * F_sum, tensile, shear)) {
       best.bounded = true;
       return best;
     }
@@ -278,6 +297,15 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
     }
   });
   return best;
+}
+
+bool ruledOut(const RigidState& st, const ContactSummary& c, double s_lo, double s_hi, double tensile, double shear) {
+  // |z_c − s| <= |z_c| + max(|s_lo|, |s_hi|) for every plane s; a margin of 1e-9 covers the
+  // round-off between this summary and the contact-by-contact sums of strongestPlane.
+  const double reach = std::max(std::abs(s_lo), std::abs(s_hi));
+  const double lever = c.lever_sum + (reach + st.radius) * c.force_sum;
+  const double m = 1 - 1e-9;
+  return firstBoundHolds(st, sideFrame(st, c.force, c.moment, false), c.force_sum, lever, m * tensile, m * shear);
 }
 
 StressBound stressBound(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,

@@ -50,6 +50,17 @@ void internalLoads(const RigidState& st, std::span<const AxialContact> contacts,
 std::vector<PlaneLoad> internalLoads(const RigidState& st, const std::vector<AxialContact>& contacts,
                                      const std::vector<double>& planes, bool minus_side = false);
 
+// What the first stress bound needs of a particle's contacts, summed where they are computed
+// (the pair kernel and the walls): the resultant force and moment about the centre, Σ|F_c|,
+// and Σ|F_c| |z_c| with z_c the contact's axial coordinate from the centre.
+struct ContactSummary {
+  Vec3 force, moment;
+  double force_sum = 0, lever_sum = 0;
+};
+// True when no plane in [s_lo, s_hi] can reach the tensile or shear strength by the first
+// bound of strongestPlane (with the lever |z_c| + max|s|): the particle need not be looked at.
+bool ruledOut(const RigidState& st, const ContactSummary& contacts, double s_lo, double s_hi, double tensile, double shear);
+
 // Upper bounds on σ and τ at any plane in [planes.front(), planes.back()] (ascending), exact for
 // the part of the loads linear in s between contacts; what strongestPlane tests before it
 // visits planes.
@@ -68,12 +79,17 @@ struct StrongestPlane {
   bool bounded = false;  // ruled out by a bound on its loads, no plane visited
   bool ordered = false;  // the per-contact bound did not settle it: contacts were put in axial order
 };
+// With `summary` (the same contacts summed by the force kernels) the particle's motion is taken
+// from it instead of being summed again from the contacts.
 StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
-                              double tensile, double shear, std::vector<std::pair<double, std::uint32_t>>& scratch);
+                              double tensile, double shear, std::vector<std::pair<double, std::uint32_t>>& scratch,
+                              const ContactSummary* summary = nullptr);
 
 // Planes spaced `spacing` apart, symmetric about the centre, where both daughters would be at
 // least a sphere (cut at least 2R from either tip): empty when the particle is too short.
 std::vector<double> breakagePlanes(double radius, double half, double spacing);
+// How many: the planes are s_k = (k − (n−1)/2)·spacing, k = 0 … n−1.
+int breakagePlaneCount(double radius, double half, double spacing);
 // The same planes written into `out` (cleared first), without allocating once it has grown.
 void breakagePlanes(double radius, double half, double spacing, std::vector<double>& out);
 

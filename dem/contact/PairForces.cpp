@@ -21,12 +21,27 @@ double parallelBlend(double sin_angle) {
 
 namespace {
 
+constexpr std::size_t kRecordStride = NeighborList::kRecordStride;
+
 // Where a pair's result goes: straight into per-particle sums (one thread, pairs visited in
 // order), or into the pair's slot for accumulate() to sum per particle (several threads).
 template <bool kDirect>
 struct Sink {
   NeighborList& nl;
   double* sums;  // particles × 6 (direct only)
+  double* loads = nullptr;  // particles × 2 (direct, recording only)
+  // Σ|f| and Σ|f||z| of a pair's slots for its two particles: to the particles (direct) or
+  // into the pair's record after its slots (several threads; accumulate() sums them).
+  void putLoads(std::size_t k, std::uint32_t i, std::uint32_t j, const double* m) {
+    if constexpr (kDirect) {
+      loads[2 * i] += m[0];
+      loads[2 * i + 1] += m[1];
+      loads[2 * j] += m[0];
+      loads[2 * j + 1] += m[2];
+    } else {
+      std::copy_n(m, 3, &nl.contacts_[kRecordStride * k + 18]);
+    }
+  }
   void put(std::size_t k, std::uint32_t i, std::uint32_t j, const Vec3& F, const Vec3& ti, const Vec3& tj) {
     if constexpr (kDirect) {
       double* a = sums + 6 * i;
@@ -85,13 +100,14 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, d
 }
 
 // One contact between axis points a (on i) and b (on j), weight w; adds to F and torques, and
-// with kRecord writes the contact point and the force on i into rec (6 doubles, for breakage).
+// with kRecord writes the contact point and the force on i into rec (6 doubles, for breakage)
+// and adds |f|, |f||z_i|, |f||z_j| to loads.
 // `offset`: an overlap the contact was born with (breakage, see Breakage.cpp), not counted as
 // elastic: it relaxes to the overlap as the bodies separate and vanishes with the contact.
 template <bool kFriction, bool kDamping, bool kRecord>
 inline bool capsuleContact(const Particles& p, std::uint32_t i, std::uint32_t j, const Vec3& a, const Vec3& b,
                            const ContactConstants& kc, double w, Vec3& xi, double& offset, double dt, Vec3& F, Vec3& ti,
-                           Vec3& tj, double* rec) {
+                           Vec3& tj, double* rec, double* loads) {
   const double Ri = p.radius[i], Rj = p.radius[j];
   const Vec3 d = a - b;
   const double dist = norm(d);
@@ -123,17 +139,21 @@ inline bool capsuleContact(const Particles& p, std::uint32_t i, std::uint32_t j,
   tj -= cross(rj, f);
   if constexpr (kRecord) {
     rec[0] = xc.x, rec[1] = xc.y, rec[2] = xc.z, rec[3] = f.x, rec[4] = f.y, rec[5] = f.z;
+    const double fn = norm(f);
+    loads[0] += fn;
+    loads[1] += fn * std::abs(dot(ri, p.axis(i)));
+    loads[2] += fn * std::abs(dot(rj, p.axis(j)));
   }
   return true;
 }
 
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
-std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums) {
+std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums, double* loads) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
-  if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * 18);
+  if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * kRecordStride);
   const std::size_t P = nl.pairs();
   std::size_t touching = 0;
-  Sink<kDirect> sink{nl, sums};
+  Sink<kDirect> sink{nl, sums, loads};
 #pragma omp parallel for schedule(static) reduction(+ : touching) if (!kDirect)
   for (std::size_t k = 0; k < P; ++k) {
     const std::uint32_t i = nl.first_[k], j = nl.second_[k];
@@ -150,7 +170,8 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
       }
       continue;
     }
-    double* rec = kRecord ? &nl.contacts_[18 * k] : nullptr;
+    double* rec = kRecord ? &nl.contacts_[kRecordStride * k] : nullptr;
+    double measures[3] = {0, 0, 0};
     const ContactConstants& kc = nl.constants_[k];
     double* off = &nl.offset_[3 * k];
     Vec3 F, ti, tj;
@@ -159,7 +180,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
     for (int slot = 0; slot < 3; ++slot) {
       if (cs.weight[slot] > 0 &&
           capsuleContact<kFriction, kDamping, kRecord>(p, i, j, cs.a[slot], cs.b[slot], kc, cs.weight[slot], xi[slot], off[slot], dt,
-                                                        F, ti, tj, kRecord ? rec + 6 * slot : nullptr)) {
+                                                        F, ti, tj, kRecord ? rec + 6 * slot : nullptr, measures)) {
         active |= 1 << slot;
       } else {
         xi[slot] = Vec3{};
@@ -169,22 +190,30 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
     nl.touching_[k] = static_cast<std::uint8_t>(active);
     if (active) {
       sink.put(k, i, j, F, ti, tj);
+      if constexpr (kRecord) sink.putLoads(k, i, j, measures);
       ++touching;
     }
   }
   return touching;
 }
 
-// Two-pass mode: each particle sums its touching pairs in list order.
-void accumulate(Particles& p, const NeighborList& nl, double* sums) {
+// Two-pass mode: each particle sums its touching pairs in list order (and their load measures
+// when recording).
+void accumulate(Particles& p, const NeighborList& nl, double* sums, double* loads) {
   const std::size_t n = p.size();
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     double* s = sums + 6 * i;
     std::fill_n(s, 6, 0.0);
+    if (loads) loads[2 * i] = loads[2 * i + 1] = 0.0;
     for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
       const std::uint32_t code = nl.incidence_[e], k = code >> 1;
       if (!nl.touching_[k]) continue;
+      if (loads) {
+        const double* m = &nl.contacts_[kRecordStride * k + 18];
+        loads[2 * i] += m[0];
+        loads[2 * i + 1] += (code & 1) ? m[2] : m[1];
+      }
       const double* F = &nl.force_[3 * k];
       const double* T = (code & 1) ? &nl.torque_second_[3 * k] : &nl.torque_first_[3 * k];
       const double sg = (code & 1) ? -1.0 : 1.0;
@@ -197,17 +226,21 @@ void accumulate(Particles& p, const NeighborList& nl, double* sums) {
 }
 
 template <bool kF, bool kD, bool kDirect>
-std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums) {
+std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums,
+                double* loads) {
   if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, mt, dt, sums);
-  return K.record ? capsuleKernel<kF, kD, kDirect, true>(p, nl, mt, dt, sums)
-                  : capsuleKernel<kF, kD, kDirect, false>(p, nl, mt, dt, sums);
+  return K.record ? capsuleKernel<kF, kD, kDirect, true>(p, nl, mt, dt, sums, loads)
+                  : capsuleKernel<kF, kD, kDirect, false>(p, nl, mt, dt, sums, loads);
 }
 
 template <bool kDirect>
-std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums) {
+std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums,
+                     double* loads) {
   if (K.friction)
-    return K.damping ? run<true, true, kDirect>(K, p, nl, mt, dt, sums) : run<true, false, kDirect>(K, p, nl, mt, dt, sums);
-  return K.damping ? run<false, true, kDirect>(K, p, nl, mt, dt, sums) : run<false, false, kDirect>(K, p, nl, mt, dt, sums);
+    return K.damping ? run<true, true, kDirect>(K, p, nl, mt, dt, sums, loads)
+                     : run<true, false, kDirect>(K, p, nl, mt, dt, sums, loads);
+  return K.damping ? run<false, true, kDirect>(K, p, nl, mt, dt, sums, loads)
+                   : run<false, false, kDirect>(K, p, nl, mt, dt, sums, loads);
 }
 
 }  // namespace
@@ -216,9 +249,12 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
   const std::size_t n = p.size();
   std::vector<double>& sums = sums_;
   std::size_t touching;
+  const bool measure = record && !spheres;
+  if (measure) loads_.assign(2 * n, 0.0);
+  double* loads = measure ? loads_.data() : nullptr;
   if (!runParallel(n)) {
     sums.assign(6 * n, 0.0);
-    touching = runFlags<true>(*this, p, nl, mt, dt, sums.data());
+    touching = runFlags<true>(*this, p, nl, mt, dt, sums.data(), loads);
   } else {
     const std::size_t P3 = 3 * nl.pairs();  // per-pair results, summed per particle by accumulate()
     if (nl.force_.size() != P3) {
@@ -227,8 +263,8 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       nl.torque_second_.resize(P3);
     }
     sums.resize(6 * n);  // accumulate() writes every particle's sums
-    touching = runFlags<false>(*this, p, nl, mt, dt, sums.data());
-    accumulate(p, nl, sums.data());
+    touching = runFlags<false>(*this, p, nl, mt, dt, sums.data(), loads);
+    accumulate(p, nl, sums.data(), loads);
   }
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t i = 0; i < n; ++i) {

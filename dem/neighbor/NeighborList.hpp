@@ -36,8 +36,11 @@ class NeighborList {
   std::vector<std::uint8_t> touching_;                         // pairs: bit s set while slot s touches
   std::vector<double> offset_;                                 // pairs × slots: overlap a contact was born with
   std::vector<ContactConstants> constants_;                    // pairs
-  std::vector<double> contacts_;  // pairs × 3 slots × (point, force on first); only while recording,
-                                  // valid where touching_ has the slot's bit
+  // While recording (breakage), per pair: 3 slots × (point, force on first), valid where
+  // touching_ has the slot's bit, then Σ|f|, Σ|f||z_first|, Σ|f||z_second| over its touching
+  // slots (z: the contact's axial coordinate from each particle's centre).
+  static constexpr std::size_t kRecordStride = 21;
+  std::vector<double> contacts_;
   // For particle k, the pairs it belongs to: incidence_[start_[k] .. start_[k+1]) = 2·pair + (second ? 1 : 0).
   std::vector<std::uint32_t> start_, incidence_;
   // Pairs are sorted by their first particle: those of particle k are [first_start_[k], first_start_[k+1]).

@@ -250,6 +250,15 @@ TEST_CASE("a rod loaded just above its strength breaks and just below does not",
       const StrongestPlane best = strongestPlane(st, contacts, planes, tensile, shear, scratch);
       CHECK(best.plane == (f < 1 ? at : -1));
       CHECK_FALSE((f < 1 && best.bounded));
+      // Nor the pre-filter breakage runs on the force kernels' sums of the same contacts.
+      ContactSummary sum;
+      for (const AxialContact& c : contacts) {
+        sum.force += c.force;
+        sum.moment += cross(c.point - st.centre, c.force);
+        sum.force_sum += norm(c.force);
+        sum.lever_sum += norm(c.force) * std::abs(dot(c.point - st.centre, st.axis));
+      }
+      if (f < 1) CHECK_FALSE(ruledOut(st, sum, planes.front(), planes.back(), tensile, shear));
     }
   }
 }

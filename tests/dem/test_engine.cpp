@@ -7,10 +7,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "common/errors/InputError.hpp"
 #include "common/hdf5/H5File.hpp"
 #include "dem/DemTestSupport.hpp"
+#include "dem/breakage/Breakage.hpp"
 #include "dem/output/Frames.hpp"
 #include "dem/sim/Runner.hpp"
 #include "support/RunCommand.hpp"
@@ -73,6 +75,77 @@ TEST_CASE("results are bit-identical for one and two threads", "[dem][threads]")
     INFO("aspect ratio " << aspect);
     CHECK(results[0] == results[1]);
   }
+}
+
+TEST_CASE("the pair kernel's contact measures equal the sums over the recorded contacts", "[dem][threads][breakage]") {
+  // What breakage's first stress bound reads per particle (Σ|F_c|, Σ|F_c||z_c| and the pair
+  // resultants), against the contact records summed here, on one thread and on two.
+  for (int t = 1; t <= 2; ++t) {
+    omp_set_num_threads(t);
+    nlohmann::json j = boxScene(1200, 6.0, 1, 0.08);  // above the parallel threshold
+    j["effects"].push_back("breakage");
+    j["materials"][0]["tensile_strength"] = 1e30;
+    Simulation sim(makeScene(j));
+    // Random velocities of a few m/s: the rods collide with each other and the walls at once.
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> g(0.0, 3.0);
+    Particles& q = sim.particles();
+    for (std::size_t i = 0; i < q.size(); ++i) q.vx[i] = g(rng), q.vy[i] = g(rng), q.vz[i] = g(rng);
+    sim.setBreakageOn(true);
+    for (int s = 0; s < 400; ++s) sim.advance();
+    const Particles& p = sim.particles();
+    const NeighborList& nl = sim.neighbors();
+    const auto& loads = sim.kernel().contactLoads();
+    const auto& sums = sim.kernel().pairSums();
+    REQUIRE(loads.size() == 2 * p.size());
+    std::vector<double> f_sum(p.size()), lever(p.size()), F(3 * p.size()), T(3 * p.size());
+    std::size_t slots = 0;
+    for (std::size_t k = 0; k < nl.pairs(); ++k)
+      for (int slot = 0; slot < 3; ++slot) {
+        if (!(nl.touching_[k] & (1 << slot))) continue;
+        ++slots;
+        const double* r = &nl.contacts_[NeighborList::kRecordStride * k + 6 * slot];
+        const Vec3 x{r[0], r[1], r[2]}, f{r[3], r[4], r[5]};
+        for (const auto& [i, sign] : {std::pair{nl.first_[k], 1.0}, std::pair{nl.second_[k], -1.0}}) {
+          f_sum[i] += norm(f);
+          lever[i] += norm(f) * std::abs(dot(x - p.position(i), p.axis(i)));
+          const Vec3 m = cross(x - p.position(i), sign * f);
+          for (int d = 0; d < 3; ++d) {
+            F[3 * i + d] += sign * (d == 0 ? f.x : d == 1 ? f.y : f.z);
+            T[3 * i + d] += d == 0 ? m.x : d == 1 ? m.y : m.z;
+          }
+        }
+      }
+    INFO(t << " thread(s), " << slots << " touching slots");
+    REQUIRE(slots > 200);
+    // Breakage lists a particle's contacts through its incidence list or in one pass over all
+    // pairs, by how many particles need them: the same contacts in the same order either way.
+    BreakageEffect::WallContactsByParticle walls;
+    BreakageEffect::indexWallContacts(sim, walls);
+    REQUIRE(walls.contacts.size() > 10);
+    BreakageEffect::ContactsByParticle all;
+    BreakageEffect::gatherContacts(sim, walls, all);
+    std::vector<AxialContact> own;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      BreakageEffect::contactsOf(sim, walls, i, own);
+      const auto listed = all.of(i);
+      REQUIRE(own.size() == listed.size());
+      for (std::size_t c = 0; c < own.size(); ++c) {
+        REQUIRE(norm(own[c].point - listed[c].point) == 0.0);
+        REQUIRE(norm(own[c].force - listed[c].force) == 0.0);
+      }
+    }
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      REQUIRE(loads[2 * i] == Approx(f_sum[i]).epsilon(1e-12).margin(1e-300));
+      REQUIRE(loads[2 * i + 1] == Approx(lever[i]).epsilon(1e-12).margin(1e-300));
+      const double scale = 1e-12 * (f_sum[i] + 1e-300), mscale = scale * (p.half[i] + p.radius[i]);
+      for (int d = 0; d < 3; ++d) {
+        REQUIRE(std::abs(sums[6 * i + d] - F[3 * i + d]) <= scale);
+        REQUIRE(std::abs(sums[6 * i + 3 + d] - T[3 * i + d]) <= mscale);
+      }
+    }
+  }
+  omp_set_num_threads(2);
 }
 
 TEST_CASE("a run stopped and restarted from its checkpoint continues the same trajectory", "[dem][restart]") {
