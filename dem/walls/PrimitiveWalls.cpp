@@ -59,6 +59,9 @@ void loadAnalytic(const double*& in, Vec3& point, double& work, Vec3& force, Lin
   hist.load(in);
 }
 
+// The histories' pools are per block of particles, the blocks these loops hand to threads.
+static_assert(EndHistories::kBlock == kReductionBlock);
+
 void addReaction(Partial& q, const Vec3& F, const Vec3& point, const Vec3& reference) {
   // The wall feels −F at the contact point.
   const Vec3 t = cross(point - reference, -F);
@@ -105,28 +108,29 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
     for (std::size_t i = i0; i < i1; ++i) {
       const double h = p.half[i];
       if (gap[i - i0] >= 0) {
-        if (hist_.touching[i]) hist_.clear(i);
+        hist_.clear(i);
         continue;
       }
       const PairProperties& pp = mt.pair(p.material[i], material_);
       const Vec3 c = p.position(i), a = p.axis(i);
       const int ends = h > 0 ? 2 : 1;
-      hist_.touching[i] = 0;
+      EndHistories::Entry& H = hist_.at(i);
+      bool touching = false;
       for (int e = 0; e < 2; ++e) {
-        Vec3* xi = reinterpret_cast<Vec3*>(&hist_.xi[6 * i + 3 * e]);
+        Vec3* xi = reinterpret_cast<Vec3*>(H.xi + 3 * e);
         if (e >= ends) {
           *xi = Vec3{};
           continue;
         }
         const Vec3 end = c + (e == 0 ? h : -h) * a;
         double delta = p.radius[i] - dot(end - point_, normal_);
-        double& off = hist_.offset[2 * i + e];
+        double& off = H.offset[e];
         if (delta <= 0) {
           *xi = Vec3{};
           off = 0;
           continue;
         }
-        hist_.touching[i] = 1;
+        touching = true;
         if (!pushingOverlap(delta, off)) {
           *xi = Vec3{};
           continue;
@@ -136,6 +140,7 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
         addReaction(q, force, point, point_);
         if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
       }
+      if (!touching) hist_.clear(i);
     }
   }
   return finishWall(parts, recs, record, force_, torque_);
@@ -199,25 +204,24 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
       const Vec3 rho_c = rc - dot(rc, axis_) * axis_;
       const double rr = norm(rho_c);
       if (inside_ ? rr + p.half[i] + p.radius[i] <= radius_ : rr - p.half[i] - p.radius[i] >= radius_) {
-        if (hist_.touching[i]) hist_.clear(i);
+        hist_.clear(i);
         continue;
       }
-      hist_.touching[i] = 1;
       const PairProperties& pp = mt.pair(p.material[i], material_);
       const Vec3 c = p.position(i), a = p.axis(i);
+      EndHistories::Entry& H = hist_.at(i);
       if (!inside_) {
         // Outside (a shaft, a roller): one contact where the core comes closest to the axis
         // line; a long stand-in segment for the line keeps the closest-point code robust.
-        Vec3* xi = reinterpret_cast<Vec3*>(&hist_.xi[6 * i]);
-        std::fill_n(&hist_.xi[6 * i + 3], 3, 0.0);
+        Vec3* xi = reinterpret_cast<Vec3*>(H.xi);
+        std::fill_n(H.xi + 3, 3, 0.0);
         const SegmentPair sp = closestPoints(c, a, p.half[i], point_ + dot(c - point_, axis_) * axis_, axis_, 1e6 * radius_);
         const Vec3 rho = sp.p1 - sp.p2;
         const double r = norm(rho);
         double delta = p.radius[i] + radius_ - r;
-        double& off = hist_.offset[2 * i];
+        double& off = H.offset[0];
         if (delta <= 0 || r <= 0) {
-          *xi = Vec3{};
-          off = 0;
+          hist_.clear(i);  // no contact: nothing to remember
           continue;
         }
         if (!pushingOverlap(delta, off)) {
@@ -231,8 +235,9 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
         continue;
       }
       const int ends = p.half[i] > 0 ? 2 : 1;
+      bool touching = false;
       for (int e = 0; e < 2; ++e) {
-        Vec3* xi = reinterpret_cast<Vec3*>(&hist_.xi[6 * i + 3 * e]);
+        Vec3* xi = reinterpret_cast<Vec3*>(H.xi + 3 * e);
         if (e >= ends) {
           *xi = Vec3{};
           continue;
@@ -242,12 +247,13 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
         const Vec3 rho = rel - dot(rel, axis_) * axis_;
         const double r = norm(rho);
         double delta = p.radius[i] + r - radius_;
-        double& off = hist_.offset[2 * i + e];
+        double& off = H.offset[e];
         if (delta <= 0 || r <= 0) {
           *xi = Vec3{};
           off = 0;
           continue;
         }
+        touching = true;
         if (!pushingOverlap(delta, off)) {
           *xi = Vec3{};
           continue;
@@ -258,6 +264,7 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
         addReaction(q, force, point, point_);
         if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
       }
+      if (!touching) hist_.clear(i);
     }
   }
   return finishWall(parts, recs, record, force_, torque_);

@@ -13,6 +13,7 @@
 #include "common/hdf5/H5File.hpp"
 #include "dem/DemTestSupport.hpp"
 #include "dem/breakage/Breakage.hpp"
+#include "dem/walls/EndHistories.hpp"
 #include "dem/output/Frames.hpp"
 #include "dem/sim/Runner.hpp"
 #include "support/RunCommand.hpp"
@@ -274,4 +275,35 @@ TEST_CASE("needle-dem refuses bad scenes clearly and writes nothing", "[dem][cli
   const auto r = needle::test::runCommand(std::string(NEEDLE_DEM_EXE) + " validate " + (dir / "broken.json").string());
   CHECK(r.status == 2);
   CHECK_THAT(r.output, Catch::Contains("broken.json: line 1") && Catch::Contains("not valid JSON"));
+}
+
+TEST_CASE("wall histories cost memory only for the particles touching the wall", "[dem][walls][memory]") {
+  const std::size_t n = 100000;
+  EndHistories h;
+  h.resize(n);
+  const std::size_t empty = h.bytes();
+  CHECK(empty < 4 * n + 1000 * sizeof(std::vector<double>));  // a 4-byte index per particle
+  // Ten touching particles spread over the blocks: one entry each.
+  for (std::size_t k = 0; k < 10; ++k) {
+    EndHistories::Entry& e = h.at(k * 9973);
+    e.xi[1] = 1.0 + static_cast<double>(k);
+    e.offset[1] = 1e-6;
+  }
+  CHECK(h.bytes() - empty < 10 * 2 * sizeof(EndHistories::Entry) + 1000);
+  // A contact that ends frees its entry for the next one in the same block.
+  h.clear(0);
+  CHECK_FALSE(h.has(0));
+  CHECK(h.at(1).xi[1] == 0.0);  // reused, and zeroed
+  // The checkpoint is dense and round-trips.
+  std::vector<double> a, b;
+  h.save(a);
+  const double* in = a.data();
+  EndHistories g;
+  g.load(in);
+  CHECK(in == a.data() + a.size());
+  g.save(b);
+  CHECK(a == b);
+  CHECK(g.has(9973));
+  CHECK(g.at(9973 * 3).xi[1] == 4.0);
+  CHECK_FALSE(g.has(1));  // all zero: not restored as an entry
 }
