@@ -83,6 +83,14 @@ SideFrame sideFrame(const RigidState& st, std::span<const AxialContact> contacts
   return sideFrame(st, F, T, minus_side);
 }
 
+// Section constants of Eqs. 3–4 for a circle of radius R, as multipliers.
+struct Section {
+  double per_area, bending, shear, torsion;  // 1/A, R/I, 4/(3A), R/I_p
+  explicit Section(double R)
+      : per_area(1 / (std::numbers::pi * R * R)), bending(4 / (std::numbers::pi * R * R * R)),
+        shear(4 / (3 * std::numbers::pi * R * R)), torsion(2 / (std::numbers::pi * R * R * R)) {}
+};
+
 // A bound on the loads at any plane from the terms of the balance below. The loads are those
 // of either piece, so |F_int| and |M_int| are at most the mean of the two pieces' bounds:
 //   |F_int| ≤ ½ [m|u| + m(h+R)|w| + Σ|F_c|]
@@ -92,13 +100,12 @@ SideFrame sideFrame(const RigidState& st, std::span<const AxialContact> contacts
 // strength can be reached.
 bool firstBoundHolds(const RigidState& st, const SideFrame& f, double F_sum, double lever, double tensile, double shear) {
   const double R = st.radius, h = st.half, L = 2 * (h + R);
-  const double per_area = 1 / (std::numbers::pi * R * R), bending = 4 / (std::numbers::pi * R * R * R);
-  const double shear_k = 4 / (3 * std::numbers::pi * R * R), torsion = 2 / (std::numbers::pi * R * R * R);
+  const Section sec(R);
   const Piece big = pieceBeyond(R, h, st.density, -h);
   const double Fb = 0.5 * (f.mass * norm(f.u) + f.mass * (h + R) * norm(f.w) + F_sum);
   const double Mb = big.I_plane * norm(f.alpha) + std::max(big.I_axial, big.I_plane) * norm(f.p2) +
                     0.5 * f.mass * L * (norm(f.au) + h * norm(f.aw)) + 0.5 * lever;
-  return Fb * per_area + Mb * bending <= tensile && Fb * shear_k + Mb * torsion <= shear;
+  return Fb * sec.per_area + Mb * sec.bending <= tensile && Fb * sec.shear + Mb * sec.torsion <= shear;
 }
 
 // The balance of the piece beyond s (Newton; Euler about the plane centre P = s a, a body
@@ -175,14 +182,6 @@ void forEachPlane(const RigidState& st, const SideFrame& f, const LoadPolynomial
     use(k, F_int, M_int);
   }
 }
-
-// Section constants of Eqs. 3–4 for a circle of radius R, as multipliers.
-struct Section {
-  double per_area, bending, shear, torsion;  // 1/A, R/I, 4/(3A), R/I_p
-  explicit Section(double R)
-      : per_area(1 / (std::numbers::pi * R * R)), bending(4 / (std::numbers::pi * R * R * R)),
-        shear(4 / (3 * std::numbers::pi * R * R)), torsion(2 / (std::numbers::pi * R * R * R)) {}
-};
 
 // Bounds on σ and τ over the whole range [s_lo, s_hi] of planes. Between two consecutive
 // contacts the loads are F = F_L(s) + f2 s² and M = M_L(s) + (g2 + g3 s) s² with F_L, M_L
@@ -267,8 +266,8 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
   const LoadPolynomials P = loadPolynomials(st, f);
   orderAlong(st, a, contacts, order);
   best.ordered = true;
-  // Then the tighter bound with the contacts in order (the loose one above is about 13x the
-  // largest stress of the particles it lets through in the agitated bed; this one a few x).
+  // Then the tighter bound with the contacts in order (on the agitated bed the one above is
+  // about 13x the largest stress of the particles it lets through, this one about 1.16x).
   if (!planes.empty()) {
     const StressBound b = boundOverRange(st, a, P, contacts, order, planes.front(), planes.back(), sec);
     if (b.sigma <= tensile && b.tau <= shear) {
