@@ -10,12 +10,13 @@
 #include <vector>
 
 #include "dem/math/Capacity.hpp"
+#include "dem/walls/BlockReduction.hpp"
 
 namespace needle::dem {
 
 class EndHistories {
  public:
-  static constexpr std::size_t kBlock = 1024;  // = the walls' reduction block (PrimitiveWalls.hpp)
+  static constexpr std::size_t kBlock = kReductionBlock;  // the blocks the wall loops give to threads
   struct Entry {
     double xi[6] = {0, 0, 0, 0, 0, 0};  // 2 ends × 3: tangential springs
     double offset[2] = {0, 0};          // overlap each end was born with

@@ -8,7 +8,7 @@
 
 #include "dem/geometry/SegmentDistance.hpp"
 #include "dem/geometry/TriangleDistance.hpp"
-#include "dem/walls/PrimitiveWalls.hpp"
+#include "dem/walls/BlockReduction.hpp"
 #include "dem/walls/WallContactLaw.hpp"
 
 namespace needle::dem {
@@ -129,7 +129,7 @@ std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, s
   for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, p.length[i]);
   if (cell_ == 0 || reach > reach_) buildBins(reach);
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
-  std::vector<std::array<double, 7>> parts(blocks, std::array<double, 7>{});
+  std::vector<WallPartial> parts(blocks, WallPartial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
 #pragma omp parallel for schedule(static) if (runParallel(n))
   for (std::size_t b = 0; b < blocks; ++b) {
@@ -207,14 +207,7 @@ std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, s
         const Vec3 wall_velocity = omega_ * cross(axis_, Q - reference_) + velocity_;
         Vec3 point;
         const Vec3 force = wallContact<F, D>(p, i, A, normal, k.delta, wall_velocity, pp, hist.xi, dt, point);
-        const Vec3 t = cross(point - reference_, -force);
-        q[0] -= force.x;
-        q[1] -= force.y;
-        q[2] -= force.z;
-        q[3] += t.x;
-        q[4] += t.y;
-        q[5] += t.z;
-        q[6] += 1;
+        addReaction(q, force, point, reference_);
         if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
         accepted[used] = k;
         next[used++] = hist;
@@ -223,14 +216,7 @@ std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, s
       std::copy(next, next + kMaxContacts, &history_[i * kMaxContacts]);
     }
   }
-  std::array<double, 7> sum{};
-  for (const auto& q : parts)
-    for (int d = 0; d < 7; ++d) sum[d] += q[d];
-  force_ = {sum[0], sum[1], sum[2]};
-  torque_ = {sum[3], sum[4], sum[5]};
-  if (record)
-    for (auto& r : recs) record->insert(record->end(), r.begin(), r.end());
-  return static_cast<std::size_t>(sum[6]);
+  return finishWall(parts, recs, record, force_, torque_);
 }
 
 std::size_t MeshWall::apply(Particles& p, const MaterialTable& mt, ContactFlags f, double dt, std::vector<WallContact>* record) {

@@ -1,6 +1,7 @@
 // See PrimitiveWalls.hpp.
 #include "dem/sim/Parallel.hpp"
 #include "dem/walls/PrimitiveWalls.hpp"
+#include "dem/walls/BlockReduction.hpp"
 
 #include <algorithm>
 #include <array>
@@ -11,27 +12,6 @@
 namespace needle::dem {
 
 namespace {
-using Partial = std::array<double, 7>;  // force, torque about the reference, contacts
-
-void finish(const std::vector<Partial>& parts, Vec3& force, Vec3& torque, std::size_t& contacts) {
-  Partial s{};
-  for (const auto& q : parts)
-    for (int d = 0; d < 7; ++d) s[d] += q[d];
-  force = {s[0], s[1], s[2]};
-  torque = {s[3], s[4], s[5]};
-  contacts = static_cast<std::size_t>(s[6]);
-}
-
-// The wall's resultant from the blocks' partial sums, and the blocks' contact records in order.
-std::size_t finishWall(const std::vector<Partial>& parts, std::vector<std::vector<WallContact>>& recs,
-                       std::vector<WallContact>* record, Vec3& force, Vec3& torque) {
-  std::size_t contacts = 0;
-  finish(parts, force, torque, contacts);
-  if (record)
-    for (auto& r : recs) record->insert(record->end(), r.begin(), r.end());
-  return contacts;
-}
-
 // A contact end born touching (breakage) pushes only with the overlap beyond the one it was
 // born with; the offset shrinks as the bodies separate. False while nothing is left to push.
 bool pushingOverlap(double& delta, double& offset) {
@@ -59,20 +39,6 @@ void loadAnalytic(const double*& in, Vec3& point, double& work, Vec3& force, Lin
   hist.load(in);
 }
 
-// The histories' pools are per block of particles, the blocks these loops hand to threads.
-static_assert(EndHistories::kBlock == kReductionBlock);
-
-void addReaction(Partial& q, const Vec3& F, const Vec3& point, const Vec3& reference) {
-  // The wall feels −F at the contact point.
-  const Vec3 t = cross(point - reference, -F);
-  q[0] -= F.x;
-  q[1] -= F.y;
-  q[2] -= F.z;
-  q[3] += t.x;
-  q[4] += t.y;
-  q[5] += t.z;
-  q[6] += 1;
-}
 }  // namespace
 
 PlaneWall::PlaneWall(std::string name, int material, const Vec3& point, const Vec3& normal)
@@ -83,11 +49,11 @@ PlaneWall::PlaneWall(std::string name, int material, const Vec3& point, const Ve
 template <bool F, bool D>
 std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record) {
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
-  std::vector<Partial> parts(blocks, Partial{});
+  std::vector<WallPartial> parts(blocks, WallPartial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t b = 0; b < blocks; ++b) {
-    Partial& q = parts[b];
+    WallPartial& q = parts[b];
     // First the gap of every particle of the block (a loop the compiler vectorises), then the
     // few that touch, or touched last step and must forget their history.
     const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
@@ -193,11 +159,11 @@ void CylinderWall::advance(double dt) {
 template <bool F, bool D>
 std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record) {
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
-  std::vector<Partial> parts(blocks, Partial{});
+  std::vector<WallPartial> parts(blocks, WallPartial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t b = 0; b < blocks; ++b) {
-    Partial& q = parts[b];
+    WallPartial& q = parts[b];
     for (std::size_t i = b * kReductionBlock; i < std::min(n, (b + 1) * kReductionBlock); ++i) {
       // Far from the wall: the centre's distance from the axis, give or take the core's half length.
       const Vec3 rc = p.position(i) - point_;

@@ -72,8 +72,5 @@ class CylinderWall final : public Wall {
   double overlap(const Particles& p, std::size_t i, int end) const;
 };
 
-// Sums per-block partial results in a fixed order, so wall reactions do not depend on the
-// number of threads (blocks of 1024 particles, independent of the thread count).
-inline constexpr std::size_t kReductionBlock = 1024;
 
 }  // namespace needle::dem
