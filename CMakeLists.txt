@@ -15,6 +15,12 @@ include(cmake/Dependencies.cmake)
 include(cmake/CodeVersion.cmake)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# The DEM's pair kernel is written for the compiler to vectorise; with the host's full vector
+# width (AVX-512 on the machines this was measured on) a settled sphere bed ran 1.6x faster.
+# The binaries then run only on CPUs like the build machine's: OFF for portable ones. The DEM
+# forbids fused multiply-adds either way (-ffp-contract=off in dem/), so both builds compute
+# the same trajectories bit for bit.
+option(NEEDLE_NATIVE "Compile the DEM pair kernel for the build machine's instruction set (-march=native)" ON)
 
 add_subdirectory(common)
 add_subdirectory(pbm)

@@ -16,6 +16,18 @@ add_library(needle_dem STATIC
   breakage/InternalLoads.cpp
   breakage/Breakage.cpp)
 target_link_libraries(needle_dem PUBLIC needle_common OpenMP::OpenMP_CXX)
+# The contact loops call sqrt and divide in loops the compiler vectorises only if neither may set
+# errno or raise a floating-point trap; nothing here reads errno or traps. No fused multiply-add:
+# the vectorised and the scalar code (and a portable and a native build) round alike, which keeps
+# one thread and several, and every instruction set, on the same trajectory. PUBLIC: the tests
+# and tools that include the DEM headers compile their inline code the same way.
+target_compile_options(needle_dem PUBLIC -fno-math-errno -fno-trapping-math -ffp-contract=off)
+# The host's vector width only for the pair kernel, whose batched contact law is the loop that
+# gains from it. Elsewhere GCC 12 fuses the quaternion product into vfmaddsub despite
+# -ffp-contract=off, and the trajectory would depend on the build.
+if(NEEDLE_NATIVE)
+  set_source_files_properties(contact/PairForces.cpp PROPERTIES COMPILE_OPTIONS -march=native)
+endif()
 
 add_executable(needle-dem app/main.cpp)
 target_link_libraries(needle-dem PRIVATE needle_dem CLI11::CLI11)

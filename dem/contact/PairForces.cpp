@@ -59,42 +59,108 @@ struct Sink {
   }
 };
 
+// Sphere pairs go in batches of consecutive pairs: first which of them touch (one distance
+// each), then the contact law over the touching ones in a loop without branches that the
+// compiler vectorises, then the results to the sink in pair order. The law's chain of roots and
+// divisions is long; a batch lets several pairs' chains run at once (one at a time it was 70 %
+// of a settled bed's step).
+constexpr int kSphereBatch = 64;
+struct SphereBatch {
+  int count = 0;
+  std::uint32_t k[kSphereBatch], i[kSphereBatch], j[kSphereBatch];
+  double f[3][kSphereBatch], ti[3][kSphereBatch], tj[3][kSphereBatch];
+  double xi[3][kSphereBatch];  // the new tangential springs (friction), stored back by the caller
+};
+
+// The law of hertzMindlinFast for every pair of the batch, with the sliding case a selection
+// instead of a branch: the same operations in the same order, so the same forces bit for bit.
+// One function for both sinks, so one thread and several compute identical pair forces.
+template <bool kFriction, bool kDamping>
+__attribute__((noinline)) void sphereLaw(const Particles& p, NeighborList& nl, double dt, SphereBatch& B) {
+  const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data();
+  const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data();
+  const double *WX = p.wx.data(), *WY = p.wy.data(), *WZ = p.wz.data();
+  const ContactConstants* K = nl.constants_.data();
+  const double* XI = nl.xi_.data();
+#pragma omp simd
+  for (int m = 0; m < B.count; ++m) {
+    const std::uint32_t k = B.k[m], i = B.i[m], j = B.j[m];
+    const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz), delta = R[i] + R[j] - r;
+    const double inv = 1.0 / r, nx = inv * dx, ny = inv * dy, nz = inv * dz;
+    const double ci = R[i] - 0.5 * delta, cj = R[j] - 0.5 * delta;
+    // v = v_i − v_j − (c_i ω_i + c_j ω_j) × n
+    const double sx = ci * WX[i] + cj * WX[j], sy = ci * WY[i] + cj * WY[j], sz = ci * WZ[i] + cj * WZ[j];
+    const double vx = (VX[i] - VX[j]) - (sy * nz - sz * ny), vy = (VY[i] - VY[j]) - (sz * nx - sx * nz),
+                 vz = (VZ[i] - VZ[j]) - (sx * ny - sy * nx);
+    const ContactConstants& c = K[k];
+    const double sqrtRd = std::sqrt(c.Rstar * delta);
+    const double quart = kDamping ? std::sqrt(sqrtRd) : 0.0;
+    const double vn = vx * nx + vy * ny + vz * nz;
+    double Fn = c.kn * sqrtRd * delta;
+    if constexpr (kDamping) Fn += c.cn * quart * vn;
+    double fx = Fn * nx, fy = Fn * ny, fz = Fn * nz;
+    if constexpr (kFriction) {
+      const double tx = vx - vn * nx, ty = vy - vn * ny, tz = vz - vn * nz;
+      const std::size_t k3 = 3 * static_cast<std::size_t>(k);  // indices, not a pointer: gathers
+      double ex = XI[k3] + dt * tx, ey = XI[k3 + 1] + dt * ty, ez = XI[k3 + 2] + dt * tz;
+      const double en = ex * nx + ey * ny + ez * nz;
+      ex -= en * nx, ey -= en * ny, ez -= en * nz;
+      const double kt = c.kt * sqrtRd;
+      double gx = -kt * ex, gy = -kt * ey, gz = -kt * ez;
+      const double Ft2 = gx * gx + gy * gy + gz * gz, cap = c.mu * std::abs(Fn);
+      const bool slide = Ft2 > cap * cap;
+      // Sliding: the spring capped at μ|Fn| and its length to match; sticking: plus damping.
+      const double scale = cap / std::sqrt(slide ? Ft2 : 1.0), back = -1.0 / kt;
+      const double ctq = kDamping ? c.ct * quart : 0.0;
+      const double sx_ = gx * scale, sy_ = gy * scale, sz_ = gz * scale;
+      gx = slide ? sx_ : (kDamping ? gx + ctq * tx : gx);
+      gy = slide ? sy_ : (kDamping ? gy + ctq * ty : gy);
+      gz = slide ? sz_ : (kDamping ? gz + ctq * tz : gz);
+      B.xi[0][m] = slide ? back * sx_ : ex, B.xi[1][m] = slide ? back * sy_ : ey, B.xi[2][m] = slide ? back * sz_ : ez;
+      fx += gx, fy += gy, fz += gz;
+    }
+    // n × F, and the torques −c_i (n × F), −c_j (n × F)
+    const double qx = ny * fz - nz * fy, qy = nz * fx - nx * fz, qz = nx * fy - ny * fx;
+    B.f[0][m] = fx, B.f[1][m] = fy, B.f[2][m] = fz;
+    B.ti[0][m] = -ci * qx, B.ti[1][m] = -ci * qy, B.ti[2][m] = -ci * qz;
+    B.tj[0][m] = -cj * qx, B.tj[1][m] = -cj * qy, B.tj[2][m] = -cj * qz;
+  }
+}
+
 template <bool kFriction, bool kDamping, bool kDirect>
 std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums) {
-  const std::size_t n = p.size();
+  const std::size_t P = nl.pairs(), batches = (P + kSphereBatch - 1) / kSphereBatch;
   std::size_t touching = 0;
   Sink<kDirect> sink{nl, sums};
-  // Particle by particle over its pairs (sorted by first particle): i's state is read once.
-  // Static blocks, as every other particle loop: each thread keeps working on the particles
-  // whose data its cache holds (dynamic chunks made the arrays migrate between cores).
+  // Static blocks, as every other particle loop: pairs are sorted by first particle, so each
+  // thread keeps working on the particles whose data its cache holds.
 #pragma omp parallel for schedule(static) reduction(+ : touching) if (!kDirect)
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t k0 = nl.first_start_[i], k1 = nl.first_start_[i + 1];
-    if (k0 == k1) continue;
-    const Vec3 xi_c{p.x[i], p.y[i], p.z[i]}, vi = p.velocity(i), wi = p.omega(i);
-    const double Ri = p.radius[i];
-    for (std::uint32_t k = k0; k < k1; ++k) {
-      const std::uint32_t j = nl.second_[k];
-      const Vec3 d{xi_c.x - p.x[j], xi_c.y - p.y[j], xi_c.z - p.z[j]};
-      const double r2 = norm2(d), Rs = Ri + p.radius[j];
-      Vec3* xi = reinterpret_cast<Vec3*>(&nl.xi_[3 * k]);
-      if (r2 >= Rs * Rs) {
-        if (nl.touching_[k]) {
-          *xi = Vec3{};
-          nl.touching_[k] = 0;
-        }
-        continue;
+  for (std::size_t b = 0; b < batches; ++b) {
+    SphereBatch B;
+    for (std::size_t k = b * kSphereBatch; k < std::min(P, (b + 1) * kSphereBatch); ++k) {
+      const std::uint32_t i = nl.first_[k], j = nl.second_[k];
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      const double r2 = dx * dx + dy * dy + dz * dz, Rs = p.radius[i] + p.radius[j];
+      if (r2 < Rs * Rs) {
+        B.k[B.count] = static_cast<std::uint32_t>(k), B.i[B.count] = i, B.j[B.count] = j;
+        ++B.count;
+        nl.touching_[k] = 1;
+      } else if (nl.touching_[k]) {
+        std::fill_n(&nl.xi_[3 * k], 3, 0.0);
+        nl.touching_[k] = 0;
       }
-      const double r = std::sqrt(r2), delta = Rs - r;
-      const Vec3 nrm = (1.0 / r) * d;
-      const double ci = Ri - 0.5 * delta, cj = p.radius[j] - 0.5 * delta;
-      const Vec3 v = vi - p.velocity(j) - cross(ci * wi + cj * p.omega(j), nrm);
-      const ContactResult c = hertzMindlinFast<kFriction, kDamping>(nl.constants_[k], nrm, delta, v, *xi, dt);
-      const Vec3 nxF = cross(nrm, c.force);
-      sink.put(k, static_cast<std::uint32_t>(i), j, c.force, -ci * nxF, -cj * nxF);
-      nl.touching_[k] = 1;
-      ++touching;
     }
+    sphereLaw<kFriction, kDamping>(p, nl, dt, B);
+    for (int m = 0; m < B.count; ++m) {
+      if constexpr (kFriction) {
+        double* xi = &nl.xi_[3 * B.k[m]];
+        xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
+      }
+      sink.put(B.k[m], B.i[m], B.j[m], {B.f[0][m], B.f[1][m], B.f[2][m]}, {B.ti[0][m], B.ti[1][m], B.ti[2][m]},
+               {B.tj[0][m], B.tj[1][m], B.tj[2][m]});
+    }
+    touching += static_cast<std::size_t>(B.count);
   }
   return touching;
 }

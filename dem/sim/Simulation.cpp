@@ -94,12 +94,17 @@ std::vector<std::string> Simulation::builtEffects() const {
 
 void Simulation::particlesChanged() {
   for (auto& w : walls_) w->resize(p_.size());
+  buildNeighbors();
+}
+
+void Simulation::buildNeighbors() {
   nl_.build(p_, &scene_.materials);
+  for (auto& w : walls_) w->neighborsRebuilt(p_, nl_.skin());
 }
 
 void Simulation::computeForces() {
   auto t0 = Clock::now();
-  if (nl_.needsRebuild(p_)) nl_.build(p_, &scene_.materials);
+  if (nl_.needsRebuild(p_)) buildNeighbors();
   timings_.neighbor += since(t0);
   const std::size_t n = p_.size();
   t0 = Clock::now();

@@ -98,6 +98,7 @@ class Simulation {
  private:
   void firstHalf();
   void secondHalf();
+  void buildNeighbors();  // and tells the walls
   Scene scene_;
   Particles p_;
   NeighborList nl_;

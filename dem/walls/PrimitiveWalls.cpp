@@ -46,18 +46,75 @@ PlaneWall::PlaneWall(std::string name, int material, const Vec3& point, const Ve
   reference_ = point_;
 }
 
+double PlaneWall::gap(const Particles& p, std::size_t i) const {
+  const double dc = (p.x[i] - point_.x) * normal_.x + (p.y[i] - point_.y) * normal_.y + (p.z[i] - point_.z) * normal_.z;
+  const double an = p.half[i] * std::abs(p.ax[i] * normal_.x + p.ay[i] * normal_.y + p.az[i] * normal_.z);
+  return dc - an - p.radius[i];
+}
+
+void PlaneWall::neighborsRebuilt(const Particles& p, double skin) {
+  near_.refresh(p.size(), skin, [&](std::size_t i) { return gap(p, i); });
+}
+
 template <bool F, bool D>
 std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record) {
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
   std::vector<WallPartial> parts(blocks, WallPartial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
+  // The contacts of particle i, whose gap is negative; a particle that does not touch forgets
+  // its history.
+  auto contacts = [&](std::size_t i, WallPartial& q, std::vector<WallContact>* rec) {
+    const double h = p.half[i];
+    const PairProperties& pp = mt.pair(p.material[i], material_);
+    const Vec3 c = p.position(i), a = p.axis(i);
+    const int ends = h > 0 ? 2 : 1;
+    EndHistories::Entry& H = hist_.at(i);
+    bool touching = false;
+    for (int e = 0; e < 2; ++e) {
+      Vec3* xi = reinterpret_cast<Vec3*>(H.xi + 3 * e);
+      if (e >= ends) {
+        *xi = Vec3{};
+        continue;
+      }
+      const Vec3 end = c + (e == 0 ? h : -h) * a;
+      double delta = p.radius[i] - dot(end - point_, normal_);
+      double& off = H.offset[e];
+      if (delta <= 0) {
+        *xi = Vec3{};
+        off = 0;
+        continue;
+      }
+      touching = true;
+      if (!pushingOverlap(delta, off)) {
+        *xi = Vec3{};
+        continue;
+      }
+      Vec3 point;
+      const Vec3 force = wallContact<F, D>(p, i, end, normal_, delta, motion_.velocity, pp, *xi, dt, point);
+      addReaction(q, force, point, point_);
+      if (rec) rec->push_back({static_cast<std::uint32_t>(i), point, force});
+    }
+    if (!touching) hist_.clear(i);
+  };
+  const bool near = near_.valid();
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t b = 0; b < blocks; ++b) {
     WallPartial& q = parts[b];
-    // First the gap of every particle of the block (a loop the compiler vectorises), then the
-    // few that touch, or touched last step and must forget their history.
+    std::vector<WallContact>* rec = record ? &recs[b] : nullptr;
+    if (near) {  // only the particles that can touch before the next neighbour build
+      for (const std::uint32_t* it = near_.begin(b); it != near_.end(b); ++it) {
+        if (gap(p, *it) >= 0) {
+          hist_.clear(*it);
+          continue;
+        }
+        contacts(*it, q, rec);
+      }
+      continue;
+    }
+    // Every particle: first the gap of each in the block (a loop the compiler vectorises), then
+    // the few that touch, or touched last step and must forget their history.
     const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
-    double gap[kReductionBlock];
+    double gaps[kReductionBlock];
     const double* X = p.x.data() + i0;
     const double* Y = p.y.data() + i0;
     const double* Z = p.z.data() + i0;
@@ -69,44 +126,14 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
     for (std::size_t m = 0; m < i1 - i0; ++m) {
       const double dc = (X[m] - point_.x) * normal_.x + (Y[m] - point_.y) * normal_.y + (Z[m] - point_.z) * normal_.z;
       const double an = H[m] * std::abs(AX[m] * normal_.x + AY[m] * normal_.y + AZ[m] * normal_.z);
-      gap[m] = dc - an - RR[m];
+      gaps[m] = dc - an - RR[m];
     }
     for (std::size_t i = i0; i < i1; ++i) {
-      const double h = p.half[i];
-      if (gap[i - i0] >= 0) {
+      if (gaps[i - i0] >= 0) {
         hist_.clear(i);
         continue;
       }
-      const PairProperties& pp = mt.pair(p.material[i], material_);
-      const Vec3 c = p.position(i), a = p.axis(i);
-      const int ends = h > 0 ? 2 : 1;
-      EndHistories::Entry& H = hist_.at(i);
-      bool touching = false;
-      for (int e = 0; e < 2; ++e) {
-        Vec3* xi = reinterpret_cast<Vec3*>(H.xi + 3 * e);
-        if (e >= ends) {
-          *xi = Vec3{};
-          continue;
-        }
-        const Vec3 end = c + (e == 0 ? h : -h) * a;
-        double delta = p.radius[i] - dot(end - point_, normal_);
-        double& off = H.offset[e];
-        if (delta <= 0) {
-          *xi = Vec3{};
-          off = 0;
-          continue;
-        }
-        touching = true;
-        if (!pushingOverlap(delta, off)) {
-          *xi = Vec3{};
-          continue;
-        }
-        Vec3 point;
-        const Vec3 force = wallContact<F, D>(p, i, end, normal_, delta, motion_.velocity, pp, *xi, dt, point);
-        addReaction(q, force, point, point_);
-        if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
-      }
-      if (!touching) hist_.clear(i);
+      contacts(i, q, rec);
     }
   }
   return finishWall(parts, recs, record, force_, torque_);
@@ -120,6 +147,7 @@ std::size_t PlaneWall::apply(Particles& p, const MaterialTable& mt, ContactFlags
 
 void PlaneWall::advance(double dt) {
   motion_.update(force_);
+  near_.wallMoved(std::abs(dot(dt * motion_.velocity, normal_)));
   work_ += dot(-force_, motion_.velocity) * dt;  // power the wall puts into the particles
   point_ += dt * motion_.velocity;
   reference_ = point_;
@@ -141,6 +169,7 @@ void PlaneWall::save(std::vector<double>& out) const { saveAnalytic(out, point_,
 
 void PlaneWall::load(const double*& in) {
   loadAnalytic(in, point_, work_, force_, motion_, hist_);
+  near_.invalidate();  // the particles moved since the neighbour build the checkpoint holds
   reference_ = point_;
 }
 
@@ -151,9 +180,23 @@ CylinderWall::CylinderWall(std::string name, int material, const Vec3& axis_poin
 
 void CylinderWall::advance(double dt) {
   motion_.update(force_);
+  const Vec3 step = dt * motion_.velocity;
+  near_.wallMoved(norm(step - dot(step, axis_) * axis_));  // along its axis it stays where it was
   work_ += dot(-force_, motion_.velocity) * dt;
   point_ += dt * motion_.velocity;
   reference_ = point_;
+}
+
+// Far from the wall: the centre's distance from the axis, give or take the core's half length,
+// bounds the gap from below (the gap changes no faster than the core's ends move).
+double CylinderWall::gapBound(const Particles& p, std::size_t i) const {
+  const Vec3 rc = p.position(i) - point_;
+  const double rr = norm(rc - dot(rc, axis_) * axis_);
+  return inside_ ? radius_ - (rr + p.half[i] + p.radius[i]) : rr - p.half[i] - p.radius[i] - radius_;
+}
+
+void CylinderWall::neighborsRebuilt(const Particles& p, double skin) {
+  near_.refresh(p.size(), skin, [&](std::size_t i) { return gapBound(p, i); });
 }
 
 template <bool F, bool D>
@@ -161,15 +204,17 @@ std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double d
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
   std::vector<WallPartial> parts(blocks, WallPartial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
+  const bool near = near_.valid();
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t b = 0; b < blocks; ++b) {
     WallPartial& q = parts[b];
-    for (std::size_t i = b * kReductionBlock; i < std::min(n, (b + 1) * kReductionBlock); ++i) {
-      // Far from the wall: the centre's distance from the axis, give or take the core's half length.
-      const Vec3 rc = p.position(i) - point_;
-      const Vec3 rho_c = rc - dot(rc, axis_) * axis_;
-      const double rr = norm(rho_c);
-      if (inside_ ? rr + p.half[i] + p.radius[i] <= radius_ : rr - p.half[i] - p.radius[i] >= radius_) {
+    // Only the particles that can touch before the next neighbour build, or all of them.
+    const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
+    const std::uint32_t* it = near ? near_.begin(b) : nullptr;
+    const std::uint32_t* last = near ? near_.end(b) : nullptr;
+    for (std::size_t m = i0; near ? it != last : m < i1; ++m) {
+      const std::size_t i = near ? *it++ : m;
+      if (gapBound(p, i) >= 0) {
         hist_.clear(i);
         continue;
       }
@@ -274,6 +319,7 @@ void CylinderWall::save(std::vector<double>& out) const { saveAnalytic(out, poin
 
 void CylinderWall::load(const double*& in) {
   loadAnalytic(in, point_, work_, force_, motion_, hist_);
+  near_.invalidate();
   reference_ = point_;
 }
 

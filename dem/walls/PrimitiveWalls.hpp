@@ -3,6 +3,7 @@
 // segment, so each end is a contact of its own: exact, with up to two contacts per particle.
 #pragma once
 #include "dem/walls/EndHistories.hpp"
+#include "dem/walls/NearParticles.hpp"
 #include "dem/walls/Wall.hpp"
 
 namespace needle::dem {
@@ -14,11 +15,15 @@ class PlaneWall final : public Wall {
   std::size_t apply(Particles& p, const MaterialTable& mt, ContactFlags flags, double dt,
                     std::vector<WallContact>* record) override;
   void advance(double dt) override;
-  void resize(std::size_t particles) override { hist_.resize(particles); }
+  void resize(std::size_t particles) override {
+    hist_.resize(particles);
+    near_.invalidate();
+  }
+  void neighborsRebuilt(const Particles& p, double skin) override;
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override { hist_.clear(particle); }
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
-  std::size_t bytes() const override { return hist_.bytes(); }
+  std::size_t bytes() const override { return hist_.bytes() + near_.bytes(); }
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
   void setVelocity(const Vec3& v) override { motion_ = {v, {}, false, 0, 0}; }
@@ -35,9 +40,11 @@ class PlaneWall final : public Wall {
  private:
   template <bool F, bool D>
   std::size_t applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record);
+  double gap(const Particles& p, std::size_t i) const;  // of the capsule, negative if it overlaps
   Vec3 point_, normal_;
   LinearMotion motion_;
   EndHistories hist_;
+  NearParticles near_;
 };
 
 // The inside of a cylinder (a drum: the deepest point is at a core end, up to two contacts), or
@@ -53,11 +60,15 @@ class CylinderWall final : public Wall {
   void setServo(double target_force, double max_speed, const Vec3& direction) override {
     motion_ = {{}, (1.0 / norm(direction)) * direction, true, target_force, max_speed};
   }
-  void resize(std::size_t particles) override { hist_.resize(particles); }
+  void resize(std::size_t particles) override {
+    hist_.resize(particles);
+    near_.invalidate();
+  }
+  void neighborsRebuilt(const Particles& p, double skin) override;
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override { hist_.clear(particle); }
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
-  std::size_t bytes() const override { return hist_.bytes(); }
+  std::size_t bytes() const override { return hist_.bytes() + near_.bytes(); }
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
 
@@ -69,6 +80,8 @@ class CylinderWall final : public Wall {
   bool inside_;
   LinearMotion motion_;
   EndHistories hist_;
+  NearParticles near_;
+  double gapBound(const Particles& p, std::size_t i) const;
   double overlap(const Particles& p, std::size_t i, int end) const;
 };
 

@@ -63,6 +63,37 @@ TEST_CASE("the neighbour list holds exactly the pairs within the skin", "[dem][n
   }
 }
 
+TEST_CASE("analytic walls that visit only their near particles compute what a full scan does", "[dem][walls]") {
+  // Rods fall into a drum (cylinder) onto a floor while a lid comes down fast enough to travel
+  // past its half-skin allowance between neighbour builds. The reference run makes every wall
+  // scan all particles every step (resize() forgets the near lists); the near lists may only
+  // skip particles that cannot touch, so both runs must agree bit for bit.
+  nlohmann::json j = boxScene(800, 4.0, 1, 0.06);
+  j["walls"].push_back({{"name", "drum"}, {"type", "cylinder"}, {"material", "p"}, {"axis_point", {0.0, 0.0, 0.0}},
+                        {"axis", {0.0, 0.0, 1.0}}, {"radius", 0.032}, {"inside", true}});
+  j["walls"].push_back(plane("lid", {0, 0, 0.09}, {0, 0, -1}));
+  std::vector<double> results[2];
+  std::size_t wall_contacts[2] = {0, 0};
+  for (int full_scan = 0; full_scan < 2; ++full_scan) {
+    Simulation sim(makeScene(j));
+    Wall* lid = sim.wall("lid");
+    lid->setVelocity({0, 0, -5.0});  // a skin (1 mm) in 11 steps: it reaches the bed between builds
+    for (int s = 0; s < 1500; ++s) {
+      if (s == 372) lid->setVelocity({});  // pressed into the top layer
+      if (full_scan)
+        for (auto& w : sim.walls()) w->resize(sim.particles().size());
+      sim.advance();
+      wall_contacts[full_scan] += sim.wallContacts();
+    }
+    results[full_scan] = state(sim.particles());
+    if (!full_scan) CHECK(sim.neighbors().builds() > 3);
+  }
+  INFO("wall contacts over the run: " << wall_contacts[0]);
+  CHECK(wall_contacts[0] > 1000);
+  CHECK(wall_contacts[0] == wall_contacts[1]);
+  CHECK(results[0] == results[1]);
+}
+
 TEST_CASE("results are bit-identical for one and two threads", "[dem][threads]") {
   for (double aspect : {1.0, 6.0}) {
     std::vector<double> results[2];

@@ -85,6 +85,7 @@ TEST_CASE("an isolated colliding rod pair conserves momentum and angular momentu
   const Vec3 P = totalMomentum(sim.particles()), L = totalAngularMomentum(sim.particles());
   const double pscale = sim.particles().mass[0] * 0.05;
   CHECK(norm(P - P0) < 1e-12 * pscale);
+  INFO("dL " << norm(L - L0) << " L0 " << norm(L0) << " scale " << pscale * kR << " dP " << norm(P - P0));
   CHECK(norm(L - L0) < 1e-10 * (norm(L0) + pscale * kR));
 }
 

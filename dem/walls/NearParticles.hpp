@@ -1,0 +1,53 @@
+// The particles that can touch an analytic wall before the next neighbour-list build, so that
+// the wall loop visits those instead of every particle (a settled box bed: 6 planes cost 15 % of
+// a step scanning all 8,000 spheres each).
+// Why it is safe: the neighbour list is rebuilt before any segment end has moved half a skin
+// since its last build, and a capsule's gap to a plane or a cylinder changes by no more than its
+// ends move. So a particle whose gap was at least one skin at the build cannot touch until the
+// next build, unless the wall itself has travelled half a skin: then the wall scans every
+// particle again until the next build.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "dem/walls/BlockReduction.hpp"
+
+namespace needle::dem {
+
+class NearParticles {
+ public:
+  // At a neighbour build: keeps the particles with gap(i) < skin, in index order, grouped by
+  // reduction block (the wall loops sum block by block, in the same order either way).
+  template <class Gap>
+  void refresh(std::size_t particles, double skin, Gap gap) {
+    const std::size_t blocks = (particles + kReductionBlock - 1) / kReductionBlock;
+    near_.clear();
+    block_start_.assign(blocks + 1, 0);
+    for (std::size_t b = 0; b < blocks; ++b) {
+      for (std::size_t i = b * kReductionBlock; i < std::min(particles, (b + 1) * kReductionBlock); ++i)
+        if (gap(i) < skin) near_.push_back(static_cast<std::uint32_t>(i));
+      block_start_[b + 1] = static_cast<std::uint32_t>(near_.size());
+    }
+    allowance_ = 0.5 * skin;
+    valid_ = true;
+  }
+  // The wall moved by `distance` (any direction): past half a skin the list may miss a particle.
+  void wallMoved(double distance) {
+    allowance_ -= distance;
+    if (allowance_ < 0) valid_ = false;
+  }
+  // Particles changed outside a build, or the state was loaded: scan all until the next build.
+  void invalidate() { valid_ = false; }
+  bool valid() const { return valid_; }
+  // Block b's near particles, while valid().
+  const std::uint32_t* begin(std::size_t b) const { return near_.data() + block_start_[b]; }
+  const std::uint32_t* end(std::size_t b) const { return near_.data() + block_start_[b + 1]; }
+  std::size_t bytes() const { return capacityBytes(near_, block_start_); }
+
+ private:
+  std::vector<std::uint32_t> near_, block_start_;
+  double allowance_ = 0;
+  bool valid_ = false;
+};
+
+}  // namespace needle::dem
