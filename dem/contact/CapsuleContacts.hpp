@@ -19,10 +19,10 @@ struct ContactSlots {
   double weight[3] = {0, 0, 0};
 };
 
+// The slots, given the closest points of the two cores (closestPoints).
 inline ContactSlots capsuleSlots(const Vec3& ci, const Vec3& ai, double hi, double Ri, const Vec3& cj, const Vec3& aj,
-                                 double hj, double Rj) {
+                                 double hj, double Rj, const SegmentPair& sc) {
   ContactSlots c;
-  const SegmentPair sc = closestPoints(ci, ai, hi, cj, aj, hj);
   c.a[0] = sc.p1;
   c.b[0] = sc.p2;
   c.delta[0] = Ri + Rj - norm(sc.p1 - sc.p2);
@@ -47,6 +47,11 @@ inline ContactSlots capsuleSlots(const Vec3& ci, const Vec3& ai, double hi, doub
   if (w > 0)
     for (int e = 0; e < 2; ++e) c.weight[1 + e] = w * elastic[e] / sum;
   return c;
+}
+
+inline ContactSlots capsuleSlots(const Vec3& ci, const Vec3& ai, double hi, double Ri, const Vec3& cj, const Vec3& aj,
+                                 double hj, double Rj) {
+  return capsuleSlots(ci, ai, hi, Ri, cj, aj, hj, Rj, closestPoints(ci, ai, hi, cj, aj, hj));
 }
 
 }  // namespace needle::dem

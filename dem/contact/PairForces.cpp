@@ -64,67 +64,59 @@ struct Sink {
 // compiler vectorises, then the results to the sink in pair order. The law's chain of roots and
 // divisions is long; a batch lets several pairs' chains run at once (one at a time it was 70 %
 // of a settled bed's step).
+// The vectorised loops run over whole vectors: the batch is padded with copies of its last
+// entry up to a multiple of kLanes (8 doubles, AVX-512), whose results nobody reads. Without
+// that, the remainder ran scalar and took most of the time.
+constexpr int kLanes = 8;
+inline int padded(int count) { return (count + kLanes - 1) / kLanes * kLanes; }
+template <class Batch>
+void pad(Batch& B) {
+  for (int m = B.count; m < padded(B.count); ++m) B.copyEntry(B.count - 1, m);
+}
+
 constexpr int kSphereBatch = 64;
 struct SphereBatch {
   int count = 0;
-  std::uint32_t k[kSphereBatch], i[kSphereBatch], j[kSphereBatch];
-  double f[3][kSphereBatch], ti[3][kSphereBatch], tj[3][kSphereBatch];
-  double xi[3][kSphereBatch];  // the new tangential springs (friction), stored back by the caller
+  // 64-bit indices: the narrowest type sets the vector length (a byte array would need 64 lanes).
+  std::uint64_t k[kSphereBatch + kLanes], i[kSphereBatch + kLanes], j[kSphereBatch + kLanes];
+  double f[3][kSphereBatch + kLanes], ti[3][kSphereBatch + kLanes], tj[3][kSphereBatch + kLanes];
+  double xi[3][kSphereBatch + kLanes];  // the new tangential springs (friction), stored back by the caller
+  void copyEntry(int from, int to) { k[to] = k[from], i[to] = i[from], j[to] = j[from]; }
 };
 
-// The law of hertzMindlinFast for every pair of the batch, with the sliding case a selection
-// instead of a branch: the same operations in the same order, so the same forces bit for bit.
-// One function for both sinks, so one thread and several compute identical pair forces.
+// The contact law for every pair of the batch, on scalar components (OpenMP simd lanes cannot
+// hold structs). One function for both sinks, so one thread and several compute identical
+// pair forces.
 template <bool kFriction, bool kDamping>
-__attribute__((noinline)) void sphereLaw(const Particles& p, NeighborList& nl, double dt, SphereBatch& B) {
+__attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList& nl, double dt, SphereBatch& B) {
   const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data();
   const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data();
   const double *WX = p.wx.data(), *WY = p.wy.data(), *WZ = p.wz.data();
   const ContactConstants* K = nl.constants_.data();
   const double* XI = nl.xi_.data();
+  if (B.count == 0) return;
+  pad(B);
+  const int lanes = padded(B.count);
 #pragma omp simd
-  for (int m = 0; m < B.count; ++m) {
-    const std::uint32_t k = B.k[m], i = B.i[m], j = B.j[m];
+  for (int m = 0; m < lanes; ++m) {
+    const std::size_t k = B.k[m], i = B.i[m], j = B.j[m];
     const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz), delta = R[i] + R[j] - r;
-    const double inv = 1.0 / r, nx = inv * dx, ny = inv * dy, nz = inv * dz;
+    const double inv = 1.0 / r, nx = dx * inv, ny = dy * inv, nz = dz * inv;
     const double ci = R[i] - 0.5 * delta, cj = R[j] - 0.5 * delta;
     // v = v_i − v_j − (c_i ω_i + c_j ω_j) × n
     const double sx = ci * WX[i] + cj * WX[j], sy = ci * WY[i] + cj * WY[j], sz = ci * WZ[i] + cj * WZ[j];
     const double vx = (VX[i] - VX[j]) - (sy * nz - sz * ny), vy = (VY[i] - VY[j]) - (sz * nx - sx * nz),
                  vz = (VZ[i] - VZ[j]) - (sx * ny - sy * nx);
-    const ContactConstants& c = K[k];
-    const double sqrtRd = std::sqrt(c.Rstar * delta);
-    const double quart = kDamping ? std::sqrt(sqrtRd) : 0.0;
-    const double vn = vx * nx + vy * ny + vz * nz;
-    double Fn = c.kn * sqrtRd * delta;
-    if constexpr (kDamping) Fn += c.cn * quart * vn;
-    double fx = Fn * nx, fy = Fn * ny, fz = Fn * nz;
-    if constexpr (kFriction) {
-      const double tx = vx - vn * nx, ty = vy - vn * ny, tz = vz - vn * nz;
-      const std::size_t k3 = 3 * static_cast<std::size_t>(k);  // indices, not a pointer: gathers
-      double ex = XI[k3] + dt * tx, ey = XI[k3 + 1] + dt * ty, ez = XI[k3 + 2] + dt * tz;
-      const double en = ex * nx + ey * ny + ez * nz;
-      ex -= en * nx, ey -= en * ny, ez -= en * nz;
-      const double kt = c.kt * sqrtRd;
-      double gx = -kt * ex, gy = -kt * ey, gz = -kt * ez;
-      const double Ft2 = gx * gx + gy * gy + gz * gz, cap = c.mu * std::abs(Fn);
-      const bool slide = Ft2 > cap * cap;
-      // Sliding: the spring capped at μ|Fn| and its length to match; sticking: plus damping.
-      const double scale = cap / std::sqrt(slide ? Ft2 : 1.0), back = -1.0 / kt;
-      const double ctq = kDamping ? c.ct * quart : 0.0;
-      const double sx_ = gx * scale, sy_ = gy * scale, sz_ = gz * scale;
-      gx = slide ? sx_ : (kDamping ? gx + ctq * tx : gx);
-      gy = slide ? sy_ : (kDamping ? gy + ctq * ty : gy);
-      gz = slide ? sz_ : (kDamping ? gz + ctq * tz : gz);
-      B.xi[0][m] = slide ? back * sx_ : ex, B.xi[1][m] = slide ? back * sy_ : ey, B.xi[2][m] = slide ? back * sz_ : ez;
-      fx += gx, fy += gy, fz += gz;
-    }
+    // The spring by index, not through a pointer: that is what lets the compiler gather it.
+    double ex = XI[3 * k], ey = XI[3 * k + 1], ez = XI[3 * k + 2], fx, fy, fz;
+    hertzMindlinLanes<kFriction, kDamping>(K[k], nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, fx, fy, fz);
     // n × F, and the torques −c_i (n × F), −c_j (n × F)
     const double qx = ny * fz - nz * fy, qy = nz * fx - nx * fz, qz = nx * fy - ny * fx;
     B.f[0][m] = fx, B.f[1][m] = fy, B.f[2][m] = fz;
-    B.ti[0][m] = -ci * qx, B.ti[1][m] = -ci * qy, B.ti[2][m] = -ci * qz;
-    B.tj[0][m] = -cj * qx, B.tj[1][m] = -cj * qy, B.tj[2][m] = -cj * qz;
+    B.ti[0][m] = qx * -ci, B.ti[1][m] = qy * -ci, B.ti[2][m] = qz * -ci;
+    B.tj[0][m] = qx * -cj, B.tj[1][m] = qy * -cj, B.tj[2][m] = qz * -cj;
+    B.xi[0][m] = ex, B.xi[1][m] = ey, B.xi[2][m] = ez;
   }
 }
 
@@ -143,7 +135,7 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, d
       const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
       const double r2 = dx * dx + dy * dy + dz * dz, Rs = p.radius[i] + p.radius[j];
       if (r2 < Rs * Rs) {
-        B.k[B.count] = static_cast<std::uint32_t>(k), B.i[B.count] = i, B.j[B.count] = j;
+        B.k[B.count] = k, B.i[B.count] = i, B.j[B.count] = j;
         ++B.count;
         nl.touching_[k] = 1;
       } else if (nl.touching_[k]) {
@@ -157,7 +149,7 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, d
         double* xi = &nl.xi_[3 * B.k[m]];
         xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
       }
-      sink.put(B.k[m], B.i[m], B.j[m], {B.f[0][m], B.f[1][m], B.f[2][m]}, {B.ti[0][m], B.ti[1][m], B.ti[2][m]},
+      sink.put(B.k[m], static_cast<std::uint32_t>(B.i[m]), static_cast<std::uint32_t>(B.j[m]), {B.f[0][m], B.f[1][m], B.f[2][m]}, {B.ti[0][m], B.ti[1][m], B.ti[2][m]},
                {B.tj[0][m], B.tj[1][m], B.tj[2][m]});
     }
     touching += static_cast<std::size_t>(B.count);
@@ -165,99 +157,200 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, d
   return touching;
 }
 
-// One contact between axis points a (on i) and b (on j), weight w; adds to F and torques, and
-// with kRecord writes the contact point and the force on i into rec (6 doubles, for breakage)
-// and adds |f|, |f||z_i|, |f||z_j| to loads.
-// `offset`: an overlap the contact was born with (breakage, see Breakage.cpp), not counted as
-// elastic: it relaxes to the overlap as the bodies separate and vanishes with the contact.
-template <bool kFriction, bool kDamping, bool kRecord>
-inline bool capsuleContact(const Particles& p, std::uint32_t i, std::uint32_t j, const Vec3& a, const Vec3& b,
-                           const ContactConstants& kc, double w, Vec3& xi, double& offset, double dt, Vec3& F, Vec3& ti,
-                           Vec3& tj, double* rec, double* loads) {
-  const double Ri = p.radius[i], Rj = p.radius[j];
-  const Vec3 d = a - b;
-  const double dist = norm(d);
-  double delta = Ri + Rj - dist;
-  if (offset > 0) {
-    offset = std::max(0.0, std::min(offset, delta));
-    delta -= offset;
+// Rods go in batches of consecutive pairs too: the closest points of the cores of every pair
+// (a loop the compiler vectorises), then the contact slots of the pairs that come within
+// R_i + R_j (scalar: the parallel blend), then the contact law at every slot of the batch
+// (vectorised), then each pair's slots summed in slot order, as one contact at a time did.
+constexpr int kCapsuleBatch = 64;
+constexpr int kCapsuleSlots = 3 * kCapsuleBatch + kLanes;
+struct CapsuleBatch {
+  double s[kCapsuleBatch], t[kCapsuleBatch], delta[kCapsuleBatch];  // per pair: closest points, overlap
+  // Per contact slot of the batch: pair, particles, slot; axis points a (on i) and b (on j);
+  // weight; normal for axes that meet (used where `meet`).
+  int count = 0;
+  // All 64 bits wide: the narrowest type sets the vector length (a byte array would need 64 lanes).
+  std::uint64_t k[kCapsuleSlots], i[kCapsuleSlots], j[kCapsuleSlots], slot[kCapsuleSlots], meet[kCapsuleSlots],
+      active[kCapsuleSlots];
+  double a[3][kCapsuleSlots], b[3][kCapsuleSlots], w[kCapsuleSlots], nm[3][kCapsuleSlots];
+  // Results: force on i, torques r_i × f and r_j × f, contact point, new spring and birth
+  // overlap, and |f|, |f||z_i|, |f||z_j| (recording).
+  double f[3][kCapsuleSlots], ti[3][kCapsuleSlots], tj[3][kCapsuleSlots], xc[3][kCapsuleSlots];
+  double xi[3][kCapsuleSlots], offset[kCapsuleSlots], loads[3][kCapsuleSlots];
+  void copyEntry(int from, int to) {
+    k[to] = k[from], i[to] = i[from], j[to] = j[from], slot[to] = slot[from], meet[to] = meet[from], w[to] = w[from];
+    for (int c = 0; c < 3; ++c) a[c][to] = a[c][from], b[c][to] = b[c][from], nm[c][to] = nm[c][from];
   }
-  if (delta <= 0) {
-    xi = Vec3{};
-    if constexpr (kRecord) std::fill_n(rec, 6, 0.0);
-    return false;
+};
+
+template <int kN>
+inline Vec3 lane(const double (&v)[3][kN], int m) {
+  return {v[0][m], v[1][m], v[2][m]};
+}
+template <int kN>
+inline void setLane(double (&v)[3][kN], int m, const Vec3& x) {
+  v[0][m] = x.x, v[1][m] = x.y, v[2][m] = x.z;
+}
+
+// The closest points of the cores of pairs [k0, k0 + count).
+__attribute__((noinline)) void capsuleGeometry(const Particles& p, const NeighborList& nl, std::size_t k0, int count,
+                                               CapsuleBatch& B) {
+  const std::uint32_t* F = nl.first_.data() + k0;
+  const std::uint32_t* S = nl.second_.data() + k0;
+#pragma GCC ivdep
+  for (int q = 0; q < count; ++q) {
+    const std::size_t i = F[q], j = S[q];
+    const Vec3 ci = p.position(i), cj = p.position(j);
+    const SegmentPair sc = closestPoints(ci, p.axis(i), p.half[i], cj, p.axis(j), p.half[j]);
+    B.s[q] = sc.s, B.t[q] = sc.t;
+    B.delta[q] = p.radius[i] + p.radius[j] - norm(sc.p1 - sc.p2);
   }
-  Vec3 n;
-  if (dist > 1e-12 * (Ri + Rj)) {
-    n = (1.0 / dist) * d;
-  } else {  // axes meet: a normal perpendicular to both (or to i's axis if they are parallel)
-    n = cross(p.axis(i), p.axis(j));
-    if (norm2(n) < 1e-20) n = cross(p.axis(i), std::abs(p.az[i]) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0});
-    n = (1.0 / norm(n)) * n;
+}
+
+// The contact law at every slot of the batch, between axis points a (on i) and b (on j) with
+// weight w. `offset`: an overlap the contact was born with (breakage, see Breakage.cpp), not
+// counted as elastic: it relaxes to the overlap as the bodies separate and vanishes with the
+// contact. A slot touches (`active`) while the overlap beyond it is positive.
+template <bool kFriction, bool kDamping>
+__attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList& nl, double dt, CapsuleBatch& B) {
+  const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data();
+  const double *AX = p.ax.data(), *AY = p.ay.data(), *AZ = p.az.data();
+  const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data();
+  const double *WX = p.wx.data(), *WY = p.wy.data(), *WZ = p.wz.data();
+  const ContactConstants* K = nl.constants_.data();
+  const double* XI = nl.xi_.data();
+  const double* OFF = nl.offset_.data();
+  if (B.count == 0) return;
+  pad(B);
+  const int lanes = padded(B.count);
+  // On scalar components, as sphereLaw (OpenMP simd lanes cannot hold structs).
+#pragma omp simd
+  for (int m = 0; m < lanes; ++m) {
+    const std::size_t i = B.i[m], j = B.j[m], e = 3 * static_cast<std::size_t>(B.k[m]) + B.slot[m];
+    const double Ri = R[i], Rj = R[j];
+    const double ax = B.a[0][m], ay = B.a[1][m], az = B.a[2][m];
+    const double dx = ax - B.b[0][m], dy = ay - B.b[1][m], dz = az - B.b[2][m];
+    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz), raw = Ri + Rj - dist, off = OFF[e];
+    const double offset = off > 0 ? std::max(0.0, std::min(off, raw)) : off;
+    const double delta = off > 0 ? raw - offset : raw;
+    const bool active = delta > 0;
+    // Axes that meet: the normal the caller chose (perpendicular to both).
+    const double inv = 1.0 / dist, meet = B.meet[m];
+    const double nx = meet ? B.nm[0][m] : dx * inv, ny = meet ? B.nm[1][m] : dy * inv, nz = meet ? B.nm[2][m] : dz * inv;
+    const double lever = Ri - 0.5 * delta;
+    const double cx = ax - nx * lever, cy = ay - ny * lever, cz = az - nz * lever;  // contact point
+    const double rix = cx - X[i], riy = cy - Y[i], riz = cz - Z[i], rjx = cx - X[j], rjy = cy - Y[j], rjz = cz - Z[j];
+    // v = v_i + ω_i × r_i − v_j − ω_j × r_j
+    const double vx = VX[i] + (WY[i] * riz - WZ[i] * riy) - VX[j] - (WY[j] * rjz - WZ[j] * rjy);
+    const double vy = VY[i] + (WZ[i] * rix - WX[i] * riz) - VY[j] - (WZ[j] * rjx - WX[j] * rjz);
+    const double vz = VZ[i] + (WX[i] * riy - WY[i] * rix) - VZ[j] - (WX[j] * rjy - WY[j] * rjx);
+    double ex = XI[3 * e], ey = XI[3 * e + 1], ez = XI[3 * e + 2], gx, gy, gz;  // by index: gathered
+    hertzMindlinLanes<kFriction, kDamping>(K[B.k[m]], nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, gx, gy, gz);
+    const double w = B.w[m], fx = gx * w, fy = gy * w, fz = gz * w;
+    const double fn = std::sqrt(fx * fx + fy * fy + fz * fz);
+    B.active[m] = active;
+    B.offset[m] = raw <= 0 ? 0.0 : offset;
+    B.xi[0][m] = active ? ex : 0.0, B.xi[1][m] = active ? ey : 0.0, B.xi[2][m] = active ? ez : 0.0;
+    B.f[0][m] = fx, B.f[1][m] = fy, B.f[2][m] = fz;
+    B.ti[0][m] = riy * fz - riz * fy, B.ti[1][m] = riz * fx - rix * fz, B.ti[2][m] = rix * fy - riy * fx;
+    B.tj[0][m] = rjy * fz - rjz * fy, B.tj[1][m] = rjz * fx - rjx * fz, B.tj[2][m] = rjx * fy - rjy * fx;
+    B.xc[0][m] = cx, B.xc[1][m] = cy, B.xc[2][m] = cz;
+    B.loads[0][m] = fn;
+    B.loads[1][m] = fn * std::abs(rix * AX[i] + riy * AY[i] + riz * AZ[i]);
+    B.loads[2][m] = fn * std::abs(rjx * AX[j] + rjy * AY[j] + rjz * AZ[j]);
   }
-  const Vec3 xc = a - (Ri - 0.5 * delta) * n;
-  const Vec3 ri = xc - p.position(i), rj = xc - p.position(j);
-  const Vec3 v = p.velocity(i) + cross(p.omega(i), ri) - p.velocity(j) - cross(p.omega(j), rj);
-  const ContactResult c = hertzMindlinFast<kFriction, kDamping>(kc, n, delta, v, xi, dt);
-  const Vec3 f = w * c.force;
-  F += f;
-  ti += cross(ri, f);
-  tj -= cross(rj, f);
-  if constexpr (kRecord) {
-    rec[0] = xc.x, rec[1] = xc.y, rec[2] = xc.z, rec[3] = f.x, rec[4] = f.y, rec[5] = f.z;
-    const double fn = norm(f);
-    loads[0] += fn;
-    loads[1] += fn * std::abs(dot(ri, p.axis(i)));
-    loads[2] += fn * std::abs(dot(rj, p.axis(j)));
-  }
-  return true;
 }
 
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
 std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums, double* loads) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
   if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * kRecordStride);
-  const std::size_t P = nl.pairs();
+  const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
   std::size_t touching = 0;
   Sink<kDirect> sink{nl, sums, loads};
 #pragma omp parallel for schedule(static) reduction(+ : touching) if (!kDirect)
-  for (std::size_t k = 0; k < P; ++k) {
-    const std::uint32_t i = nl.first_[k], j = nl.second_[k];
-    const Vec3 ci = p.position(i), cj = p.position(j), ai = p.axis(i), aj = p.axis(j);
-    const double hi = p.half[i], hj = p.half[j], Ri = p.radius[i], Rj = p.radius[j];
-    Vec3* xi = reinterpret_cast<Vec3*>(&nl.xi_[9 * k]);
-    // Cheap rejection on the bounding spheres of the two capsules.
-    const double reach = Ri + Rj + hi + hj;
-    if (norm2(ci - cj) >= reach * reach) {
-      if (nl.touching_[k]) {
-        xi[0] = xi[1] = xi[2] = Vec3{};
-        std::fill_n(&nl.offset_[3 * k], 3, 0.0);
+  for (std::size_t bt = 0; bt < batches; ++bt) {
+    CapsuleBatch B;
+    const std::size_t k0 = bt * kCapsuleBatch;
+    const int count = static_cast<int>(std::min<std::size_t>(kCapsuleBatch, P - k0));
+    capsuleGeometry(p, nl, k0, count, B);
+    // The slots of the pairs whose cores come within R_i + R_j; the others forget their contacts.
+    for (int q = 0; q < count; ++q) {
+      const std::size_t k = k0 + q;
+      const std::uint32_t i = nl.first_[k], j = nl.second_[k];
+      double* xi = &nl.xi_[9 * k];
+      double* off = &nl.offset_[3 * k];
+      if (B.delta[q] <= 0) {
+        const double reach = p.radius[i] + p.radius[j] + p.half[i] + p.half[j];
+        // Beyond the bounding spheres only a pair that touched forgets; closer, every slot does.
+        if (nl.touching_[k] || norm2(p.position(i) - p.position(j)) < reach * reach) {
+          std::fill_n(xi, 9, 0.0);
+          std::fill_n(off, 3, 0.0);
+        }
         nl.touching_[k] = 0;
+        continue;
       }
-      continue;
+      const Vec3 ci = p.position(i), cj = p.position(j), ai = p.axis(i), aj = p.axis(j);
+      const SegmentPair sc{B.s[q], B.t[q], ci + B.s[q] * ai, cj + B.t[q] * aj};
+      const ContactSlots cs = capsuleSlots(ci, ai, p.half[i], p.radius[i], cj, aj, p.half[j], p.radius[j], sc);
+      for (int slot = 0; slot < 3; ++slot) {
+        if (!(cs.weight[slot] > 0)) {
+          std::fill_n(xi + 3 * slot, 3, 0.0);
+          if (cs.delta[slot] <= 0) off[slot] = 0;
+          continue;
+        }
+        const int m = B.count++;
+        B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = static_cast<std::uint64_t>(slot);
+        setLane(B.a, m, cs.a[slot]);
+        setLane(B.b, m, cs.b[slot]);
+        B.w[m] = cs.weight[slot];
+        const double Rs = p.radius[i] + p.radius[j];
+        B.meet[m] = !(norm2(cs.a[slot] - cs.b[slot]) > 1e-24 * Rs * Rs);
+        Vec3 n;
+        if (B.meet[m]) {  // a normal perpendicular to both axes (or to i's axis if they are parallel)
+          n = cross(ai, aj);
+          if (norm2(n) < 1e-20) n = cross(ai, std::abs(p.az[i]) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0});
+          n = (1.0 / norm(n)) * n;
+        }
+        setLane(B.nm, m, n);
+      }
+      nl.touching_[k] = 1;  // provisional: the law below decides which slots touch
     }
-    double* rec = kRecord ? &nl.contacts_[kRecordStride * k] : nullptr;
-    double measures[3] = {0, 0, 0};
-    const ContactConstants& kc = nl.constants_[k];
-    double* off = &nl.offset_[3 * k];
-    Vec3 F, ti, tj;
-    int active = 0;
-    const ContactSlots cs = capsuleSlots(ci, ai, hi, Ri, cj, aj, hj, Rj);
-    for (int slot = 0; slot < 3; ++slot) {
-      if (cs.weight[slot] > 0 &&
-          capsuleContact<kFriction, kDamping, kRecord>(p, i, j, cs.a[slot], cs.b[slot], kc, cs.weight[slot], xi[slot], off[slot], dt,
-                                                        F, ti, tj, kRecord ? rec + 6 * slot : nullptr, measures)) {
+    capsuleLaw<kFriction, kDamping>(p, nl, dt, B);
+    // Each pair's touching slots in slot order: their sum, springs, offsets and records.
+    for (int m = 0; m < B.count;) {
+      const std::size_t k = B.k[m];
+      const std::uint32_t i = static_cast<std::uint32_t>(B.i[m]), j = static_cast<std::uint32_t>(B.j[m]);
+      double* rec = kRecord ? &nl.contacts_[kRecordStride * k] : nullptr;
+      double measures[3] = {0, 0, 0};
+      Vec3 F, ti, tj;
+      int active = 0;
+      for (; m < B.count && B.k[m] == k; ++m) {
+        const int slot = B.slot[m];
+        double* xi = &nl.xi_[9 * k + 3 * slot];
+        xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
+        nl.offset_[3 * k + slot] = B.offset[m];
+        if (!B.active[m]) {
+          if constexpr (kRecord) std::fill_n(rec + 6 * slot, 6, 0.0);
+          continue;
+        }
+        const Vec3 f = lane(B.f, m);
+        F += f;
+        ti += lane(B.ti, m);
+        tj -= lane(B.tj, m);
+        if constexpr (kRecord) {
+          const Vec3 xc = lane(B.xc, m);
+          double* r = rec + 6 * slot;
+          r[0] = xc.x, r[1] = xc.y, r[2] = xc.z, r[3] = f.x, r[4] = f.y, r[5] = f.z;
+          for (int c = 0; c < 3; ++c) measures[c] += B.loads[c][m];
+        }
         active |= 1 << slot;
-      } else {
-        xi[slot] = Vec3{};
-        if (cs.delta[slot] <= 0) off[slot] = 0;
       }
-    }
-    nl.touching_[k] = static_cast<std::uint8_t>(active);
-    if (active) {
-      sink.put(k, i, j, F, ti, tj);
-      if constexpr (kRecord) sink.putLoads(k, i, j, measures);
-      ++touching;
+      nl.touching_[k] = static_cast<std::uint8_t>(active);
+      if (active) {
+        sink.put(k, i, j, F, ti, tj);
+        if constexpr (kRecord) sink.putLoads(k, i, j, measures);
+        ++touching;
+      }
     }
   }
   return touching;
