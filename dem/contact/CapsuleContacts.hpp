@@ -19,15 +19,19 @@ struct ContactSlots {
   double weight[3] = {0, 0, 0};
 };
 
-// The slots, given the closest points of the two cores (closestPoints).
+// The slots, given the closest points of the two cores (closestPoints) and their overlap
+// Ri + Rj − |p1 − p2|.
 inline ContactSlots capsuleSlots(const Vec3& ci, const Vec3& ai, double hi, double Ri, const Vec3& cj, const Vec3& aj,
-                                 double hj, double Rj, const SegmentPair& sc) {
+                                 double hj, double Rj, const SegmentPair& sc, double overlap) {
   ContactSlots c;
   c.a[0] = sc.p1;
   c.b[0] = sc.p2;
-  c.delta[0] = Ri + Rj - norm(sc.p1 - sc.p2);
-  const double b = dot(ai, aj);
-  double w = (hi > 0 && hj > 0 && c.delta[0] > 0) ? parallelBlend(std::sqrt(std::max(0.0, 1 - b * b))) : 0.0;
+  c.delta[0] = overlap;
+  const double b = dot(ai, aj), sin2 = 1 - b * b;
+  // The blend is zero from 6° on: skip its root where sin² is clearly beyond sin² 6° (the
+  // margin covers the rounding of the root, so the result is the same).
+  constexpr double kSin6Squared = 0.10452846326765347 * 0.10452846326765347 * (1 + 1e-12);
+  double w = (hi > 0 && hj > 0 && c.delta[0] > 0 && !(sin2 > kSin6Squared)) ? parallelBlend(std::sqrt(std::max(0.0, sin2))) : 0.0;
   double elastic[2] = {0, 0}, sum = 0;
   if (w > 0) {
     const double t0 = dot(ci + hi * ai - cj, aj), t1 = dot(ci - hi * ai - cj, aj);
@@ -51,7 +55,8 @@ inline ContactSlots capsuleSlots(const Vec3& ci, const Vec3& ai, double hi, doub
 
 inline ContactSlots capsuleSlots(const Vec3& ci, const Vec3& ai, double hi, double Ri, const Vec3& cj, const Vec3& aj,
                                  double hj, double Rj) {
-  return capsuleSlots(ci, ai, hi, Ri, cj, aj, hj, Rj, closestPoints(ci, ai, hi, cj, aj, hj));
+  const SegmentPair sc = closestPoints(ci, ai, hi, cj, aj, hj);
+  return capsuleSlots(ci, ai, hi, Ri, cj, aj, hj, Rj, sc, Ri + Rj - norm(sc.p1 - sc.p2));
 }
 
 }  // namespace needle::dem

@@ -291,7 +291,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
       }
       const Vec3 ci = p.position(i), cj = p.position(j), ai = p.axis(i), aj = p.axis(j);
       const SegmentPair sc{B.s[q], B.t[q], ci + B.s[q] * ai, cj + B.t[q] * aj};
-      const ContactSlots cs = capsuleSlots(ci, ai, p.half[i], p.radius[i], cj, aj, p.half[j], p.radius[j], sc);
+      const ContactSlots cs = capsuleSlots(ci, ai, p.half[i], p.radius[i], cj, aj, p.half[j], p.radius[j], sc, B.delta[q]);
       for (int slot = 0; slot < 3; ++slot) {
         if (!(cs.weight[slot] > 0)) {
           std::fill_n(xi + 3 * slot, 3, 0.0);

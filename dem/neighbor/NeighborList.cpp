@@ -26,6 +26,31 @@ bool NeighborList::withinSkin(const Particles& p, std::size_t i, std::size_t j) 
   return norm2(s.p1 - s.p2) < reach * reach;
 }
 
+// The candidates j of particle i that lie within the skin, appended to `out` in their order:
+// withinSkin for a whole cell neighbourhood at once, in a loop the compiler vectorises (the
+// neighbour search of an agitated needle bed, rebuilt every 20 steps, spent most of its time
+// testing candidates one by one).
+void NeighborList::keepWithinSkin(const Particles& p, std::size_t i, const std::vector<std::uint32_t>& cand,
+                                  std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out) const {
+  const std::size_t m = cand.size();
+  keep.resize(m);
+  const Vec3 ci = p.position(i), ai = p.axis(i);
+  const double hi = p.half[i], Ri = p.radius[i];
+  const std::uint32_t* J = cand.data();
+  std::uint32_t* K = keep.data();  // as wide as the indices: a narrower flag would need longer vectors
+#pragma GCC ivdep
+  for (std::size_t q = 0; q < m; ++q) {
+    const std::size_t j = J[q];
+    const double reach = Ri + p.radius[j] + skin_;
+    const Vec3 cj = p.position(j);
+    const double bound = reach + hi + p.half[j];
+    const SegmentPair s = closestPoints(ci, ai, hi, cj, p.axis(j), p.half[j]);
+    K[q] = norm2(ci - cj) < bound * bound && norm2(s.p1 - s.p2) < reach * reach;
+  }
+  for (std::size_t q = 0; q < m; ++q)
+    if (K[q]) out.push_back(J[q]);
+}
+
 bool NeighborList::needsRebuild(const Particles& p) const {
   if (ends_.size() != 6 * p.size()) return true;
   const double limit2 = 0.25 * skin_ * skin_;
@@ -91,8 +116,11 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
     const std::size_t i0 = n * t / threads, i1 = n * (t + 1) / threads;
     auto& F = part_first[t];
     auto& S = part_second[t];
+    std::vector<std::uint32_t> cand;
+    std::vector<std::uint32_t> keep;
     for (std::size_t i = i0; i < i1; ++i) {
       const std::size_t from = S.size();
+      cand.clear();
       const long cx = cell[i] % nb[0], cy = (cell[i] / nb[0]) % nb[1], cz = cell[i] / (nb[0] * nb[1]);
       for (long dz = -1; dz <= 1; ++dz)
         for (long dy = -1; dy <= 1; ++dy)
@@ -100,8 +128,9 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
             const long x = cx + dx, y = cy + dy, z = cz + dz;
             if (x < 0 || y < 0 || z < 0 || x >= nb[0] || y >= nb[1] || z >= nb[2]) continue;
             for (std::uint32_t j = head[(z * nb[1] + y) * nb[0] + x]; j != UINT32_MAX; j = next[j])
-              if (j > i && withinSkin(p, i, j)) S.push_back(j);
+              if (j > i) cand.push_back(j);
           }
+      keepWithinSkin(p, i, cand, keep, S);
       std::sort(S.begin() + static_cast<long>(from), S.end());
       F.resize(S.size(), static_cast<std::uint32_t>(i));
     }
