@@ -125,9 +125,7 @@ struct Candidate {
 
 template <bool F, bool D>
 std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record) {
-  double reach = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, p.length[i]);
-  if (cell_ == 0 || reach > reach_) buildBins(reach);
+  if (cell_ == 0) neighborsRebuilt(p, 0);  // a restart: no build since the state was loaded
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
   std::vector<WallPartial> parts(blocks, WallPartial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
@@ -136,7 +134,7 @@ std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, s
     std::vector<std::uint32_t> seen;
     std::vector<Candidate> cand;
     for (std::size_t i = b * kReductionBlock; i < std::min(n, (b + 1) * kReductionBlock); ++i) {
-      const double R = p.radius[i], h = p.half[i];
+      const double R = p.radius[i], h = p.half[i], R2 = R * R * (1 + 1e-12);
       const Vec3 c = toBody(p.position(i)), a = dirToBody(p.axis(i));
       const Vec3 e0 = c + h * a, e1 = c - h * a;
       Vec3 lo{std::min(e0.x, e1.x) - R, std::min(e0.y, e1.y) - R, std::min(e0.z, e1.z) - R};
@@ -159,7 +157,10 @@ std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, s
               for (int s = 0; s < ends; ++s) {
                 const Vec3 end = s == 0 ? e0 : e1;
                 const TrianglePoint q = closestOnTriangle(end, t[0], t[1], t[2]);
-                const double delta = R - norm(end - q.point);
+                // The root only where it can come out below R (the margin covers its rounding).
+                const double d2 = norm2(end - q.point);
+                if (!(d2 < R2)) continue;
+                const double delta = R - std::sqrt(d2);
                 if (delta > 0) cand.push_back({end, q.point, delta, static_cast<std::int32_t>(k), s, q.interior});
               }
               if (h > 0)
@@ -169,7 +170,9 @@ std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, s
                   if (half <= 0) continue;
                   const SegmentPair sp = closestPoints(c, a, h, mid, (1.0 / (2 * half)) * (v1 - v0), half);
                   if (std::abs(sp.s) >= h) continue;  // an end: covered by the face test
-                  const double delta = R - norm(sp.p1 - sp.p2);
+                  const double d2 = norm2(sp.p1 - sp.p2);
+                  if (!(d2 < R2)) continue;
+                  const double delta = R - std::sqrt(d2);
                   if (delta > 0) cand.push_back({sp.p1, sp.p2, delta, static_cast<std::int32_t>(k), 2 + ed, false});
                 }
             }
@@ -232,6 +235,15 @@ void MeshWall::advance(double dt) {
 }
 
 void MeshWall::resize(std::size_t particles) { history_.resize(particles * kMaxContacts); }
+
+// The bins are sized by the longest particle, which only changes when particles do (and then
+// only gets shorter: breakage); checking at each neighbour build keeps that out of every step,
+// where the serial maximum over all particles took three quarters of the wall's time.
+void MeshWall::neighborsRebuilt(const Particles& p, double) {
+  double reach = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, p.length[i]);
+  if (cell_ == 0 || reach > reach_) buildBins(reach);
+}
 
 // Mesh contacts of a daughter's new end are not offset (a known limitation: a split on a mesh
 // can add elastic energy).
