@@ -74,6 +74,16 @@ void pad(Batch& B) {
   for (int m = B.count; m < padded(B.count); ++m) B.copyEntry(B.count - 1, m);
 }
 
+// One lane of a batch's 3 × N component arrays as a vector, and back.
+template <int kN>
+inline Vec3 lane(const double (&v)[3][kN], int m) {
+  return {v[0][m], v[1][m], v[2][m]};
+}
+template <int kN>
+inline void setLane(double (&v)[3][kN], int m, const Vec3& x) {
+  v[0][m] = x.x, v[1][m] = x.y, v[2][m] = x.z;
+}
+
 constexpr int kSphereBatch = 64;
 struct SphereBatch {
   int count = 0;
@@ -149,8 +159,8 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, d
         double* xi = &nl.xi_[3 * B.k[m]];
         xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
       }
-      sink.put(B.k[m], static_cast<std::uint32_t>(B.i[m]), static_cast<std::uint32_t>(B.j[m]), {B.f[0][m], B.f[1][m], B.f[2][m]}, {B.ti[0][m], B.ti[1][m], B.ti[2][m]},
-               {B.tj[0][m], B.tj[1][m], B.tj[2][m]});
+      sink.put(B.k[m], static_cast<std::uint32_t>(B.i[m]), static_cast<std::uint32_t>(B.j[m]), lane(B.f, m), lane(B.ti, m),
+               lane(B.tj, m));
     }
     touching += static_cast<std::size_t>(B.count);
   }
@@ -181,15 +191,6 @@ struct CapsuleBatch {
     for (int c = 0; c < 3; ++c) a[c][to] = a[c][from], b[c][to] = b[c][from], nm[c][to] = nm[c][from];
   }
 };
-
-template <int kN>
-inline Vec3 lane(const double (&v)[3][kN], int m) {
-  return {v[0][m], v[1][m], v[2][m]};
-}
-template <int kN>
-inline void setLane(double (&v)[3][kN], int m, const Vec3& x) {
-  v[0][m] = x.x, v[1][m] = x.y, v[2][m] = x.z;
-}
 
 // The closest points of the cores of pairs [k0, k0 + count).
 __attribute__((noinline)) void capsuleGeometry(const Particles& p, const NeighborList& nl, std::size_t k0, int count,
@@ -411,7 +412,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
   const bool measure = record && !spheres;
   if (measure) loads_.assign(2 * n, 0.0);
   double* loads = measure ? loads_.data() : nullptr;
-  if (!runParallel(n)) {
+  if (!runParallel(n) || (spheres && n < kParallelMinSpheres)) {
     sums.assign(6 * n, 0.0);
     touching = runFlags<true>(*this, p, nl, mt, dt, sums.data(), loads);
   } else {
