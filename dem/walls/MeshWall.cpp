@@ -53,6 +53,11 @@ MeshWall::MeshWall(std::string name, int material, std::vector<Triangle> triangl
     : Wall(std::move(name), material), tris_(std::move(triangles)), axis_point_(axis_point), axis_((1.0 / norm(axis)) * axis) {
   reference_ = axis_point_;
   closed_ = closedMesh(tris_);
+  for (const Triangle& t : tris_)
+    for (const Vec3& v : t) {
+      const Vec3 r = v - axis_point_;
+      radius_ = std::max(radius_, norm(r - dot(r, axis_) * axis_));
+    }
 }
 
 // Rotation by `angle_` about axis_ through axis_point_ (Rodrigues), then the offset.
@@ -125,15 +130,22 @@ struct Candidate {
 
 template <bool F, bool D>
 std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record) {
-  if (cell_ == 0) neighborsRebuilt(p, 0);  // a restart: no build since the state was loaded
+  if (cell_ == 0) neighborsRebuilt(p, 0);  // bins only (no neighbour build has happened yet)
   const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
   std::vector<WallPartial> parts(blocks, WallPartial{});
   std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
+  const bool near = near_.valid();
 #pragma omp parallel for schedule(static) if (runParallel(n))
   for (std::size_t b = 0; b < blocks; ++b) {
     std::vector<std::uint32_t> seen;
     std::vector<Candidate> cand;
-    for (std::size_t i = b * kReductionBlock; i < std::min(n, (b + 1) * kReductionBlock); ++i) {
+    // Only the particles that can touch before the next neighbour build, or all of them; the
+    // others' histories are empty already (they were more than a skin away at the build).
+    const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
+    const std::uint32_t* it = near ? near_.begin(b) : nullptr;
+    const std::uint32_t* last = near ? near_.end(b) : nullptr;
+    for (std::size_t m = i0; near ? it != last : m < i1; ++m) {
+      const std::size_t i = near ? *it++ : m;
       const double R = p.radius[i], h = p.half[i], R2 = R * R * (1 + 1e-12);
       const Vec3 c = toBody(p.position(i)), a = dirToBody(p.axis(i));
       const Vec3 e0 = c + h * a, e1 = c - h * a;
@@ -228,21 +240,61 @@ std::size_t MeshWall::apply(Particles& p, const MaterialTable& mt, ContactFlags 
 }
 
 void MeshWall::advance(double dt) {
+  // No mesh point moves further in a step than its farthest vertex from the axis turns.
+  near_.wallMoved(dt * (std::abs(omega_) * radius_ + norm(velocity_)));
   work_ += (omega_ * dot(-torque_, axis_) + dot(-force_, velocity_)) * dt;
   angle_ += omega_ * dt;
   offset_ += dt * velocity_;
   reference_ = axis_point_ + offset_;
 }
 
-void MeshWall::resize(std::size_t particles) { history_.resize(particles * kMaxContacts); }
+void MeshWall::resize(std::size_t particles) {
+  history_.resize(particles * kMaxContacts);
+  near_.invalidate();
+}
 
 // The bins are sized by the longest particle, which only changes when particles do (and then
 // only gets shorter: breakage); checking at each neighbour build keeps that out of every step,
 // where the serial maximum over all particles took three quarters of the wall's time.
-void MeshWall::neighborsRebuilt(const Particles& p, double) {
+void MeshWall::neighborsRebuilt(const Particles& p, double skin) {
   double reach = 0;
   for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, p.length[i]);
   if (cell_ == 0 || reach > reach_) buildBins(reach);
+  if (skin > 0) near_.refresh(p.size(), skin, [&](std::size_t i) { return gapBound(p, i, skin); });
+}
+
+// The gap between particle i and the mesh, if it is below `within` (else `within`): the
+// distance of its core from the nearest triangle (the nearer of its ends' distances from the
+// face and its distance from the edges, zero where it pierces the face), less R.
+double MeshWall::gapBound(const Particles& p, std::size_t i, double within) const {
+  const double R = p.radius[i], h = p.half[i], pad = R + within;
+  const Vec3 c = toBody(p.position(i)), a = dirToBody(p.axis(i));
+  const Vec3 e0 = c + h * a, e1 = c - h * a;
+  const Vec3 lo{std::min(e0.x, e1.x) - pad, std::min(e0.y, e1.y) - pad, std::min(e0.z, e1.z) - pad};
+  const Vec3 hi{std::max(e0.x, e1.x) + pad, std::max(e0.y, e1.y) + pad, std::max(e0.z, e1.z) + pad};
+  const long x0 = std::max(0L, static_cast<long>((lo.x - lo_.x) / cell_)), x1 = std::min(nb_[0] - 1, static_cast<long>((hi.x - lo_.x) / cell_));
+  const long y0 = std::max(0L, static_cast<long>((lo.y - lo_.y) / cell_)), y1 = std::min(nb_[1] - 1, static_cast<long>((hi.y - lo_.y) / cell_));
+  const long z0 = std::max(0L, static_cast<long>((lo.z - lo_.z) / cell_)), z1 = std::min(nb_[2] - 1, static_cast<long>((hi.z - lo_.z) / cell_));
+  double dist = pad;
+  for (long z = z0; z <= z1; ++z)
+    for (long y = y0; y <= y1; ++y)
+      for (long x = x0; x <= x1; ++x) {
+        const std::size_t cell = static_cast<std::size_t>((z * nb_[1] + y) * nb_[0] + x);
+        for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
+          const Triangle& t = tris_[cell_tris_[e]];
+          double at;
+          if (h > 0 && crossing(e1, e0 - e1, t, at) && at >= 0 && at <= 1) return -R;
+          for (const Vec3& end : {e0, e1}) dist = std::min(dist, norm(end - closestOnTriangle(end, t[0], t[1], t[2]).point));
+          for (int ed = 0; ed < 3; ++ed) {
+            const Vec3 v0 = t[ed], v1 = t[(ed + 1) % 3], mid = 0.5 * (v0 + v1);
+            const double half = 0.5 * norm(v1 - v0);
+            if (half <= 0) continue;
+            const SegmentPair sp = closestPoints(c, a, h, mid, (1.0 / (2 * half)) * (v1 - v0), half);
+            dist = std::min(dist, norm(sp.p1 - sp.p2));
+          }
+        }
+      }
+  return dist - R;
 }
 
 // Mesh contacts of a daughter's new end are not offset (a known limitation: a split on a mesh
@@ -296,6 +348,7 @@ void MeshWall::save(std::vector<double>& out) const {
 }
 
 void MeshWall::load(const double*& in) {
+  near_.invalidate();  // the particles moved since the neighbour build the checkpoint holds
   omega_ = in[0];
   angle_ = in[1];
   velocity_ = {in[2], in[3], in[4]};

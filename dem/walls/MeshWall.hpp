@@ -8,6 +8,7 @@
 #include <array>
 #include <filesystem>
 
+#include "dem/walls/NearParticles.hpp"
 #include "dem/walls/Stl.hpp"
 #include "dem/math/Capacity.hpp"
 #include "dem/walls/Wall.hpp"
@@ -27,7 +28,7 @@ class MeshWall final : public Wall {
   void clearHistory(std::size_t particle) override;
   // Blocked within R of a face, or inside a closed mesh (a blade) by the parity of a ray.
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
-  std::size_t bytes() const override { return capacityBytes(tris_, cell_start_, cell_tris_, history_); }
+  std::size_t bytes() const override { return capacityBytes(tris_, cell_start_, cell_tris_, history_) + near_.bytes(); }
   void save(std::vector<double>& out) const override;
   void load(const double*& in) override;
   void setRotation(double omega) override { omega_ = omega; }
@@ -46,6 +47,7 @@ class MeshWall final : public Wall {
   template <bool F, bool D>
   std::size_t applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record);
   void buildBins(double reach);
+  double gapBound(const Particles& p, std::size_t i, double within) const;
   Vec3 toBody(const Vec3& lab) const;      // a point
   Vec3 toLab(const Vec3& body) const;
   Vec3 dirToBody(const Vec3& lab) const;   // a direction
@@ -62,6 +64,8 @@ class MeshWall final : public Wall {
   long nb_[3] = {0, 0, 0};
   std::vector<std::uint32_t> cell_start_, cell_tris_;
   std::vector<History> history_;  // particles × kMaxContacts
+  double radius_ = 0;             // of the farthest vertex from the axis
+  NearParticles near_;
 };
 
 }  // namespace needle::dem

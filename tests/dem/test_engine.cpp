@@ -94,6 +94,44 @@ TEST_CASE("analytic walls that visit only their near particles compute what a fu
   CHECK(results[0] == results[1]);
 }
 
+TEST_CASE("a turning mesh that visits only its near particles computes what a full scan does", "[dem][walls]") {
+  // Rods at rest in a drum, without gravity, at the height of the shipped blade, which turns
+  // at 60 rad/s: nothing moves until the blade comes, so no neighbour build refreshes its near
+  // list before it has travelled past its half-skin allowance (its tip does in 10 steps) and
+  // reaches the first rod.
+  Props m;
+  nlohmann::json j = sceneJson(m, 1e-3, 4.0, 40, {"friction", "contact_damping"},
+                               {plane("floor", {0, 0, 0}, {0, 0, 1}),
+                                {{"name", "drum"}, {"type", "cylinder"}, {"material", "p"}, {"axis_point", {0.0, 0.0, 0.0}},
+                                 {"axis", {0.0, 0.0, 1.0}}, {"radius", 0.05}, {"inside", true}},
+                                {{"name", "blade"}, {"type", "mesh"}, {"material", "p"},
+                                 {"stl", std::string(NEEDLE_SOURCE_DIR) + "/data/meshes/impeller-small.stl"},
+                                 {"axis_point", {0.0, 0.0, 0.0}}, {"axis", {0.0, 0.0, 1.0}}}},
+                               0.2);
+  // Ahead of the blade (it turns +x towards +y), more than a skin from it at the start.
+  j["particles"][0]["region"] = {{"box", {{"min", {0.005, 0.01, 0.0}}, {"max", {0.03, 0.03, 0.014}}}}};
+  std::vector<double> results[2];
+  std::size_t wall_contacts[2] = {0, 0};
+  double blade_force[2] = {0, 0};
+  for (int full_scan = 0; full_scan < 2; ++full_scan) {
+    Simulation sim(makeScene(j));
+    sim.wall("blade")->setRotation(60.0);
+    for (int s = 0; s < 1500; ++s) {
+      if (full_scan)
+        for (auto& w : sim.walls()) w->resize(sim.particles().size());
+      sim.advance();
+      wall_contacts[full_scan] += sim.wallContacts();
+    }
+    results[full_scan] = state(sim.particles());
+    blade_force[full_scan] = norm(sim.wall("blade")->force());
+  }
+  INFO("wall contacts over the run: " << wall_contacts[0] << ", blade force at the end " << blade_force[0] << " N");
+  CHECK(wall_contacts[0] > 1000);
+  CHECK(blade_force[0] > 0);
+  CHECK(wall_contacts[0] == wall_contacts[1]);
+  CHECK(results[0] == results[1]);
+}
+
 TEST_CASE("results are bit-identical for one and two threads", "[dem][threads]") {
   for (double aspect : {1.0, 6.0}) {
     std::vector<double> results[2];
