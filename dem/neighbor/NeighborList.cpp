@@ -27,28 +27,43 @@ bool NeighborList::withinSkin(const Particles& p, std::size_t i, std::size_t j) 
 }
 
 // The candidates j of particle i that lie within the skin, appended to `out` in their order:
-// withinSkin for a whole cell neighbourhood at once, in a loop the compiler vectorises (the
+// withinSkin for a whole cell neighbourhood at once, in loops the compiler vectorises (the
 // neighbour search of an agitated needle bed, rebuilt every 20 steps, spent most of its time
-// testing candidates one by one).
-void NeighborList::keepWithinSkin(const Particles& p, std::size_t i, const std::vector<std::uint32_t>& cand,
+// testing candidates one by one). First the bounding spheres, then the closest points of the
+// cores for those left: with bins as wide as the longest rod, about 85 % of the candidates of a
+// rod lie beyond its bounding sphere.
+void NeighborList::keepWithinSkin(const Particles& p, std::size_t i, std::vector<std::uint32_t>& cand,
                                   std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out) const {
-  const std::size_t m = cand.size();
-  keep.resize(m);
   const Vec3 ci = p.position(i), ai = p.axis(i);
   const double hi = p.half[i], Ri = p.radius[i];
-  const std::uint32_t* J = cand.data();
+  keep.resize(cand.size());
   std::uint32_t* K = keep.data();  // as wide as the indices: a narrower flag would need longer vectors
+  const std::uint32_t* J = cand.data();
+#pragma GCC ivdep
+  for (std::size_t q = 0; q < cand.size(); ++q) {
+    const std::size_t j = J[q];
+    const double bound = Ri + p.radius[j] + skin_ + hi + p.half[j];
+    K[q] = norm2(ci - p.position(j)) < bound * bound;
+  }
+  std::size_t m = 0;  // compacted without branches: which candidates pass is unpredictable
+  for (std::size_t q = 0; q < cand.size(); ++q) {
+    cand[m] = cand[q];
+    m += K[q];
+  }
 #pragma GCC ivdep
   for (std::size_t q = 0; q < m; ++q) {
     const std::size_t j = J[q];
     const double reach = Ri + p.radius[j] + skin_;
-    const Vec3 cj = p.position(j);
-    const double bound = reach + hi + p.half[j];
-    const SegmentPair s = closestPoints(ci, ai, hi, cj, p.axis(j), p.half[j]);
-    K[q] = norm2(ci - cj) < bound * bound && norm2(s.p1 - s.p2) < reach * reach;
+    const SegmentPair s = closestPoints(ci, ai, hi, p.position(j), p.axis(j), p.half[j]);
+    K[q] = norm2(s.p1 - s.p2) < reach * reach;
   }
-  for (std::size_t q = 0; q < m; ++q)
-    if (K[q]) out.push_back(J[q]);
+  std::size_t at = out.size();
+  out.resize(at + m);
+  for (std::size_t q = 0; q < m; ++q) {
+    out[at] = J[q];
+    at += K[q];
+  }
+  out.resize(at);
 }
 
 bool NeighborList::needsRebuild(const Particles& p) const {
@@ -95,15 +110,22 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
   const double bin = reach + skin_;
   long nb[3];
   for (int d = 0; d < 3; ++d) nb[d] = n ? std::max(1L, static_cast<long>((hi[d] - lo[d]) / bin) + 1) : 1;
-  std::vector<std::uint32_t> head(static_cast<std::size_t>(nb[0] * nb[1] * nb[2]), UINT32_MAX), next(n, UINT32_MAX);
+  // Each bin's particles contiguous and in index order (a counting sort): walking linked lists
+  // of bins was two thirds of a build on the agitated needle bed.
+  const std::size_t cells = static_cast<std::size_t>(nb[0] * nb[1] * nb[2]);
+  std::vector<std::uint32_t> cell_start(cells + 1, 0), members(n);
   std::vector<long> cell(n);
-  for (std::size_t i = n; i-- > 0;) {
+  for (std::size_t i = 0; i < n; ++i) {
     const long cx = std::min(nb[0] - 1, static_cast<long>((p.x[i] - lo[0]) / bin));
     const long cy = std::min(nb[1] - 1, static_cast<long>((p.y[i] - lo[1]) / bin));
     const long cz = std::min(nb[2] - 1, static_cast<long>((p.z[i] - lo[2]) / bin));
     cell[i] = (cz * nb[1] + cy) * nb[0] + cx;
-    next[i] = head[cell[i]];
-    head[cell[i]] = static_cast<std::uint32_t>(i);
+    ++cell_start[static_cast<std::size_t>(cell[i]) + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c) cell_start[c + 1] += cell_start[c];
+  {
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members[fill[static_cast<std::size_t>(cell[i])]++] = static_cast<std::uint32_t>(i);
   }
   // Candidates particle by particle, each particle's partners sorted: the list is ordered by
   // (first, second) whatever the binning and the thread count. Threads take contiguous ranges
@@ -127,8 +149,9 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
           for (long dx = -1; dx <= 1; ++dx) {
             const long x = cx + dx, y = cy + dy, z = cz + dz;
             if (x < 0 || y < 0 || z < 0 || x >= nb[0] || y >= nb[1] || z >= nb[2]) continue;
-            for (std::uint32_t j = head[(z * nb[1] + y) * nb[0] + x]; j != UINT32_MAX; j = next[j])
-              if (j > i) cand.push_back(j);
+            const std::size_t c = static_cast<std::size_t>((z * nb[1] + y) * nb[0] + x);
+            const std::uint32_t *first = members.data() + cell_start[c], *last = members.data() + cell_start[c + 1];
+            cand.insert(cand.end(), std::upper_bound(first, last, static_cast<std::uint32_t>(i)), last);  // j > i
           }
       keepWithinSkin(p, i, cand, keep, S);
       std::sort(S.begin() + static_cast<long>(from), S.end());

@@ -63,7 +63,7 @@ class NeighborList {
 
  private:
   bool withinSkin(const Particles& p, std::size_t i, std::size_t j) const;
-  void keepWithinSkin(const Particles& p, std::size_t i, const std::vector<std::uint32_t>& cand,
+  void keepWithinSkin(const Particles& p, std::size_t i, std::vector<std::uint32_t>& cand,
                       std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out) const;
   // From the pairs: their ids, contact constants, per-particle ranges and incidences.
   void derive(const Particles& p, const MaterialTable* mt);
