@@ -210,8 +210,9 @@ __attribute__((noinline)) void capsuleGeometry(const Particles& p, const Neighbo
 // The contact law at every slot of the batch, between axis points a (on i) and b (on j) with
 // weight w. `offset`: an overlap the contact was born with (breakage, see Breakage.cpp), not
 // counted as elastic: it relaxes to the overlap as the bodies separate and vanishes with the
-// contact. A slot touches (`active`) while the overlap beyond it is positive.
-template <bool kFriction, bool kDamping>
+// contact. A slot touches (`active`) while the overlap beyond it is positive. The contact point
+// and the load measures only with kRecord (breakage reads them).
+template <bool kFriction, bool kDamping, bool kRecord>
 __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList& nl, double dt, CapsuleBatch& B) {
   const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data();
   const double *AX = p.ax.data(), *AY = p.ay.data(), *AZ = p.az.data();
@@ -247,17 +248,19 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
     double ex = XI[3 * e], ey = XI[3 * e + 1], ez = XI[3 * e + 2], gx, gy, gz;  // by index: gathered
     hertzMindlinLanes<kFriction, kDamping>(K[B.k[m]], nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, gx, gy, gz);
     const double w = B.w[m], fx = gx * w, fy = gy * w, fz = gz * w;
-    const double fn = std::sqrt(fx * fx + fy * fy + fz * fz);
     B.active[m] = active;
     B.offset[m] = raw <= 0 ? 0.0 : offset;
     B.xi[0][m] = active ? ex : 0.0, B.xi[1][m] = active ? ey : 0.0, B.xi[2][m] = active ? ez : 0.0;
     B.f[0][m] = fx, B.f[1][m] = fy, B.f[2][m] = fz;
     B.ti[0][m] = riy * fz - riz * fy, B.ti[1][m] = riz * fx - rix * fz, B.ti[2][m] = rix * fy - riy * fx;
     B.tj[0][m] = rjy * fz - rjz * fy, B.tj[1][m] = rjz * fx - rjx * fz, B.tj[2][m] = rjx * fy - rjy * fx;
-    B.xc[0][m] = cx, B.xc[1][m] = cy, B.xc[2][m] = cz;
-    B.loads[0][m] = fn;
-    B.loads[1][m] = fn * std::abs(rix * AX[i] + riy * AY[i] + riz * AZ[i]);
-    B.loads[2][m] = fn * std::abs(rjx * AX[j] + rjy * AY[j] + rjz * AZ[j]);
+    if constexpr (kRecord) {
+      const double fn = std::sqrt(fx * fx + fy * fy + fz * fz);
+      B.xc[0][m] = cx, B.xc[1][m] = cy, B.xc[2][m] = cz;
+      B.loads[0][m] = fn;
+      B.loads[1][m] = fn * std::abs(rix * AX[i] + riy * AY[i] + riz * AZ[i]);
+      B.loads[2][m] = fn * std::abs(rjx * AX[j] + rjy * AY[j] + rjz * AZ[j]);
+    }
   }
 }
 
@@ -314,9 +317,8 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
         }
         setLane(B.nm, m, n);
       }
-      nl.touching_[k] = 1;  // provisional: the law below decides which slots touch
     }
-    capsuleLaw<kFriction, kDamping>(p, nl, dt, B);
+    capsuleLaw<kFriction, kDamping, kRecord>(p, nl, dt, B);
     // Each pair's touching slots in slot order: their sum, springs, offsets and records.
     for (int m = 0; m < B.count;) {
       const std::size_t k = B.k[m];
