@@ -29,6 +29,17 @@ bool crossing(const Vec3& o, const Vec3& d, const Triangle& t, double& at) {
   return true;
 }
 
+// Edge ed of a triangle (from vertex ed to the next) as a centre, unit direction and half length.
+struct EdgeSegment {
+  Vec3 mid, dir;
+  double half;
+};
+EdgeSegment edgeSegment(const Triangle& t, int ed) {
+  const Vec3 v0 = t[ed], v1 = t[(ed + 1) % 3];
+  const double half = 0.5 * norm(v1 - v0);
+  return {0.5 * (v0 + v1), half > 0 ? (1.0 / (2 * half)) * (v1 - v0) : Vec3{}, half};
+}
+
 // Every edge shared by exactly two faces: the mesh bounds a solid, so parity tells inside.
 bool closedMesh(const std::vector<Triangle>& tris) {
   std::vector<std::array<double, 6>> edges;
@@ -119,6 +130,23 @@ void MeshWall::buildBins(double reach) {
   (void)size;
 }
 
+// The triangles in the bins that the box around the core e0–e1 (body frame), padded by `pad`,
+// overlaps; a triangle spanning several of those bins comes once from each.
+template <class Visit>
+void MeshWall::forEachTriangleNear(const Vec3& e0, const Vec3& e1, double pad, Visit&& visit) const {
+  const Vec3 lo{std::min(e0.x, e1.x) - pad, std::min(e0.y, e1.y) - pad, std::min(e0.z, e1.z) - pad};
+  const Vec3 hi{std::max(e0.x, e1.x) + pad, std::max(e0.y, e1.y) + pad, std::max(e0.z, e1.z) + pad};
+  const long x0 = std::max(0L, static_cast<long>((lo.x - lo_.x) / cell_)), x1 = std::min(nb_[0] - 1, static_cast<long>((hi.x - lo_.x) / cell_));
+  const long y0 = std::max(0L, static_cast<long>((lo.y - lo_.y) / cell_)), y1 = std::min(nb_[1] - 1, static_cast<long>((hi.y - lo_.y) / cell_));
+  const long z0 = std::max(0L, static_cast<long>((lo.z - lo_.z) / cell_)), z1 = std::min(nb_[2] - 1, static_cast<long>((hi.z - lo_.z) / cell_));
+  for (long z = z0; z <= z1; ++z)
+    for (long y = y0; y <= y1; ++y)
+      for (long x = x0; x <= x1; ++x) {
+        const std::size_t cell = static_cast<std::size_t>((z * nb_[1] + y) * nb_[0] + x);
+        for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) visit(cell_tris_[e]);
+      }
+}
+
 namespace {
 struct Candidate {
   Vec3 axis_point, mesh_point;  // body frame
@@ -149,46 +177,34 @@ std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, s
       const double R = p.radius[i], h = p.half[i], R2 = R * R * (1 + 1e-12);
       const Vec3 c = toBody(p.position(i)), a = dirToBody(p.axis(i));
       const Vec3 e0 = c + h * a, e1 = c - h * a;
-      Vec3 lo{std::min(e0.x, e1.x) - R, std::min(e0.y, e1.y) - R, std::min(e0.z, e1.z) - R};
-      Vec3 hi{std::max(e0.x, e1.x) + R, std::max(e0.y, e1.y) + R, std::max(e0.z, e1.z) + R};
-      const long x0 = std::max(0L, static_cast<long>((lo.x - lo_.x) / cell_)), x1 = std::min(nb_[0] - 1, static_cast<long>((hi.x - lo_.x) / cell_));
-      const long y0 = std::max(0L, static_cast<long>((lo.y - lo_.y) / cell_)), y1 = std::min(nb_[1] - 1, static_cast<long>((hi.y - lo_.y) / cell_));
-      const long z0 = std::max(0L, static_cast<long>((lo.z - lo_.z) / cell_)), z1 = std::min(nb_[2] - 1, static_cast<long>((hi.z - lo_.z) / cell_));
       seen.clear();
       cand.clear();
-      for (long z = z0; z <= z1; ++z)
-        for (long y = y0; y <= y1; ++y)
-          for (long x = x0; x <= x1; ++x) {
-            const std::size_t cell = static_cast<std::size_t>((z * nb_[1] + y) * nb_[0] + x);
-            for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
-              const std::uint32_t k = cell_tris_[e];
-              if (std::find(seen.begin(), seen.end(), k) != seen.end()) continue;
-              seen.push_back(k);
-              const Triangle& t = tris_[k];
-              const int ends = h > 0 ? 2 : 1;
-              for (int s = 0; s < ends; ++s) {
-                const Vec3 end = s == 0 ? e0 : e1;
-                const TrianglePoint q = closestOnTriangle(end, t[0], t[1], t[2]);
-                // The root only where it can come out below R (the margin covers its rounding).
-                const double d2 = norm2(end - q.point);
-                if (!(d2 < R2)) continue;
-                const double delta = R - std::sqrt(d2);
-                if (delta > 0) cand.push_back({end, q.point, delta, static_cast<std::int32_t>(k), s, q.interior});
-              }
-              if (h > 0)
-                for (int ed = 0; ed < 3; ++ed) {
-                  const Vec3 v0 = t[ed], v1 = t[(ed + 1) % 3], mid = 0.5 * (v0 + v1);
-                  const double half = 0.5 * norm(v1 - v0);
-                  if (half <= 0) continue;
-                  const SegmentPair sp = closestPoints(c, a, h, mid, (1.0 / (2 * half)) * (v1 - v0), half);
-                  if (std::abs(sp.s) >= h) continue;  // an end: covered by the face test
-                  const double d2 = norm2(sp.p1 - sp.p2);
-                  if (!(d2 < R2)) continue;
-                  const double delta = R - std::sqrt(d2);
-                  if (delta > 0) cand.push_back({sp.p1, sp.p2, delta, static_cast<std::int32_t>(k), 2 + ed, false});
-                }
-            }
+      forEachTriangleNear(e0, e1, R, [&](std::uint32_t k) {
+        if (std::find(seen.begin(), seen.end(), k) != seen.end()) return;
+        seen.push_back(k);
+        const Triangle& t = tris_[k];
+        const int ends = h > 0 ? 2 : 1;
+        for (int s = 0; s < ends; ++s) {
+          const Vec3 end = s == 0 ? e0 : e1;
+          const TrianglePoint q = closestOnTriangle(end, t[0], t[1], t[2]);
+          // The root only where it can come out below R (the margin covers its rounding).
+          const double d2 = norm2(end - q.point);
+          if (!(d2 < R2)) continue;
+          const double delta = R - std::sqrt(d2);
+          if (delta > 0) cand.push_back({end, q.point, delta, static_cast<std::int32_t>(k), s, q.interior});
+        }
+        if (h > 0)
+          for (int ed = 0; ed < 3; ++ed) {
+            const EdgeSegment g = edgeSegment(t, ed);
+            if (g.half <= 0) continue;
+            const SegmentPair sp = closestPoints(c, a, h, g.mid, g.dir, g.half);
+            if (std::abs(sp.s) >= h) continue;  // an end: covered by the face test
+            const double d2 = norm2(sp.p1 - sp.p2);
+            if (!(d2 < R2)) continue;
+            const double delta = R - std::sqrt(d2);
+            if (delta > 0) cand.push_back({sp.p1, sp.p2, delta, static_cast<std::int32_t>(k), 2 + ed, false});
           }
+      });
       // Face contacts always count; an edge or vertex contact counts only when no deeper
       // contact lies within one radius of it on the particle (else it is the seam between
       // two triangles of one surface, or the same edge seen from both of its triangles).
@@ -270,30 +286,22 @@ double MeshWall::gapBound(const Particles& p, std::size_t i, double within) cons
   const double R = p.radius[i], h = p.half[i], pad = R + within;
   const Vec3 c = toBody(p.position(i)), a = dirToBody(p.axis(i));
   const Vec3 e0 = c + h * a, e1 = c - h * a;
-  const Vec3 lo{std::min(e0.x, e1.x) - pad, std::min(e0.y, e1.y) - pad, std::min(e0.z, e1.z) - pad};
-  const Vec3 hi{std::max(e0.x, e1.x) + pad, std::max(e0.y, e1.y) + pad, std::max(e0.z, e1.z) + pad};
-  const long x0 = std::max(0L, static_cast<long>((lo.x - lo_.x) / cell_)), x1 = std::min(nb_[0] - 1, static_cast<long>((hi.x - lo_.x) / cell_));
-  const long y0 = std::max(0L, static_cast<long>((lo.y - lo_.y) / cell_)), y1 = std::min(nb_[1] - 1, static_cast<long>((hi.y - lo_.y) / cell_));
-  const long z0 = std::max(0L, static_cast<long>((lo.z - lo_.z) / cell_)), z1 = std::min(nb_[2] - 1, static_cast<long>((hi.z - lo_.z) / cell_));
   double dist = pad;
-  for (long z = z0; z <= z1; ++z)
-    for (long y = y0; y <= y1; ++y)
-      for (long x = x0; x <= x1; ++x) {
-        const std::size_t cell = static_cast<std::size_t>((z * nb_[1] + y) * nb_[0] + x);
-        for (std::uint32_t e = cell_start_[cell]; e < cell_start_[cell + 1]; ++e) {
-          const Triangle& t = tris_[cell_tris_[e]];
-          double at;
-          if (h > 0 && crossing(e1, e0 - e1, t, at) && at >= 0 && at <= 1) return -R;
-          for (const Vec3& end : {e0, e1}) dist = std::min(dist, norm(end - closestOnTriangle(end, t[0], t[1], t[2]).point));
-          for (int ed = 0; ed < 3; ++ed) {
-            const Vec3 v0 = t[ed], v1 = t[(ed + 1) % 3], mid = 0.5 * (v0 + v1);
-            const double half = 0.5 * norm(v1 - v0);
-            if (half <= 0) continue;
-            const SegmentPair sp = closestPoints(c, a, h, mid, (1.0 / (2 * half)) * (v1 - v0), half);
-            dist = std::min(dist, norm(sp.p1 - sp.p2));
-          }
-        }
-      }
+  bool pierced = false;
+  forEachTriangleNear(e0, e1, pad, [&](std::uint32_t k) {
+    const Triangle& t = tris_[k];
+    double at;
+    if (h > 0 && crossing(e1, e0 - e1, t, at) && at >= 0 && at <= 1) pierced = true;
+    if (pierced) return;
+    for (const Vec3& end : {e0, e1}) dist = std::min(dist, norm(end - closestOnTriangle(end, t[0], t[1], t[2]).point));
+    for (int ed = 0; ed < 3; ++ed) {
+      const EdgeSegment g = edgeSegment(t, ed);
+      if (!(g.half > 0)) continue;
+      const SegmentPair sp = closestPoints(c, a, h, g.mid, g.dir, g.half);
+      dist = std::min(dist, norm(sp.p1 - sp.p2));
+    }
+  });
+  if (pierced) return -R;
   return dist - R;
 }
 

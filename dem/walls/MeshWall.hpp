@@ -48,6 +48,8 @@ class MeshWall final : public Wall {
   std::size_t applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record);
   void buildBins(double reach);
   double gapBound(const Particles& p, std::size_t i, double within) const;
+  template <class Visit>
+  void forEachTriangleNear(const Vec3& e0, const Vec3& e1, double pad, Visit&& visit) const;
   Vec3 toBody(const Vec3& lab) const;      // a point
   Vec3 toLab(const Vec3& body) const;
   Vec3 dirToBody(const Vec3& lab) const;   // a direction

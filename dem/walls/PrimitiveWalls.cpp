@@ -115,19 +115,7 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
     // the few that touch, or touched last step and must forget their history.
     const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
     double gaps[kReductionBlock];
-    const double* X = p.x.data() + i0;
-    const double* Y = p.y.data() + i0;
-    const double* Z = p.z.data() + i0;
-    const double* H = p.half.data() + i0;
-    const double* AX = p.ax.data() + i0;
-    const double* AY = p.ay.data() + i0;
-    const double* AZ = p.az.data() + i0;
-    const double* RR = p.radius.data() + i0;
-    for (std::size_t m = 0; m < i1 - i0; ++m) {
-      const double dc = (X[m] - point_.x) * normal_.x + (Y[m] - point_.y) * normal_.y + (Z[m] - point_.z) * normal_.z;
-      const double an = H[m] * std::abs(AX[m] * normal_.x + AY[m] * normal_.y + AZ[m] * normal_.z);
-      gaps[m] = dc - an - RR[m];
-    }
+    for (std::size_t i = i0; i < i1; ++i) gaps[i - i0] = gap(p, i);
     for (std::size_t i = i0; i < i1; ++i) {
       if (gaps[i - i0] >= 0) {
         hist_.clear(i);
