@@ -77,7 +77,7 @@ void BreakageEffect::contactsOf(const Simulation& sim, const WallContactsByParti
   // get here, so there is no per-step copy of every contact.
   const NeighborList& nl = sim.neighbors();
   out.clear();
-  if (nl.contacts_.size() == NeighborList::kRecordStride * nl.pairs())
+  if (nl.recorded())
     for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
       const std::uint32_t k = nl.incidence_[e] >> 1;
       const std::uint8_t on = nl.touching_[k];
@@ -85,7 +85,7 @@ void BreakageEffect::contactsOf(const Simulation& sim, const WallContactsByParti
       const double sign = (nl.incidence_[e] & 1) ? -1.0 : 1.0;  // the record holds the force on the first
       for (int slot = 0; slot < 3; ++slot) {
         if (!(on & (1 << slot))) continue;
-        const double* r = &nl.contacts_[NeighborList::kRecordStride * k + 6 * slot];
+        const double* r = nl.record(k, slot);
         out.push_back({{r[0], r[1], r[2]}, {sign * r[3], sign * r[4], sign * r[5]}});
       }
     }
@@ -99,7 +99,7 @@ void BreakageEffect::gatherContacts(const Simulation& sim, const WallContactsByP
   const Particles& p = sim.particles();
   const NeighborList& nl = sim.neighbors();
   const std::size_t n = p.size(), P = nl.pairs();
-  const bool pairs = nl.contacts_.size() == NeighborList::kRecordStride * P;
+  const bool pairs = nl.recorded();
   out.start.assign(n + 1, 0);
   static constexpr std::uint8_t kSlots[8] = {0, 1, 1, 2, 1, 2, 2, 3};  // bits set in a 3-bit mask
   if (pairs)
@@ -117,7 +117,7 @@ void BreakageEffect::gatherContacts(const Simulation& sim, const WallContactsByP
       if (!on) continue;
       for (int slot = 0; slot < 3; ++slot) {
         if (!(on & (1 << slot))) continue;
-        const double* r = &nl.contacts_[NeighborList::kRecordStride * k + 6 * slot];
+        const double* r = nl.record(k, slot);
         const Vec3 point{r[0], r[1], r[2]}, force{r[3], r[4], r[5]};  // force on the first particle
         out.contacts[out.fill[nl.first_[k]]++] = {point, force};
         out.contacts[out.fill[nl.second_[k]]++] = {point, -1.0 * force};
@@ -262,7 +262,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
   };
   // Every touching pair with a breaking particle: its slots go to the pair of new ids that
   // holds each contact point (both sides may have broken in this step).
-  if (nl.contacts_.size() == NeighborList::kRecordStride * nl.pairs()) {
+  if (nl.recorded()) {
     struct Moved {
       long long a = 0, b = 0;
       std::array<double, 9> xi{};
@@ -276,7 +276,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
       if (!which.count(a) && !which.count(c)) continue;
       for (int slot = 0; slot < 3; ++slot) {
         if (!(nl.touching_[k] & (1 << slot))) continue;
-        const double* r = &nl.contacts_[NeighborList::kRecordStride * k + 6 * slot];
+        const double* r = nl.record(k, slot);
         const Vec3 point{r[0], r[1], r[2]};
         const long long na = newId(a, point), nc = newId(c, point);
         Moved& m = moved[NeighborList::key(na, nc)];

@@ -41,6 +41,10 @@ class NeighborList {
   // slots (z: the contact's axial coordinate from each particle's centre).
   static constexpr std::size_t kRecordStride = 21;
   std::vector<double> contacts_;
+  // Whether the last force computation recorded the contacts, and pair k's record of a slot:
+  // its point and the force on the first particle.
+  bool recorded() const { return contacts_.size() == kRecordStride * pairs(); }
+  const double* record(std::size_t k, int slot) const { return &contacts_[kRecordStride * k + 6 * slot]; }
   // For particle k, the pairs it belongs to: incidence_[start_[k] .. start_[k+1]) = 2·pair + (second ? 1 : 0).
   std::vector<std::uint32_t> start_, incidence_;
   // Pairs are sorted by their first particle: those of particle k are [first_start_[k], first_start_[k+1]).

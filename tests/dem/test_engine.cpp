@@ -174,7 +174,7 @@ TEST_CASE("the pair kernel's contact measures equal the sums over the recorded c
       for (int slot = 0; slot < 3; ++slot) {
         if (!(nl.touching_[k] & (1 << slot))) continue;
         ++slots;
-        const double* r = &nl.contacts_[NeighborList::kRecordStride * k + 6 * slot];
+        const double* r = nl.record(k, slot);
         const Vec3 x{r[0], r[1], r[2]}, f{r[3], r[4], r[5]};
         for (const auto& [i, sign] : {std::pair{nl.first_[k], 1.0}, std::pair{nl.second_[k], -1.0}}) {
           f_sum[i] += norm(f);
