@@ -70,11 +70,11 @@ def run(build, scene_path, scene, kind, revolutions, threads, work):
         t = f["timings"].attrs
         events = len(f["events/time"]) if "events" in f else 0
         swept = float(f["events"].attrs["planes_swept"] / f["events"].attrs["planes_evaluated"]) if "events" in f else 0.0
-        ordered = float(f["events"].attrs["ordered_bounds"] / f["events"].attrs["particle_steps_tested"]) if "events" in f else 0.0
+        listed = float(f["events"].attrs["contacts_listed"] / f["events"].attrs["particle_steps_tested"]) if "events" in f else 0.0
         return {"kind": kind, "steps": int(ph["steps"][k]), "wall": float(ph["wall_seconds"][k]),
                 "psps": float(ph["particle_steps_per_second"][k]), "breakage_s": float(t["breakage"]),
                 "pair_s": float(t["pair"]), "events": events,
-                "n_end": int(f["series/n_particles"][-1]), "swept": swept, "ordered": ordered, "command": " ".join(cmd)}
+                "n_end": int(f["series/n_particles"][-1]), "swept": swept, "listed": listed, "command": " ".join(cmd)}
 
 
 def main():
@@ -105,19 +105,20 @@ def main():
              f"(the rest ruled out by the stress bounds): {swept:.3g}",
              "",
              "| run | steps | wall s | particle-steps/s | cost per particle-step / off | breakage timer s | "
-             "breakage timer / rest of the phase | ordered bounds | planes swept | events | particles at end |",
+             "breakage timer / rest of the phase | contacts listed | planes swept | events | particles at end |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['kind']} | {r['steps']} | {r['wall']:.2f} | {r['psps']:.3g} | {off['psps'] / r['psps']:.3f} | "
-                     f"{r['breakage_s']:.2f} | {r['breakage_s'] / (r['wall'] - r['breakage_s']):.3f} | {r['ordered']:.3f} | {r['swept']:.2e} | "
+                     f"{r['breakage_s']:.2f} | {r['breakage_s'] / (r['wall'] - r['breakage_s']):.3f} | {r['listed']:.3f} | {r['swept']:.2e} | "
                      f"{r['events']} | {r['n_end']} |")
     lines += ["", "`off`: breakage not named. `unbreakable`: named, strength 1e30 Pa (same trajectory as off; the "
               "difference is the bookkeeping: contact recording, internal loads, break test). `on`: as shipped.",
               "The host's speed drifts by 15-30 % between runs, so the ratio of the breakage timer to the rest of the "
               "same run's phase is the steadier measure of the bookkeeping's cost. Each particle is tested in up to three "
-              "stages: a bound from its contacts one by one (no ordering), then, where that does not settle it, a "
-              "tighter bound with its contacts in axial order (`ordered bounds`: the share of particle-steps that "
-              "needed it), then the loads at every plane (`planes swept`: the share of planes whose loads were formed).", ""]
+              "stages: a bound from the sums the force kernels form (all particles, one vectorised loop), then, where "
+              "that does not settle it, its contacts are listed (`contacts listed`: the share of particle-steps) and "
+              "bounded one by one, then the loads at every plane (`planes swept`: the share of planes whose loads were "
+              "formed).", ""]
     text = "\n".join(lines)
     print(text)
     os.makedirs(os.path.dirname(a.out), exist_ok=True)

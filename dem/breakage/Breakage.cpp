@@ -127,23 +127,27 @@ void BreakageEffect::gatherContacts(const Simulation& sim, const WallContactsByP
     for (const AxialContact& w : walls.of(i)) out.contacts[out.fill[i]++] = w;
 }
 
-bool BreakageEffect::summaryOf(const Simulation& sim, std::size_t i, ContactSummary& out) const {
+bool BreakageEffect::summarise(const Simulation& sim) {
   const auto& sums = sim.kernel().pairSums();
   const auto& loads = sim.kernel().contactLoads();
   const Particles& p = sim.particles();
-  if (loads.size() != 2 * p.size() || sums.size() != 6 * p.size()) return false;
-  const double* s = &sums[6 * i];
-  out.force = {s[0], s[1], s[2]};
-  out.moment = {s[3], s[4], s[5]};
-  out.force_sum = loads[2 * i];
-  out.lever_sum = loads[2 * i + 1];
-  const Vec3 c = p.position(i), a = p.axis(i);
-  for (const AxialContact& w : wall_contacts_.of(i)) {
+  const std::size_t n = p.size();
+  if (loads.size() != 2 * n || sums.size() != 6 * n) return false;
+  summary_.resize(8 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double* s = &summary_[8 * i];
+    std::copy_n(&sums[6 * i], 6, s);
+    s[6] = loads[2 * i];
+    s[7] = loads[2 * i + 1];
+  }
+  for (const WallContact& w : sim.wallContactRecord()) {
+    const std::size_t i = w.particle;
+    const Vec3 r = w.point - p.position(i), m = cross(r, w.force);
     const double f = norm(w.force);
-    out.force += w.force;
-    out.moment += cross(w.point - c, w.force);
-    out.force_sum += f;
-    out.lever_sum += f * std::abs(dot(w.point - c, a));
+    double* s = &summary_[8 * i];
+    s[0] += w.force.x, s[1] += w.force.y, s[2] += w.force.z, s[3] += m.x, s[4] += m.y, s[5] += m.z;
+    s[6] += f;
+    s[7] += f * std::abs(dot(r, p.axis(i)));
   }
   return true;
 }
@@ -165,27 +169,29 @@ void BreakageEffect::afterForces(Simulation& sim) {
   const std::size_t n = p.size();
   using Decision = Break;
   std::vector<Decision> breaks;
-  long long planes = 0, swept = 0, ordered = 0;
+  long long swept = 0;
   // First the bound from the sums the force kernels formed, for every particle: most end
   // there, before their planes or contacts are listed.
-  needs_contacts_.assign(n, 0);
-  long long needing = 0;
-  const bool summed = !opt_.check_both_sides;
-#pragma omp parallel for schedule(dynamic, 256) reduction(+ : planes, needing) if (runParallel(n))
+  long long planes = 0;
+  reach_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const int mat = p.material[i];
-    if (!(tensile_[mat] > 0)) continue;
     const double spacing = spacingOf(p, i);
     const int count = breakagePlaneCount(p.radius[i], p.half[i], spacing);
-    if (count == 0) continue;
-    planes += count;
-    const double reach = 0.5 * (count - 1) * spacing;
-    ContactSummary summary;
-    if (summed && summaryOf(sim, i, summary) && ruledOut(state(sim, i), summary, -reach, reach, tensile_[mat], shear_[mat]))
-      continue;
-    needs_contacts_[i] = 1;
-    ++needing;
+    reach_[i] = count > 0 ? 0.5 * (count - 1) * spacing : -1.0;
+    if (tensile_[p.material[i]] > 0) planes += count;
   }
+  needs_contacts_.resize(n);
+  const bool summed = !opt_.check_both_sides && summarise(sim);
+  if (summed) {
+    const BoundInputs in{n, p.ax.data(), p.ay.data(), p.az.data(), p.wx.data(), p.wy.data(), p.wz.data(),
+                         p.radius.data(), p.half.data(), reach_.data(), summary_.data(), p.material.data(),
+                         density_.data(), tensile_.data(), shear_.data()};
+    mayBreak(in, needs_contacts_.data());
+  } else {
+    for (std::size_t i = 0; i < n; ++i) needs_contacts_[i] = tensile_[p.material[i]] > 0 && reach_[i] >= 0;
+  }
+  long long needing = 0;
+  for (std::size_t i = 0; i < n; ++i) needing += static_cast<long long>(needs_contacts_[i]);
   // The contacts of the rest: each one's own through its incidence list, or one pass over all
   // pairs when most need them (on the agitated bed, one thread: with 37 % needing them the
   // incidence lists cost 0.24 of the rest of the step against 0.275 for the full pass; with
@@ -199,9 +205,10 @@ void BreakageEffect::afterForces(Simulation& sim) {
     std::vector<double> s;
     std::vector<PlaneLoad> L, M;
     std::vector<std::pair<double, std::uint32_t>> scratch;
+    BreakTestWork buckets;
     std::vector<AxialContact> own;
     ContactSummary summary;
-#pragma omp for schedule(dynamic, 64) reduction(+ : swept, ordered) nowait
+#pragma omp for schedule(dynamic, 64) reduction(+ : swept) nowait
     for (std::size_t i = 0; i < n; ++i) {
       if (!needs_contacts_[i]) continue;
       const int mat = p.material[i];
@@ -225,11 +232,13 @@ void BreakageEffect::afterForces(Simulation& sim) {
             spdlog::error("breakage: loads of particle {} at plane {} differ between its two sides", p.id[i], k);
         }
       }
-      const bool has_summary = summed && summaryOf(sim, i, summary);
+      if (summed) {
+        const double* c = &summary_[8 * i];
+        summary = {{c[0], c[1], c[2]}, {c[3], c[4], c[5]}, c[6], c[7]};
+      }
       const StrongestPlane best =
-          strongestPlane(st, mine_c, s, tensile_[mat], shear_[mat], scratch, has_summary ? &summary : nullptr);
+          strongestPlane(st, mine_c, s, tensile_[mat], shear_[mat], buckets, summed ? &summary : nullptr);
       if (!best.bounded) swept += static_cast<long long>(s.size());
-      if (best.ordered) ++ordered;
       if (best.plane >= 0) mine.push_back({i, s[best.plane], best.sigma, best.tau, best.mode});
     }
 #pragma omp critical
@@ -237,7 +246,7 @@ void BreakageEffect::afterForces(Simulation& sim) {
   }
   planes_evaluated_ += planes;
   planes_swept_ += swept;
-  ordered_bounds_ += ordered;
+  contacts_listed_ += needing;
   particle_steps_ += static_cast<long long>(n);
   if (!breaks.empty()) applyBreaks(sim, std::move(breaks));
 }
@@ -404,9 +413,9 @@ void BreakageEffect::write(const h5::Group& root) const {
   e.attribute("planes_evaluated", static_cast<double>(planes_evaluated_));
   e.attribute("planes_swept", static_cast<double>(planes_swept_));  // loads formed; the rest ruled out by a bound
   e.attribute("particle_steps_tested", static_cast<double>(particle_steps_));
-  // Tests that the loose per-contact bound could not settle and that needed the contacts in
-  // axial order (the tighter bound, then the planes if that fails too).
-  e.attribute("ordered_bounds", static_cast<double>(ordered_bounds_));
+  // Tests that the bound from the force kernels' sums could not settle, so that the particle's
+  // contacts were listed (then bounded one by one, then its planes' loads formed).
+  e.attribute("contacts_listed", static_cast<double>(contacts_listed_));
   auto col = [&](const char* name, const char* units, const char* what, auto get) {
     std::vector<double> v;
     for (const auto& x : events_) v.push_back(get(x));
@@ -454,7 +463,7 @@ void BreakageEffect::save(ArchiveWriter& a) const {
   a.put(planes_evaluated_);
   a.put(particle_steps_);
   a.put(planes_swept_);
-  a.put(ordered_bounds_);
+  a.put(contacts_listed_);
   histo_time_.save(a);
   a.put(counts_);
   fines_.save(a);
@@ -469,7 +478,7 @@ void BreakageEffect::load(ArchiveReader& a) {
   a.get(planes_evaluated_);
   a.get(particle_steps_);
   a.get(planes_swept_);
-  a.get(ordered_bounds_);
+  a.get(contacts_listed_);
   histo_time_.load(a);
   a.get(counts_);
   fines_.load(a);

@@ -77,9 +77,10 @@ class BreakageEffect final : public StepHook {
   void applyBreaks(Simulation& sim, std::vector<Break> breaks);
 
  private:
-  // Particle i's contact summary for the first stress bound, from the pair kernel's sums and
-  // its wall contacts; false where the pair kernel did not measure (no capsule kernel).
-  bool summaryOf(const Simulation& sim, std::size_t i, ContactSummary& out) const;
+  // Every particle's contact summary for the first stress bound (summary_, n × 8 as
+  // BoundInputs), from the pair kernel's sums and the wall contacts; false where the pair
+  // kernel did not measure (no capsule kernel).
+  bool summarise(const Simulation& sim);
   RigidState state(const Simulation& sim, std::size_t i) const;
   double spacingOf(const Particles& p, std::size_t i) const;  // plane spacing, m
   void split(Simulation& sim, const Break& b, long long id1, long long id2);
@@ -89,10 +90,11 @@ class BreakageEffect final : public StepHook {
   std::vector<double> tensile_, shear_, density_;  // per material
   WallContactsByParticle wall_contacts_;  // reused each step
   ContactsByParticle by_particle_;         // reused each step where many particles need their contacts
-  std::vector<std::uint8_t> needs_contacts_;  // per particle, this step: not settled by the first bound
+  std::vector<double> summary_, reach_;       // per particle, this step: contact summary, plane reach
+  std::vector<std::uint64_t> needs_contacts_;  // per particle, this step: not settled by the first bound
   std::vector<BreakEvent> events_;
   double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;
-  long long next_id_ = 0, planes_evaluated_ = 0, planes_swept_ = 0, particle_steps_ = 0, ordered_bounds_ = 0;
+  long long next_id_ = 0, planes_evaluated_ = 0, planes_swept_ = 0, particle_steps_ = 0, contacts_listed_ = 0;
   ColumnTable histo_time_{std::vector<Column>{{"time", "s", ""}, {"work", "1", ""}, {"mean_ar", "1", "number-mean aspect ratio"},
                                               {"sd_ar", "1", "number standard deviation of the aspect ratio"},
                                               {"n_particles", "1", "", true}}};

@@ -183,39 +183,6 @@ void forEachPlane(const RigidState& st, const SideFrame& f, const LoadPolynomial
   }
 }
 
-// Bounds on σ and τ over the whole range [s_lo, s_hi] of planes. Between two consecutive
-// contacts the loads are F = F_L(s) + f2 s² and M = M_L(s) + (g2 + g3 s) s² with F_L, M_L
-// linear in s; |F_L|/A + |M_L| R/I is convex there, so its largest value is at an end of the
-// interval, and the rest is at most s_max² |f2| and s_max² (|g2| + s_max |g3|). With
-// σ ≤ |F|/A + |M| R/I and τ ≤ 4|F|/(3A) + |M| R/I_p this bounds every plane — and, unlike the
-// per-contact bound, keeps the cancellation between the contacts on either side, which is
-// what makes the loads of a particle squeezed from all sides small.
-StressBound boundOverRange(const RigidState& st, const Vec3& a, const LoadPolynomials& P,
-                           std::span<const AxialContact> contacts,
-                           const std::vector<std::pair<double, std::uint32_t>>& order, double s_lo, double s_hi,
-                           const Section& sec) {
-  const double s_max = std::max(std::abs(s_lo), std::abs(s_hi));
-  const double Fq = s_max * s_max * norm(P.f2), Mq = s_max * s_max * (norm(P.g2) + s_max * norm(P.g3));
-  SweepTerms t{P.f0, P.g0, P.g1};
-  double sigma = 0, tau = 0;
-  auto at = [&](double s) {
-    const double F = norm(t.F0 + s * P.f1) + Fq, M = norm(t.M0 + s * t.M1) + Mq;
-    sigma = std::max(sigma, F * sec.per_area + M * sec.bending);
-    tau = std::max(tau, F * sec.shear + M * sec.torsion);
-  };
-  std::size_t next = 0;
-  for (; next < order.size() && order[next].first > s_hi; ++next) t.pass(st, a, contacts[order[next].second]);
-  at(s_hi);
-  for (; next < order.size() && order[next].first > s_lo; ++next) {
-    const double z = order[next].first;
-    at(z);  // the end of the interval above the contact, then the start of the one below
-    t.pass(st, a, contacts[order[next].second]);
-    at(z);
-  }
-  at(s_lo);
-  return {sigma, tau};
-}
-
 }  // namespace
 
 void internalLoads(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
@@ -240,79 +207,144 @@ void internalLoads(const RigidState& st, std::span<const AxialContact> contacts,
 }
 
 StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
-                              double tensile, double shear, std::vector<std::pair<double, std::uint32_t>>& order,
-                              const ContactSummary* summary) {
+                              double tensile, double shear, BreakTestWork& work, const ContactSummary* summary) {
   const Section sec(st.radius);
   StrongestPlane best;
+  if (planes.empty()) return best;
   const SideFrame f = summary ? sideFrame(st, summary->force, summary->moment, false) : sideFrame(st, contacts, false);
   const Vec3& a = f.a;
-  // Most particles in a bed are far from breaking and end at the first bound, before any
-  // plane is visited.
-  if (!planes.empty()) {
-    const double s_lo = planes.front(), s_hi = planes.back();
-    // Σ|F_c| |z_c − s| is convex in s, so over the planes it is largest at the first or the last.
-    double F_sum = 0, lever_lo = 0, lever_hi = 0;
-    for (const auto& c : contacts) {
-      const double fc = norm(c.force), z = dot(c.point - st.centre, st.axis);
-      F_sum += fc;
-      lever_lo += fc * std::abs(z - s_lo);
-      lever_hi += fc * std::abs(z - s_hi);
-    }
-    if (firstBoundHolds(st, f, F_sum, std::max(lever_lo, lever_hi) + st.radius * F_sum, tensile, shear)) {
-      best.bounded = true;
-      return best;
-    }
+  const std::size_t n = planes.size();
+  // The contacts by the planes they lie beyond: bucket b holds those with s_{b−1} < z ≤ s_b
+  // (b = the number of planes below z), as force and moment about the centre. The piece beyond
+  // plane k holds buckets k+1 … n, so the loads of forEachPlane follow from sums over buckets,
+  // with no sorting. In the same pass, the per-contact first bound: Σ|F_c| |z_c − s| is convex
+  // in s, so over the planes it is largest at the first or the last.
+  work.buckets.assign(2 * (n + 1), Vec3{});
+  Vec3* Fb = work.buckets.data();
+  Vec3* Tb = Fb + (n + 1);
+  const double s_lo = planes.front(), s_hi = planes.back();
+  const double per_gap = n > 1 ? (n - 1) / (s_hi - s_lo) : 0.0;  // planes are near-uniform: a first guess
+  double F_sum = 0, lever_lo = 0, lever_hi = 0;
+  for (const auto& c : contacts) {
+    const Vec3 r = c.point - st.centre;
+    const double fc = norm(c.force), z = dot(r, a);
+    F_sum += fc;
+    lever_lo += fc * std::abs(z - s_lo);
+    lever_hi += fc * std::abs(z - s_hi);
+    const double guess = std::ceil((z - s_lo) * per_gap);
+    std::size_t b = guess <= 0 ? 0 : guess >= static_cast<double>(n) ? n : static_cast<std::size_t>(guess);
+    while (b > 0 && !(planes[b - 1] < z)) --b;  // exact: the guess is off only by rounding
+    while (b < n && planes[b] < z) ++b;
+    Fb[b] += c.force;
+    Tb[b] += cross(r, c.force);
   }
+  // Most particles in a bed are far from breaking and end here, before any plane is visited.
+  if (firstBoundHolds(st, f, F_sum, std::max(lever_lo, lever_hi) + st.radius * F_sum, tensile, shear)) {
+    best.bounded = true;
+    return best;
+  }
+  // The constant and linear terms at each plane, from the far tip inwards (SweepTerms), as
+  // columns, so that the stresses of all planes are formed in one vectorised loop.
   const LoadPolynomials P = loadPolynomials(st, f);
-  orderAlong(st, a, contacts, order);
-  best.ordered = true;
-  // Then the tighter bound with the contacts in order (on the agitated bed the one above is
-  // about 13x the largest stress of the particles it lets through, this one about 1.16x).
-  if (!planes.empty()) {
-    const StressBound b = boundOverRange(st, a, P, contacts, order, planes.front(), planes.back(), sec);
-    if (b.sigma <= tensile && b.tau <= shear) {
-      best.bounded = true;
-      return best;
-    }
+  work.columns.resize(12 * n);
+  double* col = work.columns.data();
+  double *F0x = col, *F0y = col + n, *F0z = col + 2 * n, *M0x = col + 3 * n, *M0y = col + 4 * n, *M0z = col + 5 * n;
+  double *M1x = col + 6 * n, *M1y = col + 7 * n, *M1z = col + 8 * n, *sig = col + 9 * n, *ta = col + 10 * n,
+         *ratio = col + 11 * n;
+  SweepTerms t{P.f0, P.g0, P.g1};
+  for (std::size_t k = n; k-- > 0;) {
+    t.F0 -= Fb[k + 1];
+    t.M0 -= Tb[k + 1];
+    t.M1 += cross(a, Fb[k + 1]);
+    F0x[k] = t.F0.x, F0y[k] = t.F0.y, F0z[k] = t.F0.z;
+    M0x[k] = t.M0.x, M0y[k] = t.M0.y, M0z[k] = t.M0.z;
+    M1x[k] = t.M1.x, M1y[k] = t.M1.y, M1z[k] = t.M1.z;
   }
-  forEachPlane(st, f, P, contacts, planes, order, [&](std::size_t k, const Vec3& F, const Vec3& M) {
-    // A plane can only win where σ > r σ_t or τ > r τ_s for the ratio r to beat; test that
-    // without square roots (σ − N/A = |M_b| R/I ≥ 0), since nearly every plane fails it.
-    const double r = best.ratio, N = -dot(F, a), T = dot(M, a);
-    const double V2 = std::max(0.0, dot(F, F) - N * N), Mb2 = std::max(0.0, dot(M, M) - T * T);
-    const double need_b = r * tensile - N * sec.per_area, need_v = r * shear - std::abs(T) * sec.torsion;
-    const bool may_t = need_b < 0 || Mb2 * sec.bending * sec.bending > need_b * need_b;
-    const bool may_s = need_v < 0 || V2 * sec.shear * sec.shear > need_v * need_v;
-    if (!may_t && !may_s) return;
-    const double sigma = N * sec.per_area + std::sqrt(Mb2) * sec.bending;
-    const double tau = std::sqrt(V2) * sec.shear + std::abs(T) * sec.torsion;
-    const double rs = sigma / tensile, rt = tau / shear;
-    if (std::max(rs, rt) > r) {
-      best.ratio = std::max(rs, rt);
-      best.plane = static_cast<int>(k);
-      best.sigma = sigma;
-      best.tau = tau;
-      best.mode = rs >= rt ? 1 : 2;
-    }
-  });
+  const double *S = planes.data();
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    // F = F0 + s (f1 + s f2), M = M0 + s (M1 + s (g2 + s g3)) as in forEachPlane.
+    const double s = S[k];
+    const double Fx = F0x[k] + s * (P.f1.x + s * P.f2.x), Fy = F0y[k] + s * (P.f1.y + s * P.f2.y),
+                 Fz = F0z[k] + s * (P.f1.z + s * P.f2.z);
+    const double Mx = M0x[k] + s * (M1x[k] + s * (P.g2.x + s * P.g3.x)),
+                 My = M0y[k] + s * (M1y[k] + s * (P.g2.y + s * P.g3.y)),
+                 Mz = M0z[k] + s * (M1z[k] + s * (P.g2.z + s * P.g3.z));
+    const double N = -(Fx * a.x + Fy * a.y + Fz * a.z), T = Mx * a.x + My * a.y + Mz * a.z;
+    const double V2 = std::max(0.0, (Fx * Fx + Fy * Fy + Fz * Fz) - N * N);
+    const double Mb2 = std::max(0.0, (Mx * Mx + My * My + Mz * Mz) - T * T);
+    sig[k] = N * sec.per_area + std::sqrt(Mb2) * sec.bending;
+    ta[k] = std::sqrt(V2) * sec.shear + std::abs(T) * sec.torsion;
+    ratio[k] = std::max(sig[k] / tensile, ta[k] / shear);
+  }
+  for (std::size_t k = n; k-- > 0;)  // from the far tip inwards: a tie goes to the plane met first
+    if (ratio[k] > best.ratio) best.ratio = ratio[k], best.plane = static_cast<int>(k);
+  if (best.plane >= 0) {
+    best.sigma = sig[best.plane];
+    best.tau = ta[best.plane];
+    best.mode = best.sigma / tensile >= best.tau / shear ? 1 : 2;
+  }
   return best;
 }
 
-bool ruledOut(const RigidState& st, const ContactSummary& c, double s_lo, double s_hi, double tensile, double shear) {
-  // |z_c − s| <= |z_c| + max(|s_lo|, |s_hi|) for every plane s; a margin of 1e-9 covers the
-  // round-off between this summary and the contact-by-contact sums of strongestPlane.
-  const double reach = std::max(std::abs(s_lo), std::abs(s_hi));
-  const double lever = c.lever_sum + (reach + st.radius) * c.force_sum;
-  const double m = 1 - 1e-9;
-  return firstBoundHolds(st, sideFrame(st, c.force, c.moment, false), c.force_sum, lever, m * tensile, m * shear);
+void mayBreak(const BoundInputs& in, std::uint64_t* out) {
+  const double pi = std::numbers::pi;
+  // firstBoundHolds on scalar components (OpenMP simd lanes cannot hold structs), with u = F_c/m
+  // (the acceleration less gravity), and a margin of 1e-9 on the strengths for the round-off
+  // between the summed measures and the contact-by-contact sums of strongestPlane.
+  const double margin = 1 - 1e-9;
+#pragma omp simd
+  for (std::size_t i = 0; i < in.n; ++i) {
+    const int mat = in.material[i];
+    const double R = in.radius[i], h = in.half[i], rho = in.density[mat], reach = in.reach[i];
+    const double tensile = in.tensile[mat], shear = in.shear[mat];
+    const double* c = in.summary + 8 * i;
+    const double ax = in.ax[i], ay = in.ay[i], az = in.az[i], wx = in.wx[i], wy = in.wy[i], wz = in.wz[i];
+    // Mass and inertia of the capsule (as sideFrame), and of the largest piece (pieceBeyond(−h)).
+    const double l = 2 * h, mc = rho * pi * R * R * l, m_cap = rho * 2.0 / 3.0 * pi * R * R * R, m = mc + 2 * m_cap;
+    const double Ia = mc * R * R / 2 + 2 * m_cap * 2.0 / 5.0 * R * R;
+    const double It = mc * (l * l / 12 + R * R / 4) + 2 * m_cap * (2 * R * R / 5 + l * l / 4 + 3 * l * R / 8);
+    const double big_axial = mc * R * R / 2 + m_cap * 2.0 / 5.0 * R * R;
+    const double big_plane = mc * (l * l / 3 + R * R / 4) + m_cap * (2.0 / 5.0 * R * R + l * l + 3.0 / 4.0 * R * l);
+    const double ux = c[0] / m, uy = c[1] / m, uz = c[2] / m;
+    // α = I⁻¹ (T − ω × I ω), I ω = It ω + (Ia − It)(a·ω) a
+    const double aw_dot = ax * wx + ay * wy + az * wz;
+    const double Iwx = It * wx + (Ia - It) * aw_dot * ax, Iwy = It * wy + (Ia - It) * aw_dot * ay,
+                 Iwz = It * wz + (Ia - It) * aw_dot * az;
+    const double qx = c[3] - (wy * Iwz - wz * Iwy), qy = c[4] - (wz * Iwx - wx * Iwz), qz = c[5] - (wx * Iwy - wy * Iwx);
+    const double aq = ax * qx + ay * qy + az * qz, k = 1.0 / Ia - 1.0 / It;
+    const double alx = qx / It + k * aq * ax, aly = qy / It + k * aq * ay, alz = qz / It + k * aq * az;
+    // w = α × a + ω × (ω × a), p2 = (a·α) a + (a·ω)(ω × a)
+    const double oax = wy * az - wz * ay, oay = wz * ax - wx * az, oaz = wx * ay - wy * ax;
+    const double w_x = (aly * az - alz * ay) + (wy * oaz - wz * oay), w_y = (alz * ax - alx * az) + (wz * oax - wx * oaz),
+                 w_z = (alx * ay - aly * ax) + (wx * oay - wy * oax);
+    const double a_al = ax * alx + ay * aly + az * alz;
+    const double p2x = a_al * ax + aw_dot * oax, p2y = a_al * ay + aw_dot * oay, p2z = a_al * az + aw_dot * oaz;
+    const double aux = ay * uz - az * uy, auy = az * ux - ax * uz, auz = ax * uy - ay * ux;
+    const double awx = ay * w_z - az * w_y, awy = az * w_x - ax * w_z, awz = ax * w_y - ay * w_x;
+    auto len = [](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); };
+    const double L = 2 * (h + R), lever = c[7] + (reach + R) * c[6];
+    const double Fb = 0.5 * (m * len(ux, uy, uz) + m * (h + R) * len(w_x, w_y, w_z) + c[6]);
+    const double Mb = big_plane * len(alx, aly, alz) + std::max(big_axial, big_plane) * len(p2x, p2y, p2z) +
+                      0.5 * m * L * (len(aux, auy, auz) + h * len(awx, awy, awz)) + 0.5 * lever;
+    // Section constants of Eqs. 3–4 (Section): 1/A, R/I, 4/(3A), R/I_p.
+    const double per_area = 1 / (pi * R * R), bending = 4 / (pi * R * R * R), shear_area = 4 / (3 * pi * R * R),
+                 torsion = 2 / (pi * R * R * R);
+    const bool holds = Fb * per_area + Mb * bending <= margin * tensile && Fb * shear_area + Mb * torsion <= margin * shear;
+    out[i] = (tensile > 0 && reach >= 0 && !holds) ? 1 : 0;
+  }
 }
 
-StressBound stressBound(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
-                        std::vector<std::pair<double, std::uint32_t>>& order) {
-  if (planes.empty()) return {};
-  const SideFrame f = sideFrame(st, contacts, false);
-  orderAlong(st, f.a, contacts, order);
-  return boundOverRange(st, f.a, loadPolynomials(st, f), contacts, order, planes.front(), planes.back(), Section(st.radius));
+bool ruledOut(const RigidState& st, const ContactSummary& c, double s_lo, double s_hi, double tensile, double shear) {
+  // |z_c − s| <= |z_c| + max(|s_lo|, |s_hi|) for every plane s.
+  const double reach = std::max(std::abs(s_lo), std::abs(s_hi));
+  const double summary[8] = {c.force.x, c.force.y, c.force.z, c.moment.x, c.moment.y, c.moment.z, c.force_sum, c.lever_sum};
+  const std::int32_t material = 0;
+  BoundInputs in{1, &st.axis.x, &st.axis.y, &st.axis.z, &st.omega.x, &st.omega.y, &st.omega.z, &st.radius, &st.half,
+                 &reach, summary, &material, &st.density, &tensile, &shear};
+  std::uint64_t may = 0;
+  mayBreak(in, &may);
+  return tensile > 0 && !may;
 }
 
 std::vector<PlaneLoad> internalLoads(const RigidState& st, const std::vector<AxialContact>& contacts,

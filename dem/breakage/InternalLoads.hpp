@@ -61,28 +61,40 @@ struct ContactSummary {
 // bound of strongestPlane (with the lever |z_c| + max|s|): the particle need not be looked at.
 bool ruledOut(const RigidState& st, const ContactSummary& contacts, double s_lo, double s_hi, double tensile, double shear);
 
-// Upper bounds on σ and τ at any plane in [planes.front(), planes.back()] (ascending), exact for
-// the part of the loads linear in s between contacts; what strongestPlane tests before it
-// visits planes.
-struct StressBound {
-  double sigma = 0, tau = 0;  // Pa
+// ruledOut for many particles at once, in one vectorised loop (it runs for every breakable
+// particle every step), from columns: one entry per particle unless said otherwise.
+struct BoundInputs {
+  std::size_t n = 0;
+  const double *ax, *ay, *az, *wx, *wy, *wz;  // axis, angular velocity
+  const double *radius, *half;                // R, core half-length, m
+  const double* reach;    // the planes lie within ±reach of the centre, m
+  const double* summary;  // n × 8: ContactSummary (force, moment about the centre, Σ|F_c|, Σ|F_c||z_c|)
+  const std::int32_t* material;
+  const double *density, *tensile, *shear;  // per material (a tensile strength ≤ 0: unbreakable)
 };
-StressBound stressBound(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
-                        std::vector<std::pair<double, std::uint32_t>>& scratch);
+// out[i] = 1 where particle i may break and so needs its contacts listed, 0 where it is ruled
+// out (or has no planes: reach < 0, or is unbreakable).
+void mayBreak(const BoundInputs& in, std::uint64_t* out);
 
 // The plane where max(σ/σ_t, τ/τ_s) is largest, if that exceeds 1 (plane −1 otherwise): the
-// break test run every step, without forming the loads of planes that cannot break.
+// break test run every step. A bound from the contacts one by one settles most particles;
+// for the rest the loads of internalLoads are formed at every plane, with the contacts put
+// in buckets between planes (O(contacts + planes), no sort) and the stresses of all planes in
+// one vectorised loop.
+struct BreakTestWork {  // strongestPlane's work space, reused between calls
+  std::vector<Vec3> buckets;
+  std::vector<double> columns;
+};
 struct StrongestPlane {
   int plane = -1;
   double ratio = 1.0, sigma = 0, tau = 0;
   int mode = 0;  // 1: tensile, 2: shear
   bool bounded = false;  // ruled out by a bound on its loads, no plane visited
-  bool ordered = false;  // the per-contact bound did not settle it: contacts were put in axial order
 };
 // With `summary` (the same contacts summed by the force kernels) the particle's motion is taken
 // from it instead of being summed again from the contacts.
 StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
-                              double tensile, double shear, std::vector<std::pair<double, std::uint32_t>>& scratch,
+                              double tensile, double shear, BreakTestWork& work,
                               const ContactSummary* summary = nullptr);
 
 // Planes spaced `spacing` apart, symmetric about the centre, where both daughters would be at

@@ -154,7 +154,7 @@ TEST_CASE("internal loads of a spinning, accelerating rod equal a slice-by-slice
 TEST_CASE("the break test picks the plane of largest stress ratio that the full loads give", "[dem][breakage]") {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> g;
-  std::vector<std::pair<double, std::uint32_t>> scratch;
+  BreakTestWork scratch;
   int breaking = 0;
   for (int trial = 0; trial < 200; ++trial) {
     RigidState st{{g(rng), g(rng), g(rng)}, Vec3{0, 0, 1}, {g(rng), g(rng), g(rng)}, {0, 0, -9.81}, 1e-3, 9e-3, 1400};
@@ -204,36 +204,41 @@ RigidState randomRod(std::mt19937_64& rng, std::vector<AxialContact>& contacts) 
 }
 }  // namespace
 
-TEST_CASE("the stress bound holds at every plane, and is tight for a rod squeezed from both sides", "[dem][breakage]") {
+TEST_CASE("the break test's loads match the sorted sweep with contacts on, between and beyond the planes", "[dem][breakage]") {
+  // strongestPlane puts the contacts in buckets between planes instead of sorting them; a
+  // contact exactly on a plane belongs to the piece below it (internalLoads passes z > s).
   std::mt19937_64 rng(5);
-  std::vector<std::pair<double, std::uint32_t>> scratch;
+  std::normal_distribution<double> g;
+  BreakTestWork buckets;
   std::vector<AxialContact> contacts;
   for (int trial = 0; trial < 500; ++trial) {
-    const RigidState st = randomRod(rng, contacts);
+    RigidState st = randomRod(rng, contacts);
     const auto planes = breakagePlanes(st.radius, st.half, st.radius);
-    double sigma = 0, tau = 0;
-    for (const PlaneLoad& L : internalLoads(st, contacts, planes)) sigma = std::max(sigma, L.sigma), tau = std::max(tau, L.tau);
-    const StressBound b = stressBound(st, contacts, planes, scratch);
-    REQUIRE(b.sigma >= sigma * (1 - 1e-12));
-    REQUIRE(b.tau >= tau * (1 - 1e-12));
+    if (trial % 2 == 0) {  // axis and centre exact, so that z_c = s_k holds in floating point
+      st.centre = {0, 0, 0};
+      st.axis = {0, 0, 1};
+      for (std::size_t c = 0; c < contacts.size(); ++c)
+        contacts[c].point = {1e-3 * g(rng), 0, planes[(c * 5 + trial) % planes.size()]};
+    }
+    const auto L = internalLoads(st, contacts, planes);
+    double r_max = 0;
+    int at = 0;
+    for (std::size_t k = 0; k < L.size(); ++k) {
+      const double r = std::max(L[k].sigma / 1e6, L[k].tau / 2e6);
+      if (r > r_max) r_max = r, at = static_cast<int>(k);
+    }
+    // Strengths just under the peak: the test must find that plane and its stresses.
+    const StrongestPlane best = strongestPlane(st, contacts, planes, 1e6 * r_max * (1 - 1e-6), 2e6 * r_max * (1 - 1e-6), buckets);
+    REQUIRE(best.plane == at);
+    CHECK(best.sigma == Approx(L[at].sigma).epsilon(1e-9));
+    CHECK(best.tau == Approx(L[at].tau).epsilon(1e-9));
   }
-  // Three-point bending at rest, F at mid-span and F/2 at each end: the moment F l/4 at the
-  // middle is what the bound sees (the contacts cancel), plus the shear F/2 counted as a pull.
-  const RigidState st{{0, 0, 0}, {1, 0, 0}, {}, {}, 1e-3, 9e-3, 1400};
-  const double F = 2.0, l = 2 * st.half;
-  const std::vector<AxialContact> bend = {{{-st.half, 0, -1e-3}, {0, 0, F / 2}}, {{st.half, 0, -1e-3}, {0, 0, F / 2}},
-                                          {{0, 0, 1e-3}, {0, 0, -F}}};
-  const auto planes = breakagePlanes(st.radius, st.half, st.radius);
-  const double sigma_beam = (F * l / 4) * st.radius / (kPi * std::pow(st.radius, 4) / 4);
-  const StressBound b = stressBound(st, bend, planes, scratch);
-  CHECK(b.sigma >= sigma_beam);
-  CHECK(b.sigma < 1.1 * sigma_beam);
 }
 
 TEST_CASE("a rod loaded just above its strength breaks and just below does not", "[dem][breakage]") {
   // Sets the strength within 1e-9 of the largest stress: neither bound may rule the plane out.
   std::mt19937_64 rng(9);
-  std::vector<std::pair<double, std::uint32_t>> scratch;
+  BreakTestWork scratch;
   std::vector<AxialContact> contacts;
   for (int trial = 0; trial < 300; ++trial) {
     const RigidState st = randomRod(rng, contacts);
