@@ -1,11 +1,12 @@
 #!/bin/sh
 # Neighbour skin against the cost of an agitated needle bed: the shipped small agitation cell
 # (fill, compress, 0.3 revolutions of agitation, no breakage) at three skins, serial.
-# Usage (repository root, built): sh bench/dem/skin_study.sh [build]  -> prints the phase wall times
+# Usage (repository root, built): [SKINS="0.0005 0.001"] sh bench/dem/skin_study.sh [build]
+#   -> prints the phase wall times (SKINS: the skins to run, m; default 0.0002 0.0005 0.001)
 set -e
 build=${1:-build}
 work=$(mktemp -d)
-for sk in 0.0002 0.0005 0.001; do
+for sk in ${SKINS:-0.0002 0.0005 0.001}; do
   /usr/bin/python3 - "$sk" "$work" <<'PY'
 import json, os, sys
 sk, work = float(sys.argv[1]), sys.argv[2]
