@@ -24,40 +24,57 @@ namespace {
 constexpr std::size_t kRecordStride = NeighborList::kRecordStride;
 
 // Where a pair's result goes: straight into per-particle sums (one thread, pairs visited in
-// order), or into the pair's slot for accumulate() to sum per particle (several threads).
+// order; with several, the sides whose particle the range owns), or into the pair's slot for
+// addLate() (the other sides).
 template <bool kDirect>
 struct Sink {
   NeighborList& nl;
-  double* sums;  // particles × 6 (direct only)
-  double* loads = nullptr;  // particles × 2 (direct, recording only)
-  // Σ|f| and Σ|f||z| of a pair's slots for its two particles: to the particles (direct) or
-  // into the pair's record after its slots (several threads; accumulate() sums them).
+  double* sums;  // particles × 6
+  double* loads = nullptr;  // particles × 2 (recording only)
+  const PairOwners* owners = nullptr;  // several threads
+  std::int32_t range = 0;               // the range being computed (several threads)
+  bool owns(std::uint32_t i) const {
+    if constexpr (kDirect) return true;
+    return owners->owner[i] == range;
+  }
+  // Σ|f| and Σ|f||z| of a pair's slots for its two particles: to the particles, and (several
+  // threads) into the pair's record after its slots, for addLate().
   void putLoads(std::size_t k, std::uint32_t i, std::uint32_t j, const double* m) {
-    if constexpr (kDirect) {
-      loads[2 * i] += m[0];
-      loads[2 * i + 1] += m[1];
-      loads[2 * j] += m[0];
-      loads[2 * j + 1] += m[2];
-    } else {
-      std::copy_n(m, 3, &nl.contacts_[kRecordStride * k + 18]);
-    }
+    if (owns(i)) loads[2 * i] += m[0], loads[2 * i + 1] += m[1];
+    if (owns(j)) loads[2 * j] += m[0], loads[2 * j + 1] += m[2];
+    if constexpr (!kDirect) std::copy_n(m, 3, &nl.contacts_[kRecordStride * k + 18]);
   }
   void put(std::size_t k, std::uint32_t i, std::uint32_t j, const Vec3& F, const Vec3& ti, const Vec3& tj) {
-    if constexpr (kDirect) {
+    const bool to_i = owns(i), to_j = owns(j);
+    if (to_i) {
       double* a = sums + 6 * i;
-      double* b = sums + 6 * j;
       a[0] += F.x; a[1] += F.y; a[2] += F.z; a[3] += ti.x; a[4] += ti.y; a[5] += ti.z;
+    }
+    if (to_j) {
+      double* b = sums + 6 * j;
       b[0] -= F.x; b[1] -= F.y; b[2] -= F.z; b[3] += tj.x; b[4] += tj.y; b[5] += tj.z;
-    } else {
+    }
+    if constexpr (!kDirect) {
+      if (to_i && to_j) return;
       double* f = &nl.force_[3 * k];
-      double* a = &nl.torque_first_[3 * k];
-      double* b = &nl.torque_second_[3 * k];
       f[0] = F.x; f[1] = F.y; f[2] = F.z;
-      a[0] = ti.x; a[1] = ti.y; a[2] = ti.z;
-      b[0] = tj.x; b[1] = tj.y; b[2] = tj.z;
+      if (!to_i) {
+        double* a = &nl.torque_first_[3 * k];
+        a[0] = ti.x; a[1] = ti.y; a[2] = ti.z;
+      }
+      if (!to_j) {
+        double* b = &nl.torque_second_[3 * k];
+        b[0] = tj.x; b[1] = tj.y; b[2] = tj.z;
+      }
     }
   }
 };
+
+// The batches of range t (all of them with one thread).
+inline std::pair<std::size_t, std::size_t> batchesOf(const PairOwners* owners, int t, std::size_t batches, std::size_t batch) {
+  if (!owners) return {0, batches};
+  return {owners->start[t] / batch, (owners->start[t + 1] + batch - 1) / batch};
+}
 
 // Sphere pairs go in batches of consecutive pairs: first which of them touch (one distance
 // each), then the contact law over the touching ones in a loop without branches that the
@@ -131,14 +148,18 @@ __attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList&
 }
 
 template <bool kFriction, bool kDamping, bool kDirect>
-std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums) {
+std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums,
+                         const PairOwners* owners) {
   const std::size_t P = nl.pairs(), batches = (P + kSphereBatch - 1) / kSphereBatch;
   std::size_t touching = 0;
-  Sink<kDirect> sink{nl, sums};
-  // Static blocks, as every other particle loop: pairs are sorted by first particle, so each
+  // Contiguous ranges, as every other particle loop: pairs are sorted by first particle, so each
   // thread keeps working on the particles whose data its cache holds.
-#pragma omp parallel for schedule(static) reduction(+ : touching) if (!kDirect)
-  for (std::size_t b = 0; b < batches; ++b) {
+  const int ranges = owners ? owners->ranges() : 1;
+#pragma omp parallel for schedule(static, 1) reduction(+ : touching) if (!kDirect)
+  for (int t = 0; t < ranges; ++t) {
+  Sink<kDirect> sink{nl, sums, nullptr, owners, t};
+  const auto [b0, b1] = batchesOf(owners, t, batches, kSphereBatch);
+  for (std::size_t b = b0; b < b1; ++b) {
     SphereBatch B;
     for (std::size_t k = b * kSphereBatch; k < std::min(P, (b + 1) * kSphereBatch); ++k) {
       const std::uint32_t i = nl.first_[k], j = nl.second_[k];
@@ -163,6 +184,7 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, d
                lane(B.tj, m));
     }
     touching += static_cast<std::size_t>(B.count);
+  }
   }
   return touching;
 }
@@ -265,14 +287,18 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
 }
 
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
-std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums, double* loads) {
+std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums, double* loads,
+                          const PairOwners* owners) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
   if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * kRecordStride);
   const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
   std::size_t touching = 0;
-  Sink<kDirect> sink{nl, sums, loads};
-#pragma omp parallel for schedule(static) reduction(+ : touching) if (!kDirect)
-  for (std::size_t bt = 0; bt < batches; ++bt) {
+  const int ranges = owners ? owners->ranges() : 1;
+#pragma omp parallel for schedule(static, 1) reduction(+ : touching) if (!kDirect)
+  for (int t = 0; t < ranges; ++t) {
+  Sink<kDirect> sink{nl, sums, loads, owners, t};
+  const auto [b0, b1] = batchesOf(owners, t, batches, kCapsuleBatch);
+  for (std::size_t bt = b0; bt < b1; ++bt) {
     CapsuleBatch B;
     const std::size_t k0 = bt * kCapsuleBatch;
     const int count = static_cast<int>(std::min<std::size_t>(kCapsuleBatch, P - k0));
@@ -356,21 +382,22 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
       }
     }
   }
+  }
   return touching;
 }
 
-// Two-pass mode: each particle sums its touching pairs in list order (and their load measures
-// when recording).
-void accumulate(Particles& p, const NeighborList& nl, double* sums, double* loads) {
-  const std::size_t n = p.size();
+// Several threads: the pairs of the particles near a range boundary that lie beyond their
+// owner's range, added to their sums in pair order (and their load measures when recording).
+void addLate(const NeighborList& nl, const PairOwners& owners, double* sums, double* loads) {
+  const std::size_t n = owners.late.size();
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::uint32_t i = owners.late[q];
     double* s = sums + 6 * i;
-    std::fill_n(s, 6, 0.0);
-    if (loads) loads[2 * i] = loads[2 * i + 1] = 0.0;
+    const std::size_t owned_end = owners.start[owners.owner[i] + 1];
     for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
       const std::uint32_t code = nl.incidence_[e], k = code >> 1;
-      if (!nl.touching_[k]) continue;
+      if (k < owned_end || !nl.touching_[k]) continue;  // added already, or not touching
       if (loads) {
         const double* m = &nl.contacts_[kRecordStride * k + 18];
         loads[2 * i] += m[0];
@@ -389,23 +416,41 @@ void accumulate(Particles& p, const NeighborList& nl, double* sums, double* load
 
 template <bool kF, bool kD, bool kDirect>
 std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums,
-                double* loads) {
-  if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, mt, dt, sums);
-  return K.record ? capsuleKernel<kF, kD, kDirect, true>(p, nl, mt, dt, sums, loads)
-                  : capsuleKernel<kF, kD, kDirect, false>(p, nl, mt, dt, sums, loads);
+                double* loads, const PairOwners* owners) {
+  if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, mt, dt, sums, owners);
+  return K.record ? capsuleKernel<kF, kD, kDirect, true>(p, nl, mt, dt, sums, loads, owners)
+                  : capsuleKernel<kF, kD, kDirect, false>(p, nl, mt, dt, sums, loads, owners);
 }
 
 template <bool kDirect>
 std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums,
-                     double* loads) {
+                     double* loads, const PairOwners* owners) {
   if (K.friction)
-    return K.damping ? run<true, true, kDirect>(K, p, nl, mt, dt, sums, loads)
-                     : run<true, false, kDirect>(K, p, nl, mt, dt, sums, loads);
-  return K.damping ? run<false, true, kDirect>(K, p, nl, mt, dt, sums, loads)
-                   : run<false, false, kDirect>(K, p, nl, mt, dt, sums, loads);
+    return K.damping ? run<true, true, kDirect>(K, p, nl, mt, dt, sums, loads, owners)
+                     : run<true, false, kDirect>(K, p, nl, mt, dt, sums, loads, owners);
+  return K.damping ? run<false, true, kDirect>(K, p, nl, mt, dt, sums, loads, owners)
+                   : run<false, false, kDirect>(K, p, nl, mt, dt, sums, loads, owners);
 }
 
 }  // namespace
+
+void PairOwners::assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads) {
+  const std::size_t P = nl.pairs(), batches = (P + batch - 1) / batch;
+  start.resize(threads + 1);
+  for (int t = 0; t <= threads; ++t) start[t] = std::min(P, batches * t / threads * batch);
+  auto rangeOf = [&](std::size_t k) {
+    return static_cast<std::int32_t>(std::upper_bound(start.begin(), start.end(), k) - start.begin() - 1);
+  };
+  owner.assign(particles, -1);
+  late.clear();
+  builds = nl.builds();
+  for (std::size_t i = 0; i < particles; ++i) {
+    if (nl.start_[i] == nl.start_[i + 1]) continue;
+    // Incidences are in pair order: the first and the last pair of the particle.
+    owner[i] = rangeOf(nl.incidence_[nl.start_[i]] >> 1);
+    if (rangeOf(nl.incidence_[nl.start_[i + 1] - 1] >> 1) != owner[i]) late.push_back(static_cast<std::uint32_t>(i));
+  }
+}
 
 std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const {
   const std::size_t n = p.size();
@@ -416,7 +461,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
   double* loads = measure ? loads_.data() : nullptr;
   if (!runParallel(n) || (spheres && n < kParallelMinSpheres)) {
     sums.assign(6 * n, 0.0);
-    touching = runFlags<true>(*this, p, nl, mt, dt, sums.data(), loads);
+    touching = runFlags<true>(*this, p, nl, mt, dt, sums.data(), loads, nullptr);
   } else {
     const std::size_t P3 = 3 * nl.pairs();  // per-pair results, summed per particle by accumulate()
     if (nl.force_.size() != P3) {
@@ -424,9 +469,13 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       nl.torque_first_.resize(P3);
       nl.torque_second_.resize(P3);
     }
-    sums.resize(6 * n);  // accumulate() writes every particle's sums
-    touching = runFlags<false>(*this, p, nl, mt, dt, sums.data(), loads);
-    accumulate(p, nl, sums.data(), loads);
+    sums.assign(6 * n, 0.0);
+    static_assert(kSphereBatch == kCapsuleBatch, "one range layout for both kernels");
+    const int threads = omp_get_max_threads();
+    if (owners_.builds != nl.builds() || owners_.ranges() != threads || owners_.owner.size() != n)
+      owners_.assign(nl, n, kSphereBatch, threads);  // the same until the list is rebuilt
+    touching = runFlags<false>(*this, p, nl, mt, dt, sums.data(), loads, &owners_);
+    addLate(nl, owners_, sums.data(), loads);
   }
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t i = 0; i < n; ++i) {

@@ -1,14 +1,29 @@
-// Particle–particle contact forces over the neighbour list: one pass computes each pair's
-// force and torques into per-pair slots (in parallel, no shared writes), a second sums each
-// particle's pairs in list order. The sum order does not depend on the thread count, so the
-// results are bit-identical for any number of threads.
+// Particle–particle contact forces over the neighbour list, each particle's pairs summed in
+// list order whatever the number of threads (PairOwners), so the results are bit-identical for
+// any number of threads.
 #pragma once
+#include <cstdint>
 #include <vector>
 
 #include "dem/contact/Materials.hpp"
 #include "dem/neighbor/NeighborList.hpp"
 
 namespace needle::dem {
+
+// Several threads: the pairs go to them in contiguous ranges of whole batches (range t is
+// pairs [start[t], start[t+1])). A particle's owner is the range of its first pair. Its pairs in
+// that range come first in pair order, so they are added to its total as they are computed;
+// those in later ranges (the particles near a range boundary) are stored per pair and added
+// after, in pair order. Every particle's sum is thus formed in pair order whatever the number of
+// threads: the order of one thread, which adds every pair as it goes.
+struct PairOwners {
+  std::vector<std::size_t> start;   // ranges + 1
+  std::vector<std::int32_t> owner;  // per particle: its first pair's range (−1: no pairs)
+  std::vector<std::uint32_t> late;  // particles with pairs beyond their owner's range
+  long long builds = -1;            // the neighbour list build they were assigned for
+  int ranges() const { return static_cast<int>(start.size()) - 1; }
+  void assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads);
+};
 
 // Which kernel a scene needs, chosen once: spheres only (one contact, no segment algebra) or
 // spherocylinders; friction and damping on or off (template flags, no branch per pair).
@@ -33,6 +48,7 @@ struct PairKernel {
  private:
   mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque
   mutable std::vector<double> loads_;  // particles × 2 (recording only)
+  mutable PairOwners owners_;           // several threads: who adds which pair
 };
 
 // The blend between the single closest-point contact and the two end contacts of nearly

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <tuple>
 
 #include "common/errors/InputError.hpp"
 #include "common/hdf5/H5File.hpp"
@@ -132,18 +133,32 @@ TEST_CASE("a turning mesh that visits only its near particles computes what a fu
   CHECK(results[0] == results[1]);
 }
 
-TEST_CASE("results are bit-identical for one and two threads", "[dem][threads]") {
-  for (double aspect : {1.0, 6.0}) {
-    std::vector<double> results[2];
-    for (int t = 1; t <= 2; ++t) {
+TEST_CASE("results are bit-identical for one, two and three threads", "[dem][threads]") {
+  // Above the parallel thresholds (spheres compute pair forces on several threads from 4,096).
+  // Three threads on this two-core machine still split the pairs three ways, so particles near
+  // the range boundaries have pairs in two or three ranges.
+  for (const auto& [aspect, count, height] : {std::tuple{1.0, 4200, 0.05}, std::tuple{6.0, 2500, 0.3}}) {
+    std::vector<double> results[3];
+    std::size_t contacts = 0;
+    for (int t = 1; t <= 3; ++t) {
       omp_set_num_threads(t);
-      Simulation sim(makeScene(boxScene(2500, aspect, 1, 0.3)));  // above the parallel threshold
-      for (int s = 0; s < 400; ++s) sim.advance();
+      Simulation sim(makeScene(boxScene(count, aspect, 1, height)));
+      // Random velocities of a metre per second: many pairs collide within the run.
+      std::mt19937_64 rng(7);
+      std::normal_distribution<double> g(0.0, 1.0);
+      Particles& q = sim.particles();
+      for (std::size_t i = 0; i < q.size(); ++i) q.vx[i] = g(rng), q.vy[i] = g(rng), q.vz[i] = g(rng);
+      for (int s = 0; s < 400; ++s) {
+        sim.advance();
+        contacts += sim.pairContacts();
+      }
       results[t - 1] = state(sim.particles());
     }
     omp_set_num_threads(2);
-    INFO("aspect ratio " << aspect);
+    INFO("aspect ratio " << aspect << ", pair contacts over the three runs " << contacts);
+    CHECK(contacts > static_cast<std::size_t>(3 * 400 * count / 50));  // on average 1 particle in 25 touching
     CHECK(results[0] == results[1]);
+    CHECK(results[0] == results[2]);
   }
 }
 
