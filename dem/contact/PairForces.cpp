@@ -463,7 +463,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
     sums.assign(6 * n, 0.0);
     touching = runFlags<true>(*this, p, nl, mt, dt, sums.data(), loads, nullptr);
   } else {
-    const std::size_t P3 = 3 * nl.pairs();  // per-pair results, summed per particle by accumulate()
+    const std::size_t P3 = 3 * nl.pairs();  // per-pair results where addLate() needs them
     if (nl.force_.size() != P3) {
       nl.force_.resize(P3);
       nl.torque_first_.resize(P3);

@@ -35,8 +35,9 @@ struct PairKernel {
   bool record = false;
   // Computes the pair forces and adds each particle's sum to p.f and p.t; returns the number
   // of touching pairs. With one thread the sums are formed as the pairs are visited; with more,
-  // pairs are stored and summed per particle afterwards: the same order either way, so the
-  // results are bit-identical for any number of threads.
+  // as well, except the pairs of particles near a thread's range boundary, which are stored and
+  // added afterwards (PairOwners): the same order either way, so the results are bit-identical
+  // for any number of threads.
   std::size_t apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const;
 
   // From the last apply(): each particle's pair force and torque about its centre (particles × 6).

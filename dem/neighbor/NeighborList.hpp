@@ -32,7 +32,7 @@ class NeighborList {
   // Pair k: indices, and per slot the tangential spring xi (3 doubles).
   std::vector<std::uint32_t> first_, second_;
   std::vector<double> xi_;           // pairs × slots × 3
-  std::vector<double> force_, torque_first_, torque_second_;  // pairs × 3 (this step's result)
+  std::vector<double> force_, torque_first_, torque_second_;  // pairs × 3: this step's result, several threads (PairOwners)
   std::vector<std::uint8_t> touching_;                         // pairs: bit s set while slot s touches
   std::vector<double> offset_;                                 // pairs × slots: overlap a contact was born with
   std::vector<ContactConstants> constants_;                    // pairs

@@ -12,9 +12,10 @@
 namespace needle::dem {
 
 inline constexpr std::size_t kParallelMinParticles = 1000;
-// Sphere pairs cost a few nanoseconds each (the batched kernel): below this many spheres the
-// split into per-pair results and their sum costs more than a second thread gains (2,000
-// settled spheres: 9.6e6 particle-steps/s on one thread, 6.3e6 on two).
+// Sphere pairs cost a few nanoseconds each (the batched kernel): below this many spheres a
+// second thread gains less than its start-up and the boundary pairs cost (2,000 settled
+// spheres: 9.6e6 particle-steps/s on one thread, 6.3e6 on two; with the owner ranges of
+// PairOwners, 1.02e7 against 8.9e6).
 inline constexpr std::size_t kParallelMinSpheres = 4096;
 inline constexpr std::size_t kParallelMinParticlesLight = 4096;
 inline bool runParallel(std::size_t particles) { return particles >= kParallelMinParticles && omp_get_max_threads() > 1; }
