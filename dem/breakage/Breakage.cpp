@@ -133,9 +133,9 @@ bool BreakageEffect::summarise(const Simulation& sim) {
   const Particles& p = sim.particles();
   const std::size_t n = p.size();
   if (loads.size() != 2 * n || sums.size() != 6 * n) return false;
-  summary_.resize(8 * n);
+  summary_.resize(kSummaryStride * n);
   for (std::size_t i = 0; i < n; ++i) {
-    double* s = &summary_[8 * i];
+    double* s = &summary_[kSummaryStride * i];
     std::copy_n(&sums[6 * i], 6, s);
     s[6] = loads[2 * i];
     s[7] = loads[2 * i + 1];
@@ -144,7 +144,7 @@ bool BreakageEffect::summarise(const Simulation& sim) {
     const std::size_t i = w.particle;
     const Vec3 r = w.point - p.position(i), m = cross(r, w.force);
     const double f = norm(w.force);
-    double* s = &summary_[8 * i];
+    double* s = &summary_[kSummaryStride * i];
     s[0] += w.force.x, s[1] += w.force.y, s[2] += w.force.z, s[3] += m.x, s[4] += m.y, s[5] += m.z;
     s[6] += f;
     s[7] += f * std::abs(dot(r, p.axis(i)));
@@ -233,7 +233,7 @@ void BreakageEffect::afterForces(Simulation& sim) {
         }
       }
       if (summed) {
-        const double* c = &summary_[8 * i];
+        const double* c = &summary_[kSummaryStride * i];
         summary = {{c[0], c[1], c[2]}, {c[3], c[4], c[5]}, c[6], c[7]};
       }
       const StrongestPlane best =

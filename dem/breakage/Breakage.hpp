@@ -77,7 +77,7 @@ class BreakageEffect final : public StepHook {
   void applyBreaks(Simulation& sim, std::vector<Break> breaks);
 
  private:
-  // Every particle's contact summary for the first stress bound (summary_, n × 8 as
+  // Every particle's contact summary for the first stress bound (summary_, n × kSummaryStride as
   // BoundInputs), from the pair kernel's sums and the wall contacts; false where the pair
   // kernel did not measure (no capsule kernel).
   bool summarise(const Simulation& sim);

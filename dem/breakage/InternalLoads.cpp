@@ -98,14 +98,46 @@ struct Section {
 // (J, Ia of the largest piece, which bounds each piece; z_c the axial coordinate of contact
 // c, each contact acting on one of the two pieces; `lever` is the last sum). True when neither
 // strength can be reached.
-bool firstBoundHolds(const RigidState& st, const SideFrame& f, double F_sum, double lever, double tensile, double shear) {
-  const double R = st.radius, h = st.half, L = 2 * (h + R);
-  const Section sec(R);
-  const Piece big = pieceBeyond(R, h, st.density, -h);
-  const double Fb = 0.5 * (f.mass * norm(f.u) + f.mass * (h + R) * norm(f.w) + F_sum);
-  const double Mb = big.I_plane * norm(f.alpha) + std::max(big.I_axial, big.I_plane) * norm(f.p2) +
-                    0.5 * f.mass * L * (norm(f.au) + h * norm(f.aw)) + 0.5 * lever;
-  return Fb * sec.per_area + Mb * sec.bending <= tensile && Fb * sec.shear + Mb * sec.torsion <= shear;
+//
+// On scalar components, so that mayBreak's vectorised loop can inline it (OpenMP simd lanes
+// cannot hold structs): the capsule's radius R, core half-length h and density ρ, its axis a
+// and angular velocity ω, and its contacts' resultant force F_c and moment T_c about the
+// centre. The motion is that of sideFrame, with u = F_c/m (the acceleration less gravity).
+[[gnu::always_inline]] inline bool firstBoundHolds(double R, double h, double rho, double ax, double ay, double az, double wx, double wy,
+                            double wz, double Fx, double Fy, double Fz, double Tx, double Ty, double Tz, double F_sum,
+                            double lever, double tensile, double shear) {
+  const double pi = std::numbers::pi;
+  // Mass and inertia of the capsule (as sideFrame), and of the largest piece (pieceBeyond(−h)).
+  const double l = 2 * h, mc = rho * pi * R * R * l, m_cap = rho * 2.0 / 3.0 * pi * R * R * R, m = mc + 2 * m_cap;
+  const double Ia = mc * R * R / 2 + 2 * m_cap * 2.0 / 5.0 * R * R;
+  const double It = mc * (l * l / 12 + R * R / 4) + 2 * m_cap * (2 * R * R / 5 + l * l / 4 + 3 * l * R / 8);
+  const double big_axial = mc * R * R / 2 + m_cap * 2.0 / 5.0 * R * R;
+  const double big_plane = mc * (l * l / 3 + R * R / 4) + m_cap * (2.0 / 5.0 * R * R + l * l + 3.0 / 4.0 * R * l);
+  const double ux = Fx / m, uy = Fy / m, uz = Fz / m;
+  // α = I⁻¹ (T − ω × I ω), I ω = It ω + (Ia − It)(a·ω) a
+  const double aw_dot = ax * wx + ay * wy + az * wz;
+  const double Iwx = It * wx + (Ia - It) * aw_dot * ax, Iwy = It * wy + (Ia - It) * aw_dot * ay,
+               Iwz = It * wz + (Ia - It) * aw_dot * az;
+  const double qx = Tx - (wy * Iwz - wz * Iwy), qy = Ty - (wz * Iwx - wx * Iwz), qz = Tz - (wx * Iwy - wy * Iwx);
+  const double aq = ax * qx + ay * qy + az * qz, k = 1.0 / Ia - 1.0 / It;
+  const double alx = qx / It + k * aq * ax, aly = qy / It + k * aq * ay, alz = qz / It + k * aq * az;
+  // w = α × a + ω × (ω × a), p2 = (a·α) a + (a·ω)(ω × a)
+  const double oax = wy * az - wz * ay, oay = wz * ax - wx * az, oaz = wx * ay - wy * ax;
+  const double w_x = (aly * az - alz * ay) + (wy * oaz - wz * oay), w_y = (alz * ax - alx * az) + (wz * oax - wx * oaz),
+               w_z = (alx * ay - aly * ax) + (wx * oay - wy * oax);
+  const double a_al = ax * alx + ay * aly + az * alz;
+  const double p2x = a_al * ax + aw_dot * oax, p2y = a_al * ay + aw_dot * oay, p2z = a_al * az + aw_dot * oaz;
+  const double aux = ay * uz - az * uy, auy = az * ux - ax * uz, auz = ax * uy - ay * ux;
+  const double awx = ay * w_z - az * w_y, awy = az * w_x - ax * w_z, awz = ax * w_y - ay * w_x;
+  auto len = [](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); };
+  const double L = 2 * (h + R);
+  const double Fb = 0.5 * (m * len(ux, uy, uz) + m * (h + R) * len(w_x, w_y, w_z) + F_sum);
+  const double Mb = big_plane * len(alx, aly, alz) + std::max(big_axial, big_plane) * len(p2x, p2y, p2z) +
+                    0.5 * m * L * (len(aux, auy, auz) + h * len(awx, awy, awz)) + 0.5 * lever;
+  // Section constants of Eqs. 3–4 (Section): 1/A, R/I, 4/(3A), R/I_p.
+  const double per_area = 1 / (pi * R * R), bending = 4 / (pi * R * R * R), shear_area = 4 / (3 * pi * R * R),
+               torsion = 2 / (pi * R * R * R);
+  return Fb * per_area + Mb * bending <= tensile && Fb * shear_area + Mb * torsion <= shear;
 }
 
 // The balance of the piece beyond s (Newton; Euler about the plane centre P = s a, a body
@@ -211,23 +243,25 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
   const Section sec(st.radius);
   StrongestPlane best;
   if (planes.empty()) return best;
-  const SideFrame f = summary ? sideFrame(st, summary->force, summary->moment, false) : sideFrame(st, contacts, false);
-  const Vec3& a = f.a;
+  const Vec3& a = st.axis;  // the pieces beyond the planes lie along +axis
   const std::size_t n = planes.size();
   // The contacts by the planes they lie beyond: bucket b holds those with s_{b−1} < z ≤ s_b
   // (b = the number of planes below z), as force and moment about the centre. The piece beyond
   // plane k holds buckets k+1 … n, so the loads of forEachPlane follow from sums over buckets,
-  // with no sorting. In the same pass, the per-contact first bound: Σ|F_c| |z_c − s| is convex
-  // in s, so over the planes it is largest at the first or the last.
+  // with no sorting. In the same pass, the resultants and the per-contact first bound:
+  // Σ|F_c| |z_c − s| is convex in s, so over the planes it is largest at the first or the last.
   work.buckets.assign(2 * (n + 1), Vec3{});
   Vec3* Fb = work.buckets.data();
   Vec3* Tb = Fb + (n + 1);
   const double s_lo = planes.front(), s_hi = planes.back();
   const double per_gap = n > 1 ? (n - 1) / (s_hi - s_lo) : 0.0;  // planes are near-uniform: a first guess
   double F_sum = 0, lever_lo = 0, lever_hi = 0;
+  Vec3 F_c, T_c;
   for (const auto& c : contacts) {
     const Vec3 r = c.point - st.centre;
     const double fc = norm(c.force), z = dot(r, a);
+    F_c += c.force;
+    T_c += cross(r, c.force);
     F_sum += fc;
     lever_lo += fc * std::abs(z - s_lo);
     lever_hi += fc * std::abs(z - s_hi);
@@ -238,11 +272,14 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
     Fb[b] += c.force;
     Tb[b] += cross(r, c.force);
   }
+  if (summary) F_c = summary->force, T_c = summary->moment;
   // Most particles in a bed are far from breaking and end here, before any plane is visited.
-  if (firstBoundHolds(st, f, F_sum, std::max(lever_lo, lever_hi) + st.radius * F_sum, tensile, shear)) {
+  if (firstBoundHolds(st.radius, st.half, st.density, a.x, a.y, a.z, st.omega.x, st.omega.y, st.omega.z, F_c.x, F_c.y,
+                      F_c.z, T_c.x, T_c.y, T_c.z, F_sum, std::max(lever_lo, lever_hi) + st.radius * F_sum, tensile, shear)) {
     best.bounded = true;
     return best;
   }
+  const SideFrame f = sideFrame(st, F_c, T_c, false);
   // The constant and linear terms at each plane, from the far tip inwards (SweepTerms), as
   // columns, so that the stresses of all planes are formed in one vectorised loop.
   const LoadPolynomials P = loadPolynomials(st, f);
@@ -288,57 +325,26 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
 }
 
 void mayBreak(const BoundInputs& in, std::uint64_t* out) {
-  const double pi = std::numbers::pi;
-  // firstBoundHolds on scalar components (OpenMP simd lanes cannot hold structs), with u = F_c/m
-  // (the acceleration less gravity), and a margin of 1e-9 on the strengths for the round-off
-  // between the summed measures and the contact-by-contact sums of strongestPlane.
+  // A margin of 1e-9 on the strengths covers the round-off between the summed measures and the
+  // contact-by-contact sums of strongestPlane.
   const double margin = 1 - 1e-9;
 #pragma omp simd
   for (std::size_t i = 0; i < in.n; ++i) {
     const int mat = in.material[i];
-    const double R = in.radius[i], h = in.half[i], rho = in.density[mat], reach = in.reach[i];
-    const double tensile = in.tensile[mat], shear = in.shear[mat];
-    const double* c = in.summary + 8 * i;
-    const double ax = in.ax[i], ay = in.ay[i], az = in.az[i], wx = in.wx[i], wy = in.wy[i], wz = in.wz[i];
-    // Mass and inertia of the capsule (as sideFrame), and of the largest piece (pieceBeyond(−h)).
-    const double l = 2 * h, mc = rho * pi * R * R * l, m_cap = rho * 2.0 / 3.0 * pi * R * R * R, m = mc + 2 * m_cap;
-    const double Ia = mc * R * R / 2 + 2 * m_cap * 2.0 / 5.0 * R * R;
-    const double It = mc * (l * l / 12 + R * R / 4) + 2 * m_cap * (2 * R * R / 5 + l * l / 4 + 3 * l * R / 8);
-    const double big_axial = mc * R * R / 2 + m_cap * 2.0 / 5.0 * R * R;
-    const double big_plane = mc * (l * l / 3 + R * R / 4) + m_cap * (2.0 / 5.0 * R * R + l * l + 3.0 / 4.0 * R * l);
-    const double ux = c[0] / m, uy = c[1] / m, uz = c[2] / m;
-    // α = I⁻¹ (T − ω × I ω), I ω = It ω + (Ia − It)(a·ω) a
-    const double aw_dot = ax * wx + ay * wy + az * wz;
-    const double Iwx = It * wx + (Ia - It) * aw_dot * ax, Iwy = It * wy + (Ia - It) * aw_dot * ay,
-                 Iwz = It * wz + (Ia - It) * aw_dot * az;
-    const double qx = c[3] - (wy * Iwz - wz * Iwy), qy = c[4] - (wz * Iwx - wx * Iwz), qz = c[5] - (wx * Iwy - wy * Iwx);
-    const double aq = ax * qx + ay * qy + az * qz, k = 1.0 / Ia - 1.0 / It;
-    const double alx = qx / It + k * aq * ax, aly = qy / It + k * aq * ay, alz = qz / It + k * aq * az;
-    // w = α × a + ω × (ω × a), p2 = (a·α) a + (a·ω)(ω × a)
-    const double oax = wy * az - wz * ay, oay = wz * ax - wx * az, oaz = wx * ay - wy * ax;
-    const double w_x = (aly * az - alz * ay) + (wy * oaz - wz * oay), w_y = (alz * ax - alx * az) + (wz * oax - wx * oaz),
-                 w_z = (alx * ay - aly * ax) + (wx * oay - wy * oax);
-    const double a_al = ax * alx + ay * aly + az * alz;
-    const double p2x = a_al * ax + aw_dot * oax, p2y = a_al * ay + aw_dot * oay, p2z = a_al * az + aw_dot * oaz;
-    const double aux = ay * uz - az * uy, auy = az * ux - ax * uz, auz = ax * uy - ay * ux;
-    const double awx = ay * w_z - az * w_y, awy = az * w_x - ax * w_z, awz = ax * w_y - ay * w_x;
-    auto len = [](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); };
-    const double L = 2 * (h + R), lever = c[7] + (reach + R) * c[6];
-    const double Fb = 0.5 * (m * len(ux, uy, uz) + m * (h + R) * len(w_x, w_y, w_z) + c[6]);
-    const double Mb = big_plane * len(alx, aly, alz) + std::max(big_axial, big_plane) * len(p2x, p2y, p2z) +
-                      0.5 * m * L * (len(aux, auy, auz) + h * len(awx, awy, awz)) + 0.5 * lever;
-    // Section constants of Eqs. 3–4 (Section): 1/A, R/I, 4/(3A), R/I_p.
-    const double per_area = 1 / (pi * R * R), bending = 4 / (pi * R * R * R), shear_area = 4 / (3 * pi * R * R),
-                 torsion = 2 / (pi * R * R * R);
-    const bool holds = Fb * per_area + Mb * bending <= margin * tensile && Fb * shear_area + Mb * torsion <= margin * shear;
+    const double R = in.radius[i], reach = in.reach[i], tensile = in.tensile[mat];
+    const double* c = in.summary + kSummaryStride * i;
+    // |z_c − s| <= |z_c| + reach for every plane s.
+    const double lever = c[7] + (reach + R) * c[6];
+    const bool holds = firstBoundHolds(R, in.half[i], in.density[mat], in.ax[i], in.ay[i], in.az[i], in.wx[i], in.wy[i],
+                                       in.wz[i], c[0], c[1], c[2], c[3], c[4], c[5], c[6], lever, margin * tensile,
+                                       margin * in.shear[mat]);
     out[i] = (tensile > 0 && reach >= 0 && !holds) ? 1 : 0;
   }
 }
 
 bool ruledOut(const RigidState& st, const ContactSummary& c, double s_lo, double s_hi, double tensile, double shear) {
-  // |z_c − s| <= |z_c| + max(|s_lo|, |s_hi|) for every plane s.
   const double reach = std::max(std::abs(s_lo), std::abs(s_hi));
-  const double summary[8] = {c.force.x, c.force.y, c.force.z, c.moment.x, c.moment.y, c.moment.z, c.force_sum, c.lever_sum};
+  const double summary[kSummaryStride] = {c.force.x, c.force.y, c.force.z, c.moment.x, c.moment.y, c.moment.z, c.force_sum, c.lever_sum};
   const std::int32_t material = 0;
   BoundInputs in{1, &st.axis.x, &st.axis.y, &st.axis.z, &st.omega.x, &st.omega.y, &st.omega.z, &st.radius, &st.half,
                  &reach, summary, &material, &st.density, &tensile, &shear};

@@ -61,6 +61,7 @@ struct ContactSummary {
 // bound of strongestPlane (with the lever |z_c| + max|s|): the particle need not be looked at.
 bool ruledOut(const RigidState& st, const ContactSummary& contacts, double s_lo, double s_hi, double tensile, double shear);
 
+inline constexpr std::size_t kSummaryStride = 8;  // a ContactSummary as a row of BoundInputs::summary
 // ruledOut for many particles at once, in one vectorised loop (it runs for every breakable
 // particle every step), from columns: one entry per particle unless said otherwise.
 struct BoundInputs {
@@ -68,7 +69,7 @@ struct BoundInputs {
   const double *ax, *ay, *az, *wx, *wy, *wz;  // axis, angular velocity
   const double *radius, *half;                // R, core half-length, m
   const double* reach;    // the planes lie within ±reach of the centre, m
-  const double* summary;  // n × 8: ContactSummary (force, moment about the centre, Σ|F_c|, Σ|F_c||z_c|)
+  const double* summary;  // n × kSummaryStride: ContactSummary (force, moment about the centre, Σ|F_c|, Σ|F_c||z_c|)
   const std::int32_t* material;
   const double *density, *tensile, *shear;  // per material (a tensile strength ≤ 0: unbreakable)
 };
