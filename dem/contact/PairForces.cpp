@@ -443,7 +443,7 @@ void PairOwners::assign(const NeighborList& nl, std::size_t particles, std::size
   };
   owner.assign(particles, -1);
   late.clear();
-  builds = nl.builds();
+  generation = nl.generation();
   for (std::size_t i = 0; i < particles; ++i) {
     if (nl.start_[i] == nl.start_[i + 1]) continue;
     // Incidences are in pair order: the first and the last pair of the particle.
@@ -472,7 +472,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
     sums.assign(6 * n, 0.0);
     static_assert(kSphereBatch == kCapsuleBatch, "one range layout for both kernels");
     const int threads = omp_get_max_threads();
-    if (owners_.builds != nl.builds() || owners_.ranges() != threads || owners_.owner.size() != n)
+    if (owners_.generation != nl.generation() || owners_.ranges() != threads || owners_.owner.size() != n)
       owners_.assign(nl, n, kSphereBatch, threads);  // the same until the list is rebuilt
     touching = runFlags<false>(*this, p, nl, mt, dt, sums.data(), loads, &owners_);
     addLate(nl, owners_, sums.data(), loads);

@@ -20,7 +20,7 @@ struct PairOwners {
   std::vector<std::size_t> start;   // ranges + 1
   std::vector<std::int32_t> owner;  // per particle: its first pair's range (−1: no pairs)
   std::vector<std::uint32_t> late;  // particles with pairs beyond their owner's range
-  long long builds = -1;            // the neighbour list build they were assigned for
+  std::uint64_t generation = 0;     // the neighbour list's pairs they were assigned for (0: none)
   int ranges() const { return static_cast<int>(start.size()) - 1; }
   void assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads);
 };

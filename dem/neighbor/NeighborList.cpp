@@ -4,6 +4,7 @@
 #include "dem/math/Capacity.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "dem/geometry/SegmentDistance.hpp"
@@ -264,6 +265,8 @@ void NeighborList::load(ArchiveReader& a, const Particles& p, const MaterialTabl
 }
 
 void NeighborList::derive(const Particles& p, const MaterialTable* mt) {
+  static std::atomic<std::uint64_t> pair_sets{0};  // unique across lists, so no cache mistakes one for another
+  generation_ = ++pair_sets;
   const std::size_t P = first_.size(), n = p.size();
   first_id_.resize(P);
   second_id_.resize(P);

@@ -22,6 +22,9 @@ class NeighborList {
   int slots() const { return slots_; }
   std::size_t pairs() const { return first_.size(); }
   long long builds() const { return builds_; }
+  // Changes whenever the pairs do (a build, or a restart's load), and differs between lists:
+  // what per-list caches key on.
+  std::uint64_t generation() const { return generation_; }
 
   bool needsRebuild(const Particles& p) const;
   // Builds the list; with a material table also each pair's contact constants (R*, damping).
@@ -74,6 +77,7 @@ class NeighborList {
   double skin_;
   int slots_;
   long long builds_ = 0;
+  std::uint64_t generation_ = 0;
   std::vector<double> ends_;  // N × 6: both segment ends at the last build
   std::vector<long long> first_id_, second_id_;
   struct Handed {
