@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "dem/contact/CapsuleContacts.hpp"
 #include "dem/contact/HertzMindlin.hpp"
@@ -23,13 +24,26 @@ namespace {
 
 constexpr std::size_t kRecordStride = NeighborList::kRecordStride;
 
-// Where a pair's result goes: straight into per-particle sums (one thread, pairs visited in
-// order; with several, the sides whose particle the range owns), or into the pair's slot for
+// Each particle's pair force and torque: the particles' own force and torque columns (stride 1;
+// they are zero when the kernel starts), or the pair-only sums breakage reads (particles × 6,
+// stride 6). Either way a particle's total is formed from zero in pair order.
+struct Totals {
+  double* column[6];  // fx, fy, fz, tx, ty, tz
+  std::size_t stride;
+  void add(std::uint32_t i, double sign, const Vec3& f, const Vec3& t) const {
+    const std::size_t a = stride * i;
+    column[0][a] += sign * f.x, column[1][a] += sign * f.y, column[2][a] += sign * f.z;
+    column[3][a] += t.x, column[4][a] += t.y, column[5][a] += t.z;
+  }
+};
+
+// Where a pair's result goes: straight into the particles' totals (one thread, pairs visited in
+// order; with several, the sides whose particle the range owns), or into the pair's place for
 // addLate() (the other sides).
 template <bool kDirect>
 struct Sink {
   NeighborList& nl;
-  double* sums;  // particles × 6
+  Totals sums;
   double* loads = nullptr;  // particles × 2 (recording only)
   const PairOwners* owners = nullptr;  // several threads
   std::int32_t range = 0;               // the range being computed (several threads)
@@ -46,24 +60,19 @@ struct Sink {
   }
   void put(std::size_t k, std::uint32_t i, std::uint32_t j, const Vec3& F, const Vec3& ti, const Vec3& tj) {
     const bool to_i = owns(i), to_j = owns(j);
-    if (to_i) {
-      double* a = sums + 6 * i;
-      a[0] += F.x; a[1] += F.y; a[2] += F.z; a[3] += ti.x; a[4] += ti.y; a[5] += ti.z;
-    }
-    if (to_j) {
-      double* b = sums + 6 * j;
-      b[0] -= F.x; b[1] -= F.y; b[2] -= F.z; b[3] += tj.x; b[4] += tj.y; b[5] += tj.z;
-    }
+    if (to_i) sums.add(i, 1.0, F, ti);
+    if (to_j) sums.add(j, -1.0, F, tj);
     if constexpr (!kDirect) {
       if (to_i && to_j) return;
-      double* f = &nl.force_[3 * k];
+      const std::size_t s = owners->place[k];
+      double* f = &nl.force_[3 * s];
       f[0] = F.x; f[1] = F.y; f[2] = F.z;
       if (!to_i) {
-        double* a = &nl.torque_first_[3 * k];
+        double* a = &nl.torque_first_[3 * s];
         a[0] = ti.x; a[1] = ti.y; a[2] = ti.z;
       }
       if (!to_j) {
-        double* b = &nl.torque_second_[3 * k];
+        double* b = &nl.torque_second_[3 * s];
         b[0] = tj.x; b[1] = tj.y; b[2] = tj.z;
       }
     }
@@ -115,11 +124,12 @@ struct SphereBatch {
 // hold structs). One function for both sinks, so one thread and several compute identical
 // pair forces.
 template <bool kFriction, bool kDamping>
-__attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList& nl, double dt, SphereBatch& B) {
-  const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data();
+__attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList& nl, const LawView& law, double dt,
+                                         SphereBatch& B) {
+  const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data(), *M = p.mass.data();
   const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data();
   const double *WX = p.wx.data(), *WY = p.wy.data(), *WZ = p.wz.data();
-  const ContactConstants* K = nl.constants_.data();
+  const std::int32_t* MAT = p.material.data();
   const double* XI = nl.xi_.data();
   if (B.count == 0) return;
   pad(B);
@@ -137,7 +147,10 @@ __attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList&
                  vz = (VZ[i] - VZ[j]) - (sx * ny - sy * nx);
     // The spring by index, not through a pointer: that is what lets the compiler gather it.
     double ex = XI[3 * k], ey = XI[3 * k + 1], ez = XI[3 * k + 2], fx, fy, fz;
-    hertzMindlinLanes<kFriction, kDamping>(K[k], nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, fx, fy, fz);
+    const std::size_t c = static_cast<std::size_t>(MAT[i]) * law.materials + static_cast<std::size_t>(MAT[j]);
+    const double mstar = kDamping ? reduced(M[i], M[j]) : 0.0;
+    hertzMindlinLanes<kFriction, kDamping>(law, c, reduced(R[i], R[j]), mstar, nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, fx,
+                                           fy, fz);
     // n × F, and the torques −c_i (n × F), −c_j (n × F)
     const double qx = ny * fz - nz * fy, qy = nz * fx - nx * fz, qz = nx * fy - ny * fx;
     B.f[0][m] = fx, B.f[1][m] = fy, B.f[2][m] = fz;
@@ -148,7 +161,7 @@ __attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList&
 }
 
 template <bool kFriction, bool kDamping, bool kDirect>
-std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums,
+std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, const Totals& sums,
                          const PairOwners* owners) {
   const std::size_t P = nl.pairs(), batches = (P + kSphereBatch - 1) / kSphereBatch;
   std::size_t touching = 0;
@@ -174,7 +187,7 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const MaterialTable&, d
         nl.touching_[k] = 0;
       }
     }
-    sphereLaw<kFriction, kDamping>(p, nl, dt, B);
+    sphereLaw<kFriction, kDamping>(p, nl, law, dt, B);
     for (int m = 0; m < B.count; ++m) {
       if constexpr (kFriction) {
         double* xi = &nl.xi_[3 * B.k[m]];
@@ -230,17 +243,18 @@ __attribute__((noinline)) void capsuleGeometry(const Particles& p, const Neighbo
 }
 
 // The contact law at every slot of the batch, between axis points a (on i) and b (on j) with
-// weight w. `offset`: an overlap the contact was born with (breakage, see Breakage.cpp), not
-// counted as elastic: it relaxes to the overlap as the bodies separate and vanishes with the
-// contact. A slot touches (`active`) while the overlap beyond it is positive. The contact point
-// and the load measures only with kRecord (breakage reads them).
-template <bool kFriction, bool kDamping, bool kRecord>
-__attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList& nl, double dt, CapsuleBatch& B) {
-  const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data();
+// weight w. `offset` (kOffsets, where breakage is on): an overlap the contact was born with (see
+// Breakage.cpp), not counted as elastic: it relaxes to the overlap as the bodies separate and
+// vanishes with the contact. A slot touches (`active`) while the overlap beyond it is positive.
+// The contact point and the load measures only with kRecord (breakage reads them).
+template <bool kFriction, bool kDamping, bool kRecord, bool kOffsets>
+__attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList& nl, const LawView& law, double dt,
+                                          CapsuleBatch& B) {
+  const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data(), *M = p.mass.data();
   const double *AX = p.ax.data(), *AY = p.ay.data(), *AZ = p.az.data();
   const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data();
   const double *WX = p.wx.data(), *WY = p.wy.data(), *WZ = p.wz.data();
-  const ContactConstants* K = nl.constants_.data();
+  const std::int32_t* MAT = p.material.data();
   const double* XI = nl.xi_.data();
   const double* OFF = nl.offset_.data();
   if (B.count == 0) return;
@@ -253,7 +267,7 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
     const double Ri = R[i], Rj = R[j];
     const double ax = B.a[0][m], ay = B.a[1][m], az = B.a[2][m];
     const double dx = ax - B.b[0][m], dy = ay - B.b[1][m], dz = az - B.b[2][m];
-    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz), raw = Ri + Rj - dist, off = OFF[e];
+    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz), raw = Ri + Rj - dist, off = kOffsets ? OFF[e] : 0.0;
     const double offset = off > 0 ? std::max(0.0, std::min(off, raw)) : off;
     const double delta = off > 0 ? raw - offset : raw;
     const bool active = delta > 0;
@@ -268,7 +282,10 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
     const double vy = VY[i] + (WZ[i] * rix - WX[i] * riz) - VY[j] - (WZ[j] * rjx - WX[j] * rjz);
     const double vz = VZ[i] + (WX[i] * riy - WY[i] * rix) - VZ[j] - (WX[j] * rjy - WY[j] * rjx);
     double ex = XI[3 * e], ey = XI[3 * e + 1], ez = XI[3 * e + 2], gx, gy, gz;  // by index: gathered
-    hertzMindlinLanes<kFriction, kDamping>(K[B.k[m]], nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, gx, gy, gz);
+    const std::size_t c = static_cast<std::size_t>(MAT[i]) * law.materials + static_cast<std::size_t>(MAT[j]);
+    const double mstar = kDamping ? reduced(M[i], M[j]) : 0.0;
+    hertzMindlinLanes<kFriction, kDamping>(law, c, reduced(Ri, Rj), mstar, nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, gx, gy,
+                                           gz);
     const double w = B.w[m], fx = gx * w, fy = gy * w, fz = gz * w;
     B.active[m] = active;
     B.offset[m] = raw <= 0 ? 0.0 : offset;
@@ -286,8 +303,8 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
   }
 }
 
-template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
-std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, double dt, double* sums, double* loads,
+template <bool kFriction, bool kDamping, bool kDirect, bool kRecord, bool kOffsets>
+std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, const Totals& sums, double* loads,
                           const PairOwners* owners) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
   if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * kRecordStride);
@@ -308,13 +325,13 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
       const std::size_t k = k0 + q;
       const std::uint32_t i = nl.first_[k], j = nl.second_[k];
       double* xi = &nl.xi_[9 * k];
-      double* off = &nl.offset_[3 * k];
+      double* off = kOffsets ? &nl.offset_[3 * k] : nullptr;
       if (B.delta[q] <= 0) {
         const double reach = p.radius[i] + p.radius[j] + p.half[i] + p.half[j];
         // Beyond the bounding spheres only a pair that touched forgets; closer, every slot does.
         if (nl.touching_[k] || norm2(p.position(i) - p.position(j)) < reach * reach) {
           std::fill_n(xi, 9, 0.0);
-          std::fill_n(off, 3, 0.0);
+          if constexpr (kOffsets) std::fill_n(off, 3, 0.0);
         }
         nl.touching_[k] = 0;
         continue;
@@ -325,7 +342,8 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
       for (int slot = 0; slot < 3; ++slot) {
         if (!(cs.weight[slot] > 0)) {
           std::fill_n(xi + 3 * slot, 3, 0.0);
-          if (cs.delta[slot] <= 0) off[slot] = 0;
+          if constexpr (kOffsets)
+            if (cs.delta[slot] <= 0) off[slot] = 0;
           continue;
         }
         const int m = B.count++;
@@ -344,7 +362,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
         setLane(B.nm, m, n);
       }
     }
-    capsuleLaw<kFriction, kDamping, kRecord>(p, nl, dt, B);
+    capsuleLaw<kFriction, kDamping, kRecord, kOffsets>(p, nl, law, dt, B);
     // Each pair's touching slots in slot order: their sum, springs, offsets and records.
     for (int m = 0; m < B.count;) {
       const std::size_t k = B.k[m];
@@ -357,7 +375,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
         const int slot = B.slot[m];
         double* xi = &nl.xi_[9 * k + 3 * slot];
         xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
-        nl.offset_[3 * k + slot] = B.offset[m];
+        if constexpr (kOffsets) nl.offset_[3 * k + slot] = B.offset[m];
         if (!B.active[m]) {
           if constexpr (kRecord) std::fill_n(rec + 6 * slot, 6, 0.0);
           continue;
@@ -388,12 +406,11 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const MaterialTable&, 
 
 // Several threads: the pairs of the particles near a range boundary that lie beyond their
 // owner's range, added to their sums in pair order (and their load measures when recording).
-void addLate(const NeighborList& nl, const PairOwners& owners, double* sums, double* loads) {
+void addLate(const NeighborList& nl, const PairOwners& owners, const Totals& sums, double* loads) {
   const std::size_t n = owners.late.size();
 #pragma omp parallel for schedule(static)
   for (std::size_t q = 0; q < n; ++q) {
     const std::uint32_t i = owners.late[q];
-    double* s = sums + 6 * i;
     const std::size_t owned_end = owners.start[owners.owner[i] + 1];
     for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
       const std::uint32_t code = nl.incidence_[e], k = code >> 1;
@@ -403,33 +420,36 @@ void addLate(const NeighborList& nl, const PairOwners& owners, double* sums, dou
         loads[2 * i] += m[0];
         loads[2 * i + 1] += (code & 1) ? m[2] : m[1];
       }
-      const double* F = &nl.force_[3 * k];
-      const double* T = (code & 1) ? &nl.torque_second_[3 * k] : &nl.torque_first_[3 * k];
-      const double sg = (code & 1) ? -1.0 : 1.0;
-      for (int d = 0; d < 3; ++d) {
-        s[d] += sg * F[d];
-        s[3 + d] += T[d];
-      }
+      const std::size_t s = owners.place[k];
+      const double* F = &nl.force_[3 * s];
+      const double* T = (code & 1) ? &nl.torque_second_[3 * s] : &nl.torque_first_[3 * s];
+      sums.add(i, (code & 1) ? -1.0 : 1.0, {F[0], F[1], F[2]}, {T[0], T[1], T[2]});
     }
   }
 }
 
+// Recording serves breakage, whose lists keep the birth overlaps: three of the four
+// combinations of the two flags are built.
 template <bool kF, bool kD, bool kDirect>
-std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums,
+std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, const Totals& sums,
                 double* loads, const PairOwners* owners) {
-  if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, mt, dt, sums, owners);
-  return K.record ? capsuleKernel<kF, kD, kDirect, true>(p, nl, mt, dt, sums, loads, owners)
-                  : capsuleKernel<kF, kD, kDirect, false>(p, nl, mt, dt, sums, loads, owners);
+  if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, law, dt, sums, owners);
+  if (K.record) {
+    if (!nl.hasOffsets()) throw std::logic_error("recording contacts needs a neighbour list with overlap offsets (breakage)");
+    return capsuleKernel<kF, kD, kDirect, true, true>(p, nl, law, dt, sums, loads, owners);
+  }
+  return nl.hasOffsets() ? capsuleKernel<kF, kD, kDirect, false, true>(p, nl, law, dt, sums, loads, owners)
+                         : capsuleKernel<kF, kD, kDirect, false, false>(p, nl, law, dt, sums, loads, owners);
 }
 
 template <bool kDirect>
-std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const MaterialTable& mt, double dt, double* sums,
+std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, const Totals& sums,
                      double* loads, const PairOwners* owners) {
   if (K.friction)
-    return K.damping ? run<true, true, kDirect>(K, p, nl, mt, dt, sums, loads, owners)
-                     : run<true, false, kDirect>(K, p, nl, mt, dt, sums, loads, owners);
-  return K.damping ? run<false, true, kDirect>(K, p, nl, mt, dt, sums, loads, owners)
-                   : run<false, false, kDirect>(K, p, nl, mt, dt, sums, loads, owners);
+    return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, loads, owners)
+                     : run<true, false, kDirect>(K, p, nl, law, dt, sums, loads, owners);
+  return K.damping ? run<false, true, kDirect>(K, p, nl, law, dt, sums, loads, owners)
+                   : run<false, false, kDirect>(K, p, nl, law, dt, sums, loads, owners);
 }
 
 }  // namespace
@@ -450,42 +470,59 @@ void PairOwners::assign(const NeighborList& nl, std::size_t particles, std::size
     owner[i] = rangeOf(nl.incidence_[nl.start_[i]] >> 1);
     if (rangeOf(nl.incidence_[nl.start_[i + 1] - 1] >> 1) != owner[i]) late.push_back(static_cast<std::uint32_t>(i));
   }
+  place.assign(P, kNone);
+  stored = 0;
+  for (int t = 0; t < threads; ++t)
+    for (std::size_t k = start[t]; k < start[t + 1]; ++k)
+      if (owner[nl.first_[k]] != t || owner[nl.second_[k]] != t) place[k] = static_cast<std::uint32_t>(stored++);
 }
 
 std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const {
   const std::size_t n = p.size();
-  std::vector<double>& sums = sums_;
   std::size_t touching;
   const bool measure = record && !spheres;
   if (measure) loads_.assign(2 * n, 0.0);
   double* loads = measure ? loads_.data() : nullptr;
-  if (!runParallel(n) || (spheres && n < kParallelMinSpheres)) {
-    sums.assign(6 * n, 0.0);
-    touching = runFlags<true>(*this, p, nl, mt, dt, sums.data(), loads, nullptr);
+  law_.assign(mt);
+  const LawView law(law_);
+  // Breakage reads the pair-only sums: then they are formed apart and added after (to forces
+  // that are zero here, so the totals are the same bits either way).
+  Totals out{{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data()}, 1};
+  if (record) {
+    sums_.assign(6 * n, 0.0);
+    double* s = sums_.data();
+    out = {{s, s + 1, s + 2, s + 3, s + 4, s + 5}, 6};
   } else {
-    const std::size_t P3 = 3 * nl.pairs();  // per-pair results where addLate() needs them
-    if (nl.force_.size() != P3) {
-      nl.force_.resize(P3);
-      nl.torque_first_.resize(P3);
-      nl.torque_second_.resize(P3);
-    }
-    sums.assign(6 * n, 0.0);
+    sums_ = {};
+  }
+  const bool serial = !runParallel(n) || (spheres && n < kParallelMinSpheres);
+  if (measure || !serial) nl.ensureIncidences();  // breakage lists contacts through them; threads add late pairs by them
+  if (serial) {
+    touching = runFlags<true>(*this, p, nl, law, dt, out, loads, nullptr);
+  } else {
     static_assert(kSphereBatch == kCapsuleBatch, "one range layout for both kernels");
     const int threads = omp_get_max_threads();
-    if (owners_.generation != nl.generation() || owners_.ranges() != threads || owners_.owner.size() != n)
+    if (owners_.generation != nl.generation() || owners_.ranges() != threads || owners_.owner.size() != n) {
       owners_.assign(nl, n, kSphereBatch, threads);  // the same until the list is rebuilt
-    touching = runFlags<false>(*this, p, nl, mt, dt, sums.data(), loads, &owners_);
-    addLate(nl, owners_, sums.data(), loads);
+      const std::size_t S3 = 3 * owners_.stored;  // results kept for addLate() (fresh: no spare capacity)
+      nl.force_ = std::vector<double>(S3);
+      nl.torque_first_ = std::vector<double>(S3);
+      nl.torque_second_ = std::vector<double>(S3);
+    }
+    touching = runFlags<false>(*this, p, nl, law, dt, out, loads, &owners_);
+    addLate(nl, owners_, out, loads);
   }
+  if (record) {
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    const double* s = &sums[6 * i];
-    p.fx[i] += s[0];
-    p.fy[i] += s[1];
-    p.fz[i] += s[2];
-    p.tx[i] += s[3];
-    p.ty[i] += s[4];
-    p.tz[i] += s[5];
+    for (std::size_t i = 0; i < n; ++i) {
+      const double* s = &sums_[6 * i];
+      p.fx[i] += s[0];
+      p.fy[i] += s[1];
+      p.fz[i] += s[2];
+      p.tx[i] += s[3];
+      p.ty[i] += s[4];
+      p.tz[i] += s[5];
+    }
   }
   return touching;
 }

@@ -5,7 +5,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "dem/contact/HertzMindlin.hpp"
 #include "dem/contact/Materials.hpp"
+#include "dem/math/Capacity.hpp"
 #include "dem/neighbor/NeighborList.hpp"
 
 namespace needle::dem {
@@ -15,12 +17,18 @@ namespace needle::dem {
 // that range come first in pair order, so they are added to its total as they are computed;
 // those in later ranges (the particles near a range boundary) are stored per pair and added
 // after, in pair order. Every particle's sum is thus formed in pair order whatever the number of
-// threads: the order of one thread, which adds every pair as it goes.
+// threads: the order of one thread, which adds every pair as it goes. Only the pairs with a side
+// their range does not own keep their results, in NeighborList::force_ and the torques at their
+// `place` (how many they are depends on how far apart in index the particles of a pair are:
+// about half the pairs of a bed poured in random order, few where the order follows space).
 struct PairOwners {
-  std::vector<std::size_t> start;   // ranges + 1
-  std::vector<std::int32_t> owner;  // per particle: its first pair's range (−1: no pairs)
-  std::vector<std::uint32_t> late;  // particles with pairs beyond their owner's range
-  std::uint64_t generation = 0;     // the neighbour list's pairs they were assigned for (0: none)
+  std::vector<std::size_t> start;    // ranges + 1
+  std::vector<std::int32_t> owner;   // per particle: its first pair's range (−1: no pairs)
+  std::vector<std::uint32_t> late;   // particles with pairs beyond their owner's range
+  std::vector<std::uint32_t> place;  // per pair: where it keeps its results (kNone: both sides owned)
+  std::size_t stored = 0;            // pairs that keep their results
+  std::uint64_t generation = 0;      // the neighbour list's pairs they were assigned for (0: none)
+  static constexpr std::uint32_t kNone = 0xffffffffu;
   int ranges() const { return static_cast<int>(start.size()) - 1; }
   void assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads);
 };
@@ -33,23 +41,29 @@ struct PairKernel {
   // internal loads of breakage, and per particle the measures its first stress bound needs
   // (contactLoads); off (and so free) unless breakage is on.
   bool record = false;
-  // Computes the pair forces and adds each particle's sum to p.f and p.t; returns the number
-  // of touching pairs. With one thread the sums are formed as the pairs are visited; with more,
+  // Computes the pair forces and adds each particle's sum to p.f and p.t, which must be zero
+  // (the sums are formed from zero in pair order); returns the number of touching pairs. With one thread the sums are formed as the pairs are visited; with more,
   // as well, except the pairs of particles near a thread's range boundary, which are stored and
   // added afterwards (PairOwners): the same order either way, so the results are bit-identical
   // for any number of threads.
   std::size_t apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const;
 
-  // From the last apply(): each particle's pair force and torque about its centre (particles × 6).
+  // From the last apply() with `record`: each particle's pair force and torque about its centre
+  // (particles × 6; empty without `record`).
   const std::vector<double>& pairSums() const { return sums_; }
   // With `record`, from the last apply (capsule kernel): per particle Σ|F_c| and Σ|F_c| |z_c|
   // over its pair contacts, z_c the contact's axial coordinate from its centre (particles × 2).
   const std::vector<double>& contactLoads() const { return loads_; }
+  // Bytes its scratch holds: the sums and measures of recording, and the owners of several threads.
+  std::size_t bytes() const {
+    return capacityBytes(sums_, loads_, owners_.start, owners_.owner, owners_.late, owners_.place);
+  }
 
  private:
-  mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque
+  mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque (recording only)
   mutable std::vector<double> loads_;  // particles × 2 (recording only)
   mutable PairOwners owners_;           // several threads: who adds which pair
+  mutable LawColumns law_;              // the material pairs' constants, refreshed each apply (a few entries)
 };
 
 // The blend between the single closest-point contact and the two end contacts of nearly

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <stdexcept>
 
 #include "dem/geometry/SegmentDistance.hpp"
 #include "dem/sim/Parallel.hpp"
@@ -88,12 +89,12 @@ bool NeighborList::needsRebuild(const Particles& p) const {
   return false;
 }
 
-void NeighborList::build(const Particles& p, const MaterialTable* mt) {
+void NeighborList::build(const Particles& p) {
   const std::size_t n = p.size();
   ++builds_;
   // The old list, to hand its histories over.
   const std::vector<std::uint32_t> old_first = std::move(first_), old_second = std::move(second_);
-  const std::vector<long long> old_first_id = std::move(first_id_), old_second_id = std::move(second_id_);
+  const std::vector<long long> old_ids = std::move(ids_);
   const std::vector<double> old_xi = std::move(xi_);
   const std::vector<std::uint8_t> old_touching = std::move(touching_);
   const std::vector<double> old_offset = std::move(offset_);
@@ -161,17 +162,17 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
   }
   std::size_t P = 0;
   for (const auto& S : part_second) P += S.size();
-  first_.clear();
-  second_.clear();
+  first_ = {};  // fresh, so that they hold no more than this build's pairs
+  second_ = {};
   first_.reserve(P);
   second_.reserve(P);
   for (int t = 0; t < threads; ++t) {
     first_.insert(first_.end(), part_first[t].begin(), part_first[t].end());
     second_.insert(second_.end(), part_second[t].begin(), part_second[t].end());
   }
-  derive(p, mt);
+  derive(p);
   xi_.assign(P * slots_ * 3, 0.0);
-  offset_.assign(P * slots_, 0.0);
+  if (offsets_) offset_.assign(P * slots_, 0.0);
   touching_.assign(P, 0);
   // Histories: both lists are sorted by (first, second) index, so one merge finds each pair's
   // old entry. Particles keep their index between builds (breakage gives the parent's index to
@@ -180,18 +181,18 @@ void NeighborList::build(const Particles& p, const MaterialTable* mt) {
   std::size_t o = 0;
   const std::size_t O = old_first.size();
   for (std::size_t k = 0; k < P; ++k) {
-    const auto ho = handover_.empty() ? handover_.end() : handover_.find(key(first_id_[k], second_id_[k]));
+    const auto ho = handover_.empty() ? handover_.end() : handover_.find(key(ids_[first_[k]], ids_[second_[k]]));
     if (ho != handover_.end()) {
       std::copy(ho->second.xi.begin(), ho->second.xi.end(), &xi_[k * slots_ * 3]);
-      std::copy(ho->second.offset.begin(), ho->second.offset.end(), &offset_[k * slots_]);
+      if (offsets_) std::copy(ho->second.offset.begin(), ho->second.offset.end(), &offset_[k * slots_]);
       touching_[k] = ho->second.touching;
       continue;
     }
     while (o < O && (old_first[o] < first_[k] || (old_first[o] == first_[k] && old_second[o] < second_[k]))) ++o;
     if (o == O || old_first[o] != first_[k] || old_second[o] != second_[k]) continue;
-    if (old_first_id[o] != first_id_[k] || old_second_id[o] != second_id_[k]) continue;
+    if (old_ids[first_[k]] != ids_[first_[k]] || old_ids[second_[k]] != ids_[second_[k]]) continue;
     std::copy_n(&old_xi[o * slots_ * 3], slots_ * 3, &xi_[k * slots_ * 3]);
-    std::copy_n(&old_offset[o * slots_], slots_, &offset_[k * slots_]);
+    if (offsets_) std::copy_n(&old_offset[o * slots_], slots_, &offset_[k * slots_]);
     touching_[k] = old_touching[o];
   }
   handover_.clear();
@@ -217,17 +218,10 @@ std::vector<std::pair<long long, long long>> NeighborList::bruteForcePairs(const
   return out;
 }
 
-std::unordered_map<std::uint64_t, std::uint32_t> NeighborList::indexById() const {
-  std::unordered_map<std::uint64_t, std::uint32_t> m;
-  m.reserve(first_id_.size() * 2);
-  for (std::uint32_t k = 0; k < first_id_.size(); ++k) m.emplace(key(first_id_[k], second_id_[k]), k);
-  return m;
-}
-
 void NeighborList::handOver(long long a, long long b, const double* xi, const double* offsets, std::uint8_t touching) {
   Handed& h = handover_[key(a, b)];
   h.xi.assign(xi, xi + 3 * slots_);
-  h.offset.assign(offsets, offsets + slots_);
+  if (offsets) h.offset.assign(offsets, offsets + slots_);
   h.touching = touching;
 }
 
@@ -241,7 +235,7 @@ void NeighborList::save(ArchiveWriter& a) const {
   a.put(ends_);
 }
 
-void NeighborList::load(ArchiveReader& a, const Particles& p, const MaterialTable& mt) {
+void NeighborList::load(ArchiveReader& a, const Particles& p) {
   // Rebuild the derived arrays from the saved pairs, then put back the state.
   long long builds = 0;
   std::vector<std::uint32_t> f, s;
@@ -256,42 +250,39 @@ void NeighborList::load(ArchiveReader& a, const Particles& p, const MaterialTabl
   a.get(ends);
   first_ = std::move(f);
   second_ = std::move(s);
-  derive(p, &mt);
+  derive(p);
   xi_ = std::move(xi);
   touching_ = std::move(touching);
-  offset_ = std::move(offset);
+  if (offsets_ && offset.size() != first_.size() * slots_)
+    throw std::runtime_error("checkpoint: the neighbour list has no overlap offsets, which this scene's breakage needs");
+  offset_ = offsets_ ? std::move(offset) : std::vector<double>{};
   ends_ = std::move(ends);
   builds_ = builds;
 }
 
-void NeighborList::derive(const Particles& p, const MaterialTable* mt) {
+void NeighborList::derive(const Particles& p) {
   static std::atomic<std::uint64_t> pair_sets{0};  // unique across lists, so no cache mistakes one for another
   generation_ = ++pair_sets;
-  const std::size_t P = first_.size(), n = p.size();
-  first_id_.resize(P);
-  second_id_.resize(P);
-  constants_.resize(P);
-  for (std::size_t k = 0; k < P; ++k) {
-    const std::uint32_t i = first_[k], j = second_[k];
-    first_id_[k] = p.id[i];
-    second_id_[k] = p.id[j];
-    if (mt)
-      constants_[k] = contactConstants(mt->pair(p.material[i], p.material[j]), p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]),
-                                       p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]));
-  }
+  ids_ = p.id;
   // force_ and the torques are sized by the pair kernel, and only when it runs on several
-  // threads (one thread sums straight into the particles).
-  first_start_.assign(n + 1, 0);
-  for (std::size_t k = 0; k < P; ++k) ++first_start_[first_[k] + 1];
-  for (std::size_t i = 0; i < n; ++i) first_start_[i + 1] += first_start_[i];
-  // Incidence lists, each particle's pairs in list order (a fixed summation order).
+  // threads (one thread sums straight into the particles); the incidences when asked for.
+  start_ = {};
+  incidence_ = {};
+  incidence_generation_ = 0;
+}
+
+void NeighborList::ensureIncidences() {
+  if (incidence_generation_ == generation_) return;
+  incidence_generation_ = generation_;
+  const std::size_t P = first_.size(), n = ids_.size();
+  // Each particle's pairs in list order (a fixed summation order).
   start_.assign(n + 1, 0);
   for (std::size_t k = 0; k < P; ++k) {
     ++start_[first_[k] + 1];
     ++start_[second_[k] + 1];
   }
   for (std::size_t i = 0; i < n; ++i) start_[i + 1] += start_[i];
-  incidence_.resize(2 * P);
+  incidence_ = std::vector<std::uint32_t>(2 * P);  // fresh: a resize would keep the largest list's capacity
   std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
   for (std::uint32_t k = 0; k < P; ++k) {
     incidence_[fill[first_[k]]++] = 2 * k;
@@ -300,8 +291,8 @@ void NeighborList::derive(const Particles& p, const MaterialTable* mt) {
 }
 
 std::size_t NeighborList::bytes() const {
-  return capacityBytes(first_, second_, xi_, force_, torque_first_, torque_second_, touching_, offset_, constants_, contacts_,
-                       start_, incidence_, first_start_, ends_, first_id_, second_id_);
+  return capacityBytes(first_, second_, xi_, force_, torque_first_, torque_second_, touching_, offset_, contacts_, start_,
+                       incidence_, ends_, ids_);
 }
 
 }  // namespace needle::dem

@@ -3,23 +3,26 @@
 // segment end (translation and rotation) has moved more than half the skin since the last
 // build: a point of a segment moves by an affine mix of its ends' displacements, so no pair
 // outside the list can have come into contact. Tangential histories live per pair and slot
-// and are handed over at a rebuild by particle id.
+// and are handed over at a rebuild by particle id. A pair holds only its two indices, its
+// springs and which slots touch (plus the birth overlaps where breakage is on): the contact
+// constants come from the two bodies and the material pair when the forces are computed.
 #pragma once
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
 
-#include "dem/contact/HertzMindlin.hpp"
 #include "dem/particles/Particles.hpp"
 
 namespace needle::dem {
 
 class NeighborList {
  public:
-  NeighborList(double skin, int slots) : skin_(skin), slots_(slots) {}
+  // offsets: keep each slot's birth overlap (breakage only: without it they are all zero).
+  NeighborList(double skin, int slots, bool offsets = false) : skin_(skin), slots_(slots), offsets_(offsets) {}
 
   double skin() const { return skin_; }
   int slots() const { return slots_; }
+  bool hasOffsets() const { return offsets_; }
   std::size_t pairs() const { return first_.size(); }
   long long builds() const { return builds_; }
   // Changes whenever the pairs do (a build, or a restart's load), and differs between lists:
@@ -27,18 +30,16 @@ class NeighborList {
   std::uint64_t generation() const { return generation_; }
 
   bool needsRebuild(const Particles& p) const;
-  // Builds the list; with a material table also each pair's contact constants (R*, damping).
-  void build(const Particles& p, const MaterialTable* mt = nullptr);
+  void build(const Particles& p);
   // Brute force over all pairs (the test oracle for build()).
   std::vector<std::pair<long long, long long>> bruteForcePairs(const Particles& p) const;
 
   // Pair k: indices, and per slot the tangential spring xi (3 doubles).
   std::vector<std::uint32_t> first_, second_;
   std::vector<double> xi_;           // pairs × slots × 3
-  std::vector<double> force_, torque_first_, torque_second_;  // pairs × 3: this step's result, several threads (PairOwners)
+  std::vector<double> force_, torque_first_, torque_second_;  // PairOwners::stored × 3: this step's results, several threads
   std::vector<std::uint8_t> touching_;                         // pairs: bit s set while slot s touches
-  std::vector<double> offset_;                                 // pairs × slots: overlap a contact was born with
-  std::vector<ContactConstants> constants_;                    // pairs
+  std::vector<double> offset_;                                 // pairs × slots: overlap a contact was born with (hasOffsets)
   // While recording (breakage), per pair: 3 slots × (point, force on first), valid where
   // touching_ has the slot's bit, then Σ|f|, Σ|f||z_first|, Σ|f||z_second| over its touching
   // slots (z: the contact's axial coordinate from each particle's centre).
@@ -48,38 +49,39 @@ class NeighborList {
   // its point and the force on the first particle.
   bool recorded() const { return contacts_.size() == kRecordStride * pairs(); }
   const double* record(std::size_t k, int slot) const { return &contacts_[kRecordStride * k + 6 * slot]; }
-  // For particle k, the pairs it belongs to: incidence_[start_[k] .. start_[k+1]) = 2·pair + (second ? 1 : 0).
+  // For particle k, the pairs it belongs to: incidence_[start_[k] .. start_[k+1]) = 2·pair + (second ? 1 : 0),
+  // in pair order. Made on demand (ensureIncidences: several threads, or the contact records of
+  // breakage), so a serial run without breakage holds none.
   std::vector<std::uint32_t> start_, incidence_;
-  // Pairs are sorted by their first particle: those of particle k are [first_start_[k], first_start_[k+1]).
-  std::vector<std::uint32_t> first_start_;
+  void ensureIncidences();
 
   // Bytes the list holds: pairs with their contact histories, per-particle ranges, build state.
   std::size_t bytes() const;
 
   // A pair key made of the two particle ids (smaller first).
   static std::uint64_t key(long long a, long long b);
-  // History lookup after external changes (breakage): the slot springs of pair (a, b), or nullptr.
-  std::unordered_map<std::uint64_t, std::uint32_t> indexById() const;
   // History to give to the pair (a, b) at the next build (breakage hands a parent's contact
   // histories to the daughter that holds each contact point): springs (slots × 3 values),
-  // overlap offsets (slots) and which slots touch.
+  // overlap offsets (slots; nullptr without offsets) and which slots touch.
   void handOver(long long a, long long b, const double* xi, const double* offsets, std::uint8_t touching);
   // The whole list state, so that a restarted run continues bit for bit.
   void save(ArchiveWriter& a) const;
-  void load(ArchiveReader& a, const Particles& p, const MaterialTable& mt);
+  void load(ArchiveReader& a, const Particles& p);
 
  private:
   bool withinSkin(const Particles& p, std::size_t i, std::size_t j) const;
   void keepWithinSkin(const Particles& p, std::size_t i, std::vector<std::uint32_t>& cand,
                       std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out) const;
-  // From the pairs: their ids, contact constants, per-particle ranges and incidences.
-  void derive(const Particles& p, const MaterialTable* mt);
+  // From the pairs: the particle ids they were formed between, per-particle ranges and incidences.
+  void derive(const Particles& p);
   double skin_;
   int slots_;
+  bool offsets_;
   long long builds_ = 0;
   std::uint64_t generation_ = 0;
+  std::uint64_t incidence_generation_ = 0;  // the pairs start_ and incidence_ were made for (0: none)
   std::vector<double> ends_;  // N × 6: both segment ends at the last build
-  std::vector<long long> first_id_, second_id_;
+  std::vector<long long> ids_;  // N: each particle's id when the pairs were formed (a rebuild matches histories by them)
   struct Handed {
     std::vector<double> xi, offset;
     std::uint8_t touching;

@@ -168,7 +168,7 @@ void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, State& s
     sim.setTime(t, step);
     sim.setWork(w);
     sim.particles().load(a);
-    sim.neighbors().load(a, sim.particles(), sim.materials());
+    sim.neighbors().load(a, sim.particles());
     for (auto& wall : sim.walls()) {
       std::vector<double> v;
       a.get(v);
@@ -436,10 +436,13 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
   std::size_t wall_bytes = 0;
   for (const auto& wl : sim.walls()) wall_bytes += wl->bytes();
   const std::size_t n_end = std::max<std::size_t>(sim.particles().size(), 1);
-  const double per_particle = static_cast<double>(sim.particles().bytes() + sim.neighbors().bytes() + wall_bytes) / n_end;
+  const std::size_t kernel_bytes = sim.kernel().bytes();
+  const double per_particle =
+      static_cast<double>(sim.particles().bytes() + sim.neighbors().bytes() + kernel_bytes + wall_bytes) / n_end;
   auto mem = w.group("memory");
   mem.attribute("particles_bytes", static_cast<long long>(sim.particles().bytes()));
   mem.attribute("neighbor_list_bytes", static_cast<long long>(sim.neighbors().bytes()));
+  mem.attribute("pair_kernel_bytes", static_cast<long long>(kernel_bytes));
   mem.attribute("walls_bytes", static_cast<long long>(wall_bytes));
   mem.attribute("pairs", static_cast<long long>(sim.neighbors().pairs()));
   mem.attribute("bytes_per_particle", per_particle);
@@ -460,9 +463,10 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
                "{:.3g} s ({:.0f} %), body forces {:.3g} s, breakage {:.3g} s, output {:.3g} s",
                T.pair, 100 * T.pair / tt, T.neighbor, 100 * T.neighbor / tt, sim.neighbors().builds(), T.walls,
                100 * T.walls / tt, T.integrate, 100 * T.integrate / tt, T.body, T.breakage, T.output);
-  spdlog::info("memory: {:.0f} bytes per particle (particles {:.0f}, neighbour list {:.0f} with {:.2f} pairs per particle, walls {:.0f})",
+  spdlog::info("memory: {:.0f} bytes per particle (particles {:.0f}, neighbour list {:.0f} with {:.2f} pairs per particle, "
+               "pair kernel {:.0f}, walls {:.0f})",
                per_particle, sim.particles().bytes() / double(n_end), sim.neighbors().bytes() / double(n_end),
-               sim.neighbors().pairs() / double(n_end), wall_bytes / double(n_end));
+               sim.neighbors().pairs() / double(n_end), kernel_bytes / double(n_end), wall_bytes / double(n_end));
   summary.steps = sim.step();
   summary.time = sim.time();
   summary.dem_h5 = out / "dem.h5";

@@ -50,7 +50,8 @@ Simulation::Simulation(const Scene& scene) : scene_(scene), nl_(1.0, 1) {
   // capsules, whose spinning ends would otherwise force a rebuild every few steps (an agitated
   // needle bed ran 1.5x faster with 0.5 d than with 0.1 d: bench/results/dem-skin.md).
   const double skin = scene_.skin > 0 ? scene_.skin : (spheres ? 0.1 : 0.5) * dmin;
-  nl_ = NeighborList(skin, spheres ? 1 : 3);
+  // Birth overlaps exist only where breakage makes daughters (and spheres never break).
+  nl_ = NeighborList(skin, spheres ? 1 : 3, !spheres && scene_.has("breakage"));
   kernel_.spheres = spheres;
   kernel_.friction = scene_.has("friction");
   kernel_.damping = scene_.has("contact_damping");
@@ -98,7 +99,7 @@ void Simulation::particlesChanged() {
 }
 
 void Simulation::buildNeighbors() {
-  nl_.build(p_, &scene_.materials);
+  nl_.build(p_);
   for (auto& w : walls_) w->neighborsRebuilt(p_, nl_.skin());
 }
 
@@ -107,14 +108,17 @@ void Simulation::computeForces() {
   if (nl_.needsRebuild(p_)) buildNeighbors();
   timings_.neighbor += since(t0);
   const std::size_t n = p_.size();
+  // Pair forces first, into zeroed totals, then the body forces: with gravity alone the totals
+  // are those of body force first (the addition commutes), and the pair kernel needs no sums of
+  // its own.
   t0 = Clock::now();
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t i = 0; i < n; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
-  for (const auto& b : body_) b->apply(p_);
-  timings_.body += since(t0);
-  t0 = Clock::now();
   pair_contacts_ = kernel_.apply(p_, nl_, scene_.materials, dt_);
   timings_.pair += since(t0);
+  t0 = Clock::now();
+  for (const auto& b : body_) b->apply(p_);
+  timings_.body += since(t0);
   t0 = Clock::now();
   wall_contacts_ = 0;
   wall_record_.clear();

@@ -51,7 +51,7 @@ TEST_CASE("the neighbour list holds exactly the pairs within the skin", "[dem][n
     Simulation sim(makeScene(boxScene(600, aspect, 1)));
     for (int s = 0; s < 300; ++s) sim.advance();
     NeighborList& nl = sim.neighbors();
-    nl.build(sim.particles(), &sim.materials());
+    nl.build(sim.particles());
     std::vector<std::pair<long long, long long>> listed;
     for (std::size_t k = 0; k < nl.pairs(); ++k) {
       const long long a = sim.particles().id[nl.first_[k]], b = sim.particles().id[nl.second_[k]];
