@@ -38,7 +38,9 @@ struct LawColumns {
     }
   }
 };
-// The columns as plain pointers, for the lanes of a vectorised loop.
+// The columns as plain pointers, for the lanes of a vectorised loop (copy it into a local before
+// the loop: then the loop's stores cannot change the pointers, and GCC needs no alias check,
+// which failed at run time and left the law scalar).
 struct LawView {
   const double *kn, *kt, *mu, *twoY, *damp;
   std::size_t materials;
@@ -46,7 +48,7 @@ struct LawView {
       : kn(c.kn.data()), kt(c.kt.data()), mu(c.mu.data()), twoY(c.twoY.data()), damp(c.damp.data()), materials(c.materials) {}
 };
 
-// R* = R_i R_j / (R_i + R_j) and m* = m_i m_j / (m_i + m_j), as the paper defines them.
+// R* = R_i R_j / (R_i + R_j), m* = m_i m_j / (m_i + m_j), as the paper defines them.
 [[gnu::always_inline]] inline double reduced(double a, double b) { return a * b / (a + b); }
 
 // The law for material pair c with the pair's R* and m* (m* is read only with damping). Written

@@ -24,26 +24,21 @@ namespace {
 
 constexpr std::size_t kRecordStride = NeighborList::kRecordStride;
 
-// Each particle's pair force and torque: the particles' own force and torque columns (stride 1;
-// they are zero when the kernel starts), or the pair-only sums breakage reads (particles × 6,
-// stride 6). Either way a particle's total is formed from zero in pair order.
-struct Totals {
-  double* column[6];  // fx, fy, fz, tx, ty, tz
-  std::size_t stride;
-  void add(std::uint32_t i, double sign, const Vec3& f, const Vec3& t) const {
-    const std::size_t a = stride * i;
-    column[0][a] += sign * f.x, column[1][a] += sign * f.y, column[2][a] += sign * f.z;
-    column[3][a] += t.x, column[4][a] += t.y, column[5][a] += t.z;
-  }
-};
+// Each particle's pair force and torque, formed from zero in pair order: particles × 6, one
+// cache line per particle (adding into the particles' six force and torque columns instead made
+// the sphere pair phase 1.4-1.7x slower: six lines per particle).
+inline void addTo(double* sums, std::uint32_t i, double sign, const Vec3& f, const Vec3& t) {
+  double* a = sums + 6 * static_cast<std::size_t>(i);
+  a[0] += sign * f.x, a[1] += sign * f.y, a[2] += sign * f.z, a[3] += t.x, a[4] += t.y, a[5] += t.z;
+}
 
-// Where a pair's result goes: straight into the particles' totals (one thread, pairs visited in
+// Where a pair's result goes: straight into per-particle sums (one thread, pairs visited in
 // order; with several, the sides whose particle the range owns), or into the pair's place for
 // addLate() (the other sides).
 template <bool kDirect>
 struct Sink {
   NeighborList& nl;
-  Totals sums;
+  double* sums;
   double* loads = nullptr;  // particles × 2 (recording only)
   const PairOwners* owners = nullptr;  // several threads
   std::int32_t range = 0;               // the range being computed (several threads)
@@ -60,8 +55,8 @@ struct Sink {
   }
   void put(std::size_t k, std::uint32_t i, std::uint32_t j, const Vec3& F, const Vec3& ti, const Vec3& tj) {
     const bool to_i = owns(i), to_j = owns(j);
-    if (to_i) sums.add(i, 1.0, F, ti);
-    if (to_j) sums.add(j, -1.0, F, tj);
+    if (to_i) addTo(sums, i, 1.0, F, ti);
+    if (to_j) addTo(sums, j, -1.0, F, tj);
     if constexpr (!kDirect) {
       if (to_i && to_j) return;
       const std::size_t s = owners->place[k];
@@ -124,8 +119,9 @@ struct SphereBatch {
 // hold structs). One function for both sinks, so one thread and several compute identical
 // pair forces.
 template <bool kFriction, bool kDamping>
-__attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList& nl, const LawView& law, double dt,
+__attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList& nl, const LawView& law_columns, double dt,
                                          SphereBatch& B) {
+  const LawView law = law_columns;  // a local copy (see LawView)
   const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data(), *M = p.mass.data();
   const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data();
   const double *WX = p.wx.data(), *WY = p.wy.data(), *WZ = p.wz.data();
@@ -161,7 +157,7 @@ __attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList&
 }
 
 template <bool kFriction, bool kDamping, bool kDirect>
-std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, const Totals& sums,
+std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                          const PairOwners* owners) {
   const std::size_t P = nl.pairs(), batches = (P + kSphereBatch - 1) / kSphereBatch;
   std::size_t touching = 0;
@@ -248,8 +244,9 @@ __attribute__((noinline)) void capsuleGeometry(const Particles& p, const Neighbo
 // vanishes with the contact. A slot touches (`active`) while the overlap beyond it is positive.
 // The contact point and the load measures only with kRecord (breakage reads them).
 template <bool kFriction, bool kDamping, bool kRecord, bool kOffsets>
-__attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList& nl, const LawView& law, double dt,
+__attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList& nl, const LawView& law_columns, double dt,
                                           CapsuleBatch& B) {
+  const LawView law = law_columns;  // as in sphereLaw
   const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data(), *M = p.mass.data();
   const double *AX = p.ax.data(), *AY = p.ay.data(), *AZ = p.az.data();
   const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data();
@@ -304,7 +301,7 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
 }
 
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord, bool kOffsets>
-std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, const Totals& sums, double* loads,
+std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums, double* loads,
                           const PairOwners* owners) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
   if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * kRecordStride);
@@ -406,7 +403,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
 
 // Several threads: the pairs of the particles near a range boundary that lie beyond their
 // owner's range, added to their sums in pair order (and their load measures when recording).
-void addLate(const NeighborList& nl, const PairOwners& owners, const Totals& sums, double* loads) {
+void addLate(const NeighborList& nl, const PairOwners& owners, double* sums, double* loads) {
   const std::size_t n = owners.late.size();
 #pragma omp parallel for schedule(static)
   for (std::size_t q = 0; q < n; ++q) {
@@ -423,7 +420,7 @@ void addLate(const NeighborList& nl, const PairOwners& owners, const Totals& sum
       const std::size_t s = owners.place[k];
       const double* F = &nl.force_[3 * s];
       const double* T = (code & 1) ? &nl.torque_second_[3 * s] : &nl.torque_first_[3 * s];
-      sums.add(i, (code & 1) ? -1.0 : 1.0, {F[0], F[1], F[2]}, {T[0], T[1], T[2]});
+      addTo(sums, i, (code & 1) ? -1.0 : 1.0, {F[0], F[1], F[2]}, {T[0], T[1], T[2]});
     }
   }
 }
@@ -431,7 +428,7 @@ void addLate(const NeighborList& nl, const PairOwners& owners, const Totals& sum
 // Recording serves breakage, whose lists keep the birth overlaps: three of the four
 // combinations of the two flags are built.
 template <bool kF, bool kD, bool kDirect>
-std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, const Totals& sums,
+std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                 double* loads, const PairOwners* owners) {
   if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, law, dt, sums, owners);
   if (K.record) {
@@ -443,7 +440,7 @@ std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawVi
 }
 
 template <bool kDirect>
-std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, const Totals& sums,
+std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                      double* loads, const PairOwners* owners) {
   if (K.friction)
     return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, loads, owners)
@@ -485,16 +482,8 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
   double* loads = measure ? loads_.data() : nullptr;
   law_.assign(mt);
   const LawView law(law_);
-  // Breakage reads the pair-only sums: then they are formed apart and added after (to forces
-  // that are zero here, so the totals are the same bits either way).
-  Totals out{{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data()}, 1};
-  if (record) {
-    sums_.assign(6 * n, 0.0);
-    double* s = sums_.data();
-    out = {{s, s + 1, s + 2, s + 3, s + 4, s + 5}, 6};
-  } else {
-    sums_ = {};
-  }
+  sums_.assign(6 * n, 0.0);
+  double* out = sums_.data();
   const bool serial = !runParallel(n) || (spheres && n < kParallelMinSpheres);
   if (measure || !serial) nl.ensureIncidences();  // breakage lists contacts through them; threads add late pairs by them
   if (serial) {
@@ -512,17 +501,15 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
     touching = runFlags<false>(*this, p, nl, law, dt, out, loads, &owners_);
     addLate(nl, owners_, out, loads);
   }
-  if (record) {
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
-    for (std::size_t i = 0; i < n; ++i) {
-      const double* s = &sums_[6 * i];
-      p.fx[i] += s[0];
-      p.fy[i] += s[1];
-      p.fz[i] += s[2];
-      p.tx[i] += s[3];
-      p.ty[i] += s[4];
-      p.tz[i] += s[5];
-    }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* s = &sums_[6 * i];
+    p.fx[i] += s[0];
+    p.fy[i] += s[1];
+    p.fz[i] += s[2];
+    p.tx[i] += s[3];
+    p.ty[i] += s[4];
+    p.tz[i] += s[5];
   }
   return touching;
 }

@@ -41,26 +41,25 @@ struct PairKernel {
   // internal loads of breakage, and per particle the measures its first stress bound needs
   // (contactLoads); off (and so free) unless breakage is on.
   bool record = false;
-  // Computes the pair forces and adds each particle's sum to p.f and p.t, which must be zero
-  // (the sums are formed from zero in pair order); returns the number of touching pairs. With one thread the sums are formed as the pairs are visited; with more,
+  // Computes the pair forces and adds each particle's sum to p.f and p.t; returns the number
+  // of touching pairs. With one thread the sums are formed as the pairs are visited; with more,
   // as well, except the pairs of particles near a thread's range boundary, which are stored and
   // added afterwards (PairOwners): the same order either way, so the results are bit-identical
   // for any number of threads.
   std::size_t apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const;
 
-  // From the last apply() with `record`: each particle's pair force and torque about its centre
-  // (particles × 6; empty without `record`).
+  // From the last apply(): each particle's pair force and torque about its centre (particles × 6).
   const std::vector<double>& pairSums() const { return sums_; }
   // With `record`, from the last apply (capsule kernel): per particle Σ|F_c| and Σ|F_c| |z_c|
   // over its pair contacts, z_c the contact's axial coordinate from its centre (particles × 2).
   const std::vector<double>& contactLoads() const { return loads_; }
-  // Bytes its scratch holds: the sums and measures of recording, and the owners of several threads.
+  // Bytes its scratch holds: the pair sums, the measures of recording, the owners of several threads.
   std::size_t bytes() const {
     return capacityBytes(sums_, loads_, owners_.start, owners_.owner, owners_.late, owners_.place);
   }
 
  private:
-  mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque (recording only)
+  mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque
   mutable std::vector<double> loads_;  // particles × 2 (recording only)
   mutable PairOwners owners_;           // several threads: who adds which pair
   mutable LawColumns law_;              // the material pairs' constants, refreshed each apply (a few entries)

@@ -108,17 +108,14 @@ void Simulation::computeForces() {
   if (nl_.needsRebuild(p_)) buildNeighbors();
   timings_.neighbor += since(t0);
   const std::size_t n = p_.size();
-  // Pair forces first, into zeroed totals, then the body forces: with gravity alone the totals
-  // are those of body force first (the addition commutes), and the pair kernel needs no sums of
-  // its own.
   t0 = Clock::now();
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t i = 0; i < n; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
-  pair_contacts_ = kernel_.apply(p_, nl_, scene_.materials, dt_);
-  timings_.pair += since(t0);
-  t0 = Clock::now();
   for (const auto& b : body_) b->apply(p_);
   timings_.body += since(t0);
+  t0 = Clock::now();
+  pair_contacts_ = kernel_.apply(p_, nl_, scene_.materials, dt_);
+  timings_.pair += since(t0);
   t0 = Clock::now();
   wall_contacts_ = 0;
   wall_record_.clear();
