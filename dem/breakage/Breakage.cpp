@@ -291,7 +291,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
         Moved& m = moved[NeighborList::key(na, nc)];
         m.a = na;
         m.b = nc;
-        std::copy_n(&nl.xi_[9 * k + 3 * slot], 3, &m.xi[3 * slot]);
+        if (const double* spring = nl.spring(k, slot)) std::copy_n(spring, 3, &m.xi[3 * slot]);
         m.offset[slot] = nl.offset_[3 * k + slot];
         m.touching |= static_cast<std::uint8_t>(nl.touching_[k] & (1 << slot));
       }
@@ -348,8 +348,6 @@ void BreakageEffect::split(Simulation& sim, const Break& b, long long id1, long 
     p.length[i] = L1;
     p.half[i] = 0.5 * (L1 - 2 * R);
     p.mass[i] = m1.mass;
-    p.inertia_axial[i] = m1.axial;
-    p.inertia_transverse[i] = m1.transverse;
     p.inv_transverse[i] = 1.0 / m1.transverse;
     p.inv_axial[i] = p.half[i] == 0 ? p.inv_transverse[i] : 1.0 / m1.axial;
     p.id[i] = id1;

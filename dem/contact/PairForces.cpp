@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "dem/contact/CapsuleContacts.hpp"
 #include "dem/contact/HertzMindlin.hpp"
@@ -206,19 +207,20 @@ constexpr int kCapsuleBatch = 64;
 constexpr int kCapsuleSlots = 3 * kCapsuleBatch + kLanes;
 struct CapsuleBatch {
   double s[kCapsuleBatch], t[kCapsuleBatch], delta[kCapsuleBatch];  // per pair: closest points, overlap
-  // Per contact slot of the batch: pair, particles, slot; axis points a (on i) and b (on j);
-  // weight; normal for axes that meet (used where `meet`).
+  // Per contact slot of the batch: pair, particles, slot, where its spring is in xi_; axis points
+  // a (on i) and b (on j); weight; normal for axes that meet (used where `meet`).
   int count = 0;
   // All 64 bits wide: the narrowest type sets the vector length (a byte array would need 64 lanes).
-  std::uint64_t k[kCapsuleSlots], i[kCapsuleSlots], j[kCapsuleSlots], slot[kCapsuleSlots], meet[kCapsuleSlots],
-      active[kCapsuleSlots];
+  std::uint64_t k[kCapsuleSlots], i[kCapsuleSlots], j[kCapsuleSlots], slot[kCapsuleSlots], spring[kCapsuleSlots],
+      meet[kCapsuleSlots], active[kCapsuleSlots];
   double a[3][kCapsuleSlots], b[3][kCapsuleSlots], w[kCapsuleSlots], nm[3][kCapsuleSlots];
   // Results: force on i, torques r_i × f and r_j × f, contact point, new spring and birth
   // overlap, and |f|, |f||z_i|, |f||z_j| (recording).
   double f[3][kCapsuleSlots], ti[3][kCapsuleSlots], tj[3][kCapsuleSlots], xc[3][kCapsuleSlots];
   double xi[3][kCapsuleSlots], offset[kCapsuleSlots], loads[3][kCapsuleSlots];
   void copyEntry(int from, int to) {
-    k[to] = k[from], i[to] = i[from], j[to] = j[from], slot[to] = slot[from], meet[to] = meet[from], w[to] = w[from];
+    k[to] = k[from], i[to] = i[from], j[to] = j[from], slot[to] = slot[from], spring[to] = spring[from], meet[to] = meet[from],
+    w[to] = w[from];
     for (int c = 0; c < 3; ++c) a[c][to] = a[c][from], b[c][to] = b[c][from], nm[c][to] = nm[c][from];
   }
 };
@@ -260,7 +262,7 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
   // On scalar components, as sphereLaw (OpenMP simd lanes cannot hold structs).
 #pragma omp simd
   for (int m = 0; m < lanes; ++m) {
-    const std::size_t i = B.i[m], j = B.j[m], e = 3 * static_cast<std::size_t>(B.k[m]) + B.slot[m];
+    const std::size_t i = B.i[m], j = B.j[m], e = 3 * static_cast<std::size_t>(B.k[m]) + B.slot[m], s = B.spring[m];
     const double Ri = R[i], Rj = R[j];
     const double ax = B.a[0][m], ay = B.a[1][m], az = B.a[2][m];
     const double dx = ax - B.b[0][m], dy = ay - B.b[1][m], dz = az - B.b[2][m];
@@ -278,7 +280,7 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
     const double vx = VX[i] + (WY[i] * riz - WZ[i] * riy) - VX[j] - (WY[j] * rjz - WZ[j] * rjy);
     const double vy = VY[i] + (WZ[i] * rix - WX[i] * riz) - VY[j] - (WZ[j] * rjx - WX[j] * rjz);
     const double vz = VZ[i] + (WX[i] * riy - WY[i] * rix) - VZ[j] - (WX[j] * rjy - WY[j] * rjx);
-    double ex = XI[3 * e], ey = XI[3 * e + 1], ez = XI[3 * e + 2], gx, gy, gz;  // by index: gathered
+    double ex = XI[s], ey = XI[s + 1], ez = XI[s + 2], gx, gy, gz;  // by index: gathered
     const std::size_t c = static_cast<std::size_t>(MAT[i]) * law.materials + static_cast<std::size_t>(MAT[j]);
     const double mstar = kDamping ? reduced(M[i], M[j]) : 0.0;
     hertzMindlinLanes<kFriction, kDamping>(law, c, reduced(Ri, Rj), mstar, nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, gx, gy,
@@ -306,9 +308,9 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
   if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * kRecordStride);
   const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
-  std::size_t touching = 0;
+  std::size_t touching = 0, unheld = 0;
   const int ranges = owners ? owners->ranges() : 1;
-#pragma omp parallel for schedule(static, 1) reduction(+ : touching) if (!kDirect)
+#pragma omp parallel for schedule(static, 1) reduction(+ : touching, unheld) if (!kDirect)
   for (int t = 0; t < ranges; ++t) {
   Sink<kDirect> sink{nl, sums, loads, owners, t};
   const auto [b0, b1] = batchesOf(owners, t, batches, kCapsuleBatch);
@@ -321,13 +323,16 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
     for (int q = 0; q < count; ++q) {
       const std::size_t k = k0 + q;
       const std::uint32_t i = nl.first_[k], j = nl.second_[k];
-      double* xi = &nl.xi_[9 * k];
+      double* xi = &nl.xi_[3 * k];  // slot 0
+      const std::size_t ends_at = nl.springAt(k, 1);
+      double* ends = ends_at == static_cast<std::size_t>(-1) ? nullptr : &nl.xi_[ends_at];  // slots 1 and 2, if held
       double* off = kOffsets ? &nl.offset_[3 * k] : nullptr;
       if (B.delta[q] <= 0) {
         const double reach = p.radius[i] + p.radius[j] + p.half[i] + p.half[j];
         // Beyond the bounding spheres only a pair that touched forgets; closer, every slot does.
         if (nl.touching_[k] || norm2(p.position(i) - p.position(j)) < reach * reach) {
-          std::fill_n(xi, 9, 0.0);
+          std::fill_n(xi, 3, 0.0);
+          if (ends) std::fill_n(ends, 6, 0.0);
           if constexpr (kOffsets) std::fill_n(off, 3, 0.0);
         }
         nl.touching_[k] = 0;
@@ -337,14 +342,20 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
       const SegmentPair sc{B.s[q], B.t[q], ci + B.s[q] * ai, cj + B.t[q] * aj};
       const ContactSlots cs = capsuleSlots(ci, ai, p.half[i], p.radius[i], cj, aj, p.half[j], p.radius[j], sc, B.delta[q]);
       for (int slot = 0; slot < 3; ++slot) {
+        double* spring = slot == 0 ? xi : ends ? ends + 3 * (slot - 1) : nullptr;
         if (!(cs.weight[slot] > 0)) {
-          std::fill_n(xi + 3 * slot, 3, 0.0);
+          if (spring) std::fill_n(spring, 3, 0.0);
           if constexpr (kOffsets)
             if (cs.delta[slot] <= 0) off[slot] = 0;
           continue;
         }
+        if (!spring) {  // cannot happen while the list's bound on turning holds (NeighborList::turnBounds)
+          ++unheld;
+          continue;
+        }
         const int m = B.count++;
         B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = static_cast<std::uint64_t>(slot);
+        B.spring[m] = static_cast<std::uint64_t>(spring - nl.xi_.data());
         setLane(B.a, m, cs.a[slot]);
         setLane(B.b, m, cs.b[slot]);
         B.w[m] = cs.weight[slot];
@@ -370,7 +381,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
       int active = 0;
       for (; m < B.count && B.k[m] == k; ++m) {
         const int slot = B.slot[m];
-        double* xi = &nl.xi_[9 * k + 3 * slot];
+        double* xi = &nl.xi_[B.spring[m]];
         xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
         if constexpr (kOffsets) nl.offset_[3 * k + slot] = B.offset[m];
         if (!B.active[m]) {
@@ -398,6 +409,9 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
     }
   }
   }
+  if (unheld)
+    throw std::logic_error(std::to_string(unheld) + " end contacts of nearly parallel rods had no spring in the neighbour list "
+                           "(its bound on how far a rod turns between builds failed)");
   return touching;
 }
 

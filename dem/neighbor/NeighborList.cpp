@@ -68,6 +68,16 @@ void NeighborList::keepWithinSkin(const Particles& p, std::size_t i, std::vector
   out.resize(at);
 }
 
+std::vector<double> NeighborList::turnBounds(const Particles& p) const {
+  // The ends of a rod each move at most skin/2 before a rebuild, so its unit axis moves by a
+  // chord of at most skin/(2h): it turns by at most 2 asin(skin/(4h)). A sphere never turns
+  // parallel (it has no end contacts): infinity.
+  std::vector<double> t(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    t[i] = p.half[i] == 0 ? INFINITY : 2 * std::asin(std::min(1.0, skin_ / (4 * p.half[i])));
+  return t;
+}
+
 bool NeighborList::needsRebuild(const Particles& p) const {
   if (ends_.size() != 6 * p.size()) return true;
   const double limit2 = 0.25 * skin_ * skin_;
@@ -96,6 +106,8 @@ void NeighborList::build(const Particles& p) {
   const std::vector<std::uint32_t> old_first = std::move(first_), old_second = std::move(second_);
   const std::vector<long long> old_ids = std::move(ids_);
   const std::vector<double> old_xi = std::move(xi_);
+  const std::vector<std::uint32_t> old_end_slots = std::move(end_slots_);
+  const std::size_t old_P = old_first.size();
   const std::vector<std::uint8_t> old_touching = std::move(touching_);
   const std::vector<double> old_offset = std::move(offset_);
 
@@ -171,9 +183,38 @@ void NeighborList::build(const Particles& p) {
     second_.insert(second_.end(), part_second[t].begin(), part_second[t].end());
   }
   derive(p);
-  xi_.assign(P * slots_ * 3, 0.0);
+  // End springs for the rod pairs that can come within 6° of parallel (where end contacts
+  // begin, parallelBlend) before the next build: axes closer than 6° plus what both can turn
+  // (turnBounds), and 0.5° more for rounding. Most pairs are cleared by one comparison against
+  // the largest turn.
+  std::size_t ends = 0;
+  if (slots_ == 3) {
+    constexpr double kDeg = 3.14159265358979323846 / 180, kStart = 6.5 * kDeg;
+    const std::vector<double> turn = turnBounds(p);
+    double most = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::isfinite(turn[i])) most = std::max(most, turn[i]);
+    const double cos_any = kStart + 2 * most < 90 * kDeg ? std::cos(kStart + 2 * most) : 0.0;
+    end_slots_.assign(P, kNoEnds);
+    for (std::size_t k = 0; k < P; ++k) {
+      const std::uint32_t i = first_[k], j = second_[k];
+      const double c = std::abs(p.ax[i] * p.ax[j] + p.ay[i] * p.ay[j] + p.az[i] * p.az[j]);  // cos of the angle between axes
+      if (!(c > cos_any) || !std::isfinite(turn[i]) || !std::isfinite(turn[j])) continue;
+      const double limit = kStart + turn[i] + turn[j];
+      if (limit >= 90 * kDeg || c > std::cos(limit)) end_slots_[k] = static_cast<std::uint32_t>(ends++);
+    }
+  }
+  xi_.assign(3 * P + 6 * ends, 0.0);
   if (offsets_) offset_.assign(P * slots_, 0.0);
   touching_.assign(P, 0);
+  // Puts the springs from(slot) (nullptr: none) into the slots pair k holds.
+  auto take = [&](std::size_t k, auto&& from) {
+    for (int slot = 0; slot < slots_; ++slot) {
+      const std::size_t at = springAt(k, slot);
+      const double* src = from(slot);
+      if (at != static_cast<std::size_t>(-1) && src) std::copy_n(src, 3, &xi_[at]);
+    }
+  };
   // Histories: both lists are sorted by (first, second) index, so one merge finds each pair's
   // old entry. Particles keep their index between builds (breakage gives the parent's index to
   // one daughter, with a new id, and appends the other), so a match also needs the same ids;
@@ -183,7 +224,7 @@ void NeighborList::build(const Particles& p) {
   for (std::size_t k = 0; k < P; ++k) {
     const auto ho = handover_.empty() ? handover_.end() : handover_.find(key(ids_[first_[k]], ids_[second_[k]]));
     if (ho != handover_.end()) {
-      std::copy(ho->second.xi.begin(), ho->second.xi.end(), &xi_[k * slots_ * 3]);
+      take(k, [&](int slot) { return &ho->second.xi[3 * slot]; });
       if (offsets_) std::copy(ho->second.offset.begin(), ho->second.offset.end(), &offset_[k * slots_]);
       touching_[k] = ho->second.touching;
       continue;
@@ -191,7 +232,11 @@ void NeighborList::build(const Particles& p) {
     while (o < O && (old_first[o] < first_[k] || (old_first[o] == first_[k] && old_second[o] < second_[k]))) ++o;
     if (o == O || old_first[o] != first_[k] || old_second[o] != second_[k]) continue;
     if (old_ids[first_[k]] != ids_[first_[k]] || old_ids[second_[k]] != ids_[second_[k]]) continue;
-    std::copy_n(&old_xi[o * slots_ * 3], slots_ * 3, &xi_[k * slots_ * 3]);
+    take(k, [&](int slot) -> const double* {
+      if (slot == 0) return &old_xi[3 * o];
+      const std::uint32_t e = old_end_slots[o];
+      return e == kNoEnds ? nullptr : &old_xi[3 * old_P + 6 * e + 3 * (slot - 1)];
+    });
     if (offsets_) std::copy_n(&old_offset[o * slots_], slots_, &offset_[k * slots_]);
     touching_[k] = old_touching[o];
   }
@@ -230,6 +275,7 @@ void NeighborList::save(ArchiveWriter& a) const {
   a.put(first_);
   a.put(second_);
   a.put(xi_);
+  a.put(end_slots_);
   a.put(touching_);
   a.put(offset_);
   a.put(ends_);
@@ -238,13 +284,14 @@ void NeighborList::save(ArchiveWriter& a) const {
 void NeighborList::load(ArchiveReader& a, const Particles& p) {
   // Rebuild the derived arrays from the saved pairs, then put back the state.
   long long builds = 0;
-  std::vector<std::uint32_t> f, s;
+  std::vector<std::uint32_t> f, s, end_slots;
   std::vector<double> xi, ends, offset;
   std::vector<std::uint8_t> touching;
   a.get(builds);
   a.get(f);
   a.get(s);
   a.get(xi);
+  a.get(end_slots);
   a.get(touching);
   a.get(offset);
   a.get(ends);
@@ -252,6 +299,7 @@ void NeighborList::load(ArchiveReader& a, const Particles& p) {
   second_ = std::move(s);
   derive(p);
   xi_ = std::move(xi);
+  end_slots_ = std::move(end_slots);
   touching_ = std::move(touching);
   if (offsets_ && offset.size() != first_.size() * slots_)
     throw std::runtime_error("checkpoint: the neighbour list has no overlap offsets, which this scene's breakage needs");
@@ -291,7 +339,7 @@ void NeighborList::ensureIncidences() {
 }
 
 std::size_t NeighborList::bytes() const {
-  return capacityBytes(first_, second_, xi_, force_, torque_first_, torque_second_, touching_, offset_, contacts_, start_,
+  return capacityBytes(first_, second_, xi_, end_slots_, force_, torque_first_, torque_second_, touching_, offset_, contacts_, start_,
                        incidence_, ends_, ids_);
 }
 

@@ -34,9 +34,25 @@ class NeighborList {
   // Brute force over all pairs (the test oracle for build()).
   std::vector<std::pair<long long, long long>> bruteForcePairs(const Particles& p) const;
 
-  // Pair k: indices, and per slot the tangential spring xi (3 doubles).
+  // Pair k: indices, and per slot the tangential spring (3 doubles). Slot 0 (the closest-point
+  // contact) of pair k is xi_[3k ..]. Slots 1 and 2 (the end contacts of nearly parallel rods)
+  // exist only for the pairs that can come within 6° of parallel before the next build
+  // (see build): end_slots_[k] = e, and they are xi_[3P + 6e ..] and xi_[3P + 6e + 3 ..].
+  // Most rod pairs cross at larger angles, so they hold one spring, not three.
   std::vector<std::uint32_t> first_, second_;
-  std::vector<double> xi_;           // pairs × slots × 3
+  std::vector<double> xi_;
+  std::vector<std::uint32_t> end_slots_;  // pairs (rod lists only): kNoEnds, or the pair's place among the end springs
+  static constexpr std::uint32_t kNoEnds = 0xffffffffu;
+  // Where the spring of pair k's slot lives in xi_ (npos: a slot the pair does not hold).
+  std::size_t springAt(std::size_t k, int slot) const {
+    if (slot == 0) return 3 * k;
+    const std::uint32_t e = end_slots_.empty() ? kNoEnds : end_slots_[k];
+    return e == kNoEnds ? static_cast<std::size_t>(-1) : 3 * pairs() + 6 * static_cast<std::size_t>(e) + 3 * (slot - 1);
+  }
+  const double* spring(std::size_t k, int slot) const {
+    const std::size_t at = springAt(k, slot);
+    return at == static_cast<std::size_t>(-1) ? nullptr : &xi_[at];
+  }
   std::vector<double> force_, torque_first_, torque_second_;  // PairOwners::stored × 3: this step's results, several threads
   std::vector<std::uint8_t> touching_;                         // pairs: bit s set while slot s touches
   std::vector<double> offset_;                                 // pairs × slots: overlap a contact was born with (hasOffsets)
@@ -61,7 +77,8 @@ class NeighborList {
   // A pair key made of the two particle ids (smaller first).
   static std::uint64_t key(long long a, long long b);
   // History to give to the pair (a, b) at the next build (breakage hands a parent's contact
-  // histories to the daughter that holds each contact point): springs (slots × 3 values),
+  // histories to the daughter that holds each contact point): springs (slots × 3 values, in
+  // slot order),
   // overlap offsets (slots; nullptr without offsets) and which slots touch.
   void handOver(long long a, long long b, const double* xi, const double* offsets, std::uint8_t touching);
   // The whole list state, so that a restarted run continues bit for bit.
@@ -70,6 +87,9 @@ class NeighborList {
 
  private:
   bool withinSkin(const Particles& p, std::size_t i, std::size_t j) const;
+  // Per particle: how far (rad) its axis can turn before the next build, while no segment end
+  // moves by more than half the skin (infinity for a sphere, which has no end contacts).
+  std::vector<double> turnBounds(const Particles& p) const;
   void keepWithinSkin(const Particles& p, std::size_t i, std::vector<std::uint32_t>& cand,
                       std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out) const;
   // From the pairs: the particle ids they were formed between, per-particle ranges and incidences.

@@ -16,10 +16,14 @@ CapsuleMass capsuleMass(double R, double L, double rho) {
   return m;
 }
 
+std::array<std::vector<double>*, 31> Particles::doubleColumns() {
+  return {&x, &y, &z, &qw, &qx, &qy, &qz, &ax, &ay, &az, &vx, &vy, &vz, &Lx, &Ly, &Lz, &wx, &wy, &wz, &fx, &fy, &fz,
+          &tx, &ty, &tz, &radius, &length, &half, &mass, &inv_axial, &inv_transverse};
+}
+
 std::size_t Particles::add(long long pid, int mat, double R, double L, double rho, const Vec3& c, const Quat& q) {
   const CapsuleMass m = capsuleMass(R, L, rho);
-  for (auto* v : {&x, &y, &z, &qw, &qx, &qy, &qz, &ax, &ay, &az, &vx, &vy, &vz, &Lx, &Ly, &Lz, &wx, &wy, &wz, &fx, &fy, &fz,
-                  &tx, &ty, &tz, &radius, &length, &half, &mass, &inertia_axial, &inertia_transverse, &inv_axial, &inv_transverse})
+  for (auto* v : doubleColumns())
     v->push_back(0.0);
   id.push_back(pid);
   material.push_back(mat);
@@ -33,8 +37,6 @@ std::size_t Particles::add(long long pid, int mat, double R, double L, double rh
   length[i] = L;
   half[i] = 0.5 * (L - 2 * R);
   mass[i] = m.mass;
-  inertia_axial[i] = m.axial;
-  inertia_transverse[i] = m.transverse;
   // A sphere's two moments are equal in exact arithmetic; make them so in floating point.
   inv_transverse[i] = 1.0 / m.transverse;
   inv_axial[i] = half[i] == 0 ? inv_transverse[i] : 1.0 / m.axial;
@@ -43,8 +45,7 @@ std::size_t Particles::add(long long pid, int mat, double R, double L, double rh
 }
 
 void Particles::removeLast() {
-  for (auto* v : {&x, &y, &z, &qw, &qx, &qy, &qz, &ax, &ay, &az, &vx, &vy, &vz, &Lx, &Ly, &Lz, &wx, &wy, &wz, &fx, &fy, &fz,
-                  &tx, &ty, &tz, &radius, &length, &half, &mass, &inertia_axial, &inertia_transverse, &inv_axial, &inv_transverse})
+  for (auto* v : doubleColumns())
     v->pop_back();
   id.pop_back();
   material.pop_back();
@@ -82,9 +83,7 @@ double Particles::kineticEnergy(std::size_t i) const {
 }
 
 void Particles::save(ArchiveWriter& a) const {
-  for (const auto* v : {&x, &y, &z, &qw, &qx, &qy, &qz, &ax, &ay, &az, &vx, &vy, &vz, &Lx, &Ly, &Lz, &wx, &wy, &wz, &fx, &fy, &fz,
-                        &tx, &ty, &tz, &radius, &length, &half, &mass, &inertia_axial, &inertia_transverse, &inv_axial,
-                        &inv_transverse})
+  for (const auto* v : const_cast<Particles*>(this)->doubleColumns())
     a.put(*v);
   a.put(id);
   a.put(material);
@@ -93,8 +92,7 @@ void Particles::save(ArchiveWriter& a) const {
 }
 
 void Particles::load(ArchiveReader& a) {
-  for (auto* v : {&x, &y, &z, &qw, &qx, &qy, &qz, &ax, &ay, &az, &vx, &vy, &vz, &Lx, &Ly, &Lz, &wx, &wy, &wz, &fx, &fy, &fz,
-                  &tx, &ty, &tz, &radius, &length, &half, &mass, &inertia_axial, &inertia_transverse, &inv_axial, &inv_transverse})
+  for (auto* v : doubleColumns())
     a.get(*v);
   a.get(id);
   a.get(material);

@@ -2,6 +2,7 @@
 // swept by a sphere of radius R; L is the tip-to-tip length and a sphere is L = 2R. Mass and
 // inertia from the exact capsule geometry (CapsuleMass).
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -29,8 +30,8 @@ struct Particles {
   std::vector<double> fx, fy, fz;       // force, N
   std::vector<double> tx, ty, tz;       // torque about the centre, N m
   std::vector<double> radius, length, half;  // R, L, h = (L − 2R)/2, m
-  std::vector<double> mass, inertia_axial, inertia_transverse;
-  std::vector<double> inv_axial, inv_transverse;  // 1/I, for ω = I⁻¹ L every step
+  std::vector<double> mass;
+  std::vector<double> inv_axial, inv_transverse;  // 1/I about the axis and across it, for ω = I⁻¹ L every step
   std::vector<long long> id;
   std::vector<std::int32_t> material;
   std::vector<long long> parent_id;     // 0: an original particle
@@ -39,8 +40,7 @@ struct Particles {
   std::size_t size() const { return x.size(); }
   std::size_t bytes() const {
     return capacityBytes(x, y, z, qw, qx, qy, qz, ax, ay, az, vx, vy, vz, Lx, Ly, Lz, wx, wy, wz, fx, fy, fz, tx, ty, tz, radius,
-                         length, half, mass, inertia_axial, inertia_transverse, inv_axial, inv_transverse, id, material,
-                         parent_id, generation);
+                         length, half, mass, inv_axial, inv_transverse, id, material, parent_id, generation);
   }
   // Appends a particle at rest; returns its index.
   std::size_t add(long long id, int material, double radius, double length, double density, const Vec3& centre,
@@ -75,6 +75,9 @@ struct Particles {
   bool allSpheres() const;
   void save(ArchiveWriter& a) const;
   void load(ArchiveReader& a);
+
+ private:
+  std::array<std::vector<double>*, 31> doubleColumns();  // every per-particle column of doubles
 };
 
 }  // namespace needle::dem

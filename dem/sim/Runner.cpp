@@ -107,7 +107,7 @@ void writeSnapshot(const std::filesystem::path& file, const Simulation& sim) {
   w.commit();
 }
 
-constexpr const char* kMagic = "needlebreak-dem-checkpoint-2";  // -2: breakage counts ordered bounds
+constexpr const char* kMagic = "needlebreak-dem-checkpoint-3";  // -3: no stored moments of inertia (their inverses only)
 
 void saveCheckpoint(const std::filesystem::path& file, Simulation& sim, const State& st, const Recorder& rec,
                     const std::string& scene_sha) {

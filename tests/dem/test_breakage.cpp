@@ -381,7 +381,7 @@ TEST_CASE("touching rods that break in the same step hand their contact to the r
   REQUIRE(sim.pairContacts() == 1);
   const NeighborList& nl = sim.neighbors();
   double spring = 0;
-  for (std::size_t k = 0; k < nl.pairs(); ++k) spring = std::max(spring, norm(Vec3{nl.xi_[9 * k], nl.xi_[9 * k + 1], nl.xi_[9 * k + 2]}));
+  for (std::size_t k = 0; k < nl.pairs(); ++k) spring = std::max(spring, norm(Vec3{nl.spring(k, 0)[0], nl.spring(k, 0)[1], nl.spring(k, 0)[2]}));
   REQUIRE(spring > 0);
   const long long id0 = sim.particles().id[0], id1 = sim.particles().id[1];
   breakage(sim).applyBreaks(sim, {{0, 0.0, 0, 0, 1}, {1, -1e-3, 0, 0, 1}});  // rod 0 at its centre, rod 1 off-centre
@@ -398,7 +398,7 @@ TEST_CASE("touching rods that break in the same step hand their contact to the r
   double handed = 0;
   for (std::size_t k = 0; k < nl.pairs(); ++k)
     if ((nl.first_[k] == a && nl.second_[k] == b2) || (nl.first_[k] == b2 && nl.second_[k] == a))
-      handed = norm(Vec3{nl.xi_[9 * k], nl.xi_[9 * k + 1], nl.xi_[9 * k + 2]});
+      handed = norm(Vec3{nl.spring(k, 0)[0], nl.spring(k, 0)[1], nl.spring(k, 0)[2]});
   CHECK(handed == Approx(spring).epsilon(1e-12));
 }
 

@@ -391,3 +391,45 @@ TEST_CASE("wall histories cost memory only for the particles touching the wall",
   CHECK(g.at(9973 * 3).xi[1] == 4.0);
   CHECK_FALSE(g.has(1));  // all zero: not restored as an entry
 }
+
+TEST_CASE("a rod pair holds what its contacts need: end springs only where the rods may turn parallel", "[dem][neighbor][memory]") {
+  // Rods thrown at random at 1 m/s through each other: end contacts (slots 1 and 2) must find a
+  // spring wherever they arise (the kernel throws otherwise), while most pairs hold only the
+  // closest-point spring. Without breakage there are no birth overlaps, and one thread holds
+  // no incidence lists or per-pair results.
+  omp_set_num_threads(1);
+  Simulation sim(makeScene(boxScene(1500, 10.0, 1, 0.3)));
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Particles& q = sim.particles();
+  for (std::size_t i = 0; i < q.size(); ++i) q.vx[i] = g(rng), q.vy[i] = g(rng), q.vz[i] = g(rng);
+  std::size_t end_contacts = 0, held = 0, pairs = 0;
+  for (int s = 0; s < 600; ++s) {
+    REQUIRE_NOTHROW(sim.advance());
+    const NeighborList& nl = sim.neighbors();
+    for (std::size_t k = 0; k < nl.pairs(); ++k) {
+      end_contacts += (nl.touching_[k] & 6) != 0;
+      held += nl.end_slots_[k] != NeighborList::kNoEnds;
+    }
+    pairs += nl.pairs();
+  }
+  omp_set_num_threads(2);
+  const NeighborList& nl = sim.neighbors();
+  INFO("pair-steps with end contacts " << end_contacts << ", with end springs " << held << " of " << pairs);
+  CHECK(end_contacts > 100);
+  CHECK(held < pairs / 3);
+  CHECK(nl.offset_.empty());
+  CHECK(nl.incidence_.empty());
+  CHECK(nl.force_.empty());
+  // What the list holds, exactly: per pair two indices, one spring, its end-spring place and its
+  // touching flags; per held pair two more springs; per particle both segment ends and its id.
+  std::size_t ends = 0;
+  for (std::uint32_t e : nl.end_slots_) ends += e != NeighborList::kNoEnds;
+  const std::size_t P = nl.pairs(), n = q.size();
+  CHECK(nl.bytes() == P * (2 * 4 + 3 * 8 + 4 + 1) + ends * 6 * 8 + n * (6 * 8 + 8));
+  // With breakage named the list keeps a birth overlap per slot.
+  nlohmann::json j = boxScene(200, 10.0, 1, 0.3);
+  j["effects"].push_back("breakage");
+  Simulation breakable(makeScene(j));
+  CHECK(breakable.neighbors().offset_.size() == 3 * breakable.neighbors().pairs());
+}
