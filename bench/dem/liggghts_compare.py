@@ -167,7 +167,7 @@ def main():
         serial = [(n, lig, ours) for n, p, lig, ours, _, _ in rows if p == 1]
         if serial:
             f.write("\n## Memory (serial runs)\n\n| N | LIGGGHTS peak RSS | needle-dem peak RSS | needle-dem held per particle "
-                    "(particles + neighbour list + wall histories, /memory) | pairs in the list per particle |\n|---|---|---|---|---|\n")
+                    "(particles + neighbour list + pair kernel + wall histories, /memory) | pairs in the list per particle |\n|---|---|---|---|---|\n")
             for n, lig, ours in serial:
                 f.write(f"| {n} | {lig['rss'] / 2**20:.1f} MiB | {ours['rss'] / 2**20:.1f} MiB | {ours['held_per_particle']:.0f} B | "
                         f"{ours['pairs_per_particle']:.2f} |\n")

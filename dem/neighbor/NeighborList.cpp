@@ -220,7 +220,7 @@ void NeighborList::build(const Particles& p) {
   // one daughter, with a new id, and appends the other), so a match also needs the same ids;
   // a daughter's pairs get their histories from the hand-over instead.
   std::size_t o = 0;
-  const std::size_t O = old_first.size();
+  const std::size_t O = old_P;
   for (std::size_t k = 0; k < P; ++k) {
     const auto ho = handover_.empty() ? handover_.end() : handover_.find(key(ids_[first_[k]], ids_[second_[k]]));
     if (ho != handover_.end()) {
@@ -313,7 +313,7 @@ void NeighborList::derive(const Particles& p) {
   generation_ = ++pair_sets;
   ids_ = p.id;
   // force_ and the torques are sized by the pair kernel, and only when it runs on several
-  // threads (one thread sums straight into the particles); the incidences when asked for.
+  // threads (one thread adds every pair as it goes); the incidences when asked for.
   start_ = {};
   incidence_ = {};
   incidence_generation_ = 0;
