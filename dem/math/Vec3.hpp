@@ -33,8 +33,8 @@ inline Quat operator*(const Quat& a, const Quat& b) {
           a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
 inline Quat normalized(const Quat& q) {
-  const double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-  return {q.w / n, q.x / n, q.y / n, q.z / n};
+  const double inv = 1.0 / std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
 }
 // The body +z axis in the lab frame: R(q) e_z.
 inline Vec3 axisOf(const Quat& q) {
@@ -45,12 +45,25 @@ inline Vec3 rotate(const Quat& q, const Vec3& v) {
   const Vec3 t = 2.0 * cross(u, v);
   return v + q.w * t + cross(u, t);
 }
-// Rotation by the angle |θ| about θ/|θ| (exact exponential map), applied on the left.
+// Rotation by the angle |θ| about θ/|θ| (exact exponential map), applied on the left:
+// q' = (cos(|θ|/2), sin(|θ|/2) θ/|θ|) q. A time step turns a particle by far less than 0.02 rad,
+// where the Taylor series of cos x and sin x / x in x = |θ|/2, to x⁶, are exact to double
+// precision (the next terms are below x⁸/40320 < 3e-21) and need neither a root nor libm's
+// sin and cos, which were most of a rod's integration step. The product of two unit quaternions,
+// unit to round-off: Particles::setOrientation normalises what it stores.
 inline Quat rotateBy(const Quat& q, const Vec3& theta) {
-  const double a = norm(theta);
-  if (a < 1e-300) return q;
-  const double s = std::sin(0.5 * a) / a;
-  return normalized(Quat{std::cos(0.5 * a), s * theta.x, s * theta.y, s * theta.z} * q);
+  const double x2 = 0.25 * dot(theta, theta);
+  if (x2 == 0) return q;
+  double c, s;  // cos x, and sin(x)/|θ| = (sin x / x) / 2
+  if (x2 < 1e-4) {
+    c = 1 - x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720)));
+    s = 0.5 * (1 - x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040))));
+  } else {
+    const double a = norm(theta);
+    c = std::cos(0.5 * a);
+    s = std::sin(0.5 * a) / a;
+  }
+  return Quat{c, s * theta.x, s * theta.y, s * theta.z} * q;
 }
 // The quaternion that turns e_z into the unit vector a (shortest arc).
 inline Quat fromAxis(const Vec3& a) {

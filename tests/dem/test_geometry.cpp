@@ -1,6 +1,8 @@
 // Geometry: closest points of segments in every configuration, capsule mass and inertia in
-// their limits, closest points on triangles, STL in both formats.
+// their limits, closest points on triangles, STL in both formats, the rotation of a step.
 #include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
 
 #include <filesystem>
 #include <fstream>
@@ -207,4 +209,25 @@ TEST_CASE("walls block capsules that would overlap them: plane, cylinder, closed
   const MeshWall sheet("sheet", 0, {cube(a)[0], cube(a)[1]}, {0, 0, 0}, {0, 0, 1});
   CHECK_FALSE(sheet.blocks({0.02, 0, 0}, {0, 1, 0}, 1e-3, 1e-3));
   CHECK(sheet.blocks({-a + 5e-4, 0, 0}, {0, 1, 0}, 1e-3, 1e-3));
+}
+
+TEST_CASE("a step's rotation is Eigen's angle-axis rotation, on both sides of the small-angle series", "[dem][geometry]") {
+  // rotateBy uses Taylor series of cos and sin below |θ| = 0.02 rad and libm above; Eigen's
+  // AngleAxis is the independent reference. Angles from 1e-9 rad (a resting rod) to 1 rad.
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  double worst = 0;
+  for (double angle : {1e-9, 1e-6, 1e-4, 1e-3, 0.005, 0.0199, 0.0201, 0.05, 0.3, 1.0})
+    for (int k = 0; k < 200; ++k) {
+      Vec3 u{g(rng), g(rng), g(rng)};
+      u = (1.0 / norm(u)) * u;
+      const Quat q = normalized(Quat{g(rng), g(rng), g(rng), g(rng)});
+      const Quat r = rotateBy(q, angle * u);
+      const Eigen::Quaterniond e = Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d(u.x, u.y, u.z))) *
+                                   Eigen::Quaterniond(q.w, q.x, q.y, q.z);
+      worst = std::max({worst, std::abs(r.w - e.w()), std::abs(r.x - e.x()), std::abs(r.y - e.y()), std::abs(r.z - e.z())});
+    }
+  INFO("largest difference in a component " << worst);
+  CHECK(worst < 4e-16);
+  CHECK(rotateBy(Quat{0.5, 0.5, 0.5, 0.5}, {0, 0, 0}).w == 0.5);  // no turn: unchanged
 }
