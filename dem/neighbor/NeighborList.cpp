@@ -28,30 +28,60 @@ bool NeighborList::withinSkin(const Particles& p, std::size_t i, std::size_t j) 
   return norm2(s.p1 - s.p2) < reach * reach;
 }
 
-// The candidates j of particle i that lie within the skin, appended to `out` in their order:
-// withinSkin for a whole cell neighbourhood at once, in loops the compiler vectorises (the
-// neighbour search of an agitated needle bed, rebuilt every 20 steps, spent most of its time
-// testing candidates one by one). First the bounding spheres, then the closest points of the
-// cores for those left: with bins as wide as the longest rod, about 85 % of the candidates of a
-// rod lie beyond its bounding sphere.
-void NeighborList::keepWithinSkin(const Particles& p, std::size_t i, std::vector<std::uint32_t>& cand,
+namespace {
+// The particles' centres, radii and half-lengths copied in bin order, so that the bounding-
+// sphere test reads a bin's members from contiguous memory (one gather per candidate and
+// quantity was most of a rod build).
+struct BinnedCopy {
+  std::vector<double> x, y, z, R, h;
+  BinnedCopy(const Particles& p, const std::vector<std::uint32_t>& members) {
+    const std::size_t n = members.size();
+    x.resize(n), y.resize(n), z.resize(n), R.resize(n), h.resize(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      const std::uint32_t j = members[q];
+      x[q] = p.x[j], y[q] = p.y[j], z[q] = p.z[j], R[q] = p.radius[j], h[q] = p.half[j];
+    }
+  }
+};
+
+// Appends to `out` the bin members [a, b) whose bounding spheres, grown by the skin, meet
+// particle i's: centre distance below R_i + R_j + skin + h_i + h_j. Compacted without branches:
+// which candidates pass is unpredictable.
+void appendWithinBounds(const Particles& p, std::size_t i, double skin, const BinnedCopy& B, const std::uint32_t* members,
+                        std::size_t a, std::size_t b, std::vector<std::uint32_t>& flags, std::vector<std::uint32_t>& out) {
+  const double cx = p.x[i], cy = p.y[i], cz = p.z[i], Ri = p.radius[i], hi = p.half[i];
+  flags.resize(b - a);
+  std::uint32_t* K = flags.data();  // as wide as the indices: a narrower flag would need longer vectors
+  const double *X = B.x.data() + a, *Y = B.y.data() + a, *Z = B.z.data() + a, *R = B.R.data() + a, *H = B.h.data() + a;
+#pragma GCC ivdep
+  for (std::size_t q = 0; q < b - a; ++q) {
+    const double bound = Ri + R[q] + skin + hi + H[q];
+    const double dx = cx - X[q], dy = cy - Y[q], dz = cz - Z[q];
+    K[q] = dx * dx + dy * dy + dz * dz < bound * bound;
+  }
+  std::size_t at = out.size();
+  out.resize(at + (b - a));
+  for (std::size_t q = 0; q < b - a; ++q) {
+    out[at] = members[a + q];
+    at += K[q];
+  }
+  out.resize(at);
+}
+}  // namespace
+
+// Of the candidates j of particle i within its bounding sphere (appendWithinBounds), those whose
+// cores come within R_i + R_j + skin, appended to `out` in their order: in a loop the compiler
+// vectorises (the neighbour search of an agitated needle bed, rebuilt every 20 steps, spent most
+// of its time testing candidates one by one). With bins as wide as the longest rod, about 85 %
+// of the candidates of a rod lie beyond its bounding sphere.
+void NeighborList::keepWithinSkin(const Particles& p, std::size_t i, const std::vector<std::uint32_t>& cand,
                                   std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out) const {
   const Vec3 ci = p.position(i), ai = p.axis(i);
   const double hi = p.half[i], Ri = p.radius[i];
-  keep.resize(cand.size());
-  std::uint32_t* K = keep.data();  // as wide as the indices: a narrower flag would need longer vectors
+  const std::size_t m = cand.size();
+  keep.resize(m);
+  std::uint32_t* K = keep.data();
   const std::uint32_t* J = cand.data();
-#pragma GCC ivdep
-  for (std::size_t q = 0; q < cand.size(); ++q) {
-    const std::size_t j = J[q];
-    const double bound = Ri + p.radius[j] + skin_ + hi + p.half[j];
-    K[q] = norm2(ci - p.position(j)) < bound * bound;
-  }
-  std::size_t m = 0;  // compacted without branches: which candidates pass is unpredictable
-  for (std::size_t q = 0; q < cand.size(); ++q) {
-    cand[m] = cand[q];
-    m += K[q];
-  }
 #pragma GCC ivdep
   for (std::size_t q = 0; q < m; ++q) {
     const std::size_t j = J[q];
@@ -141,6 +171,7 @@ void NeighborList::build(const Particles& p) {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) members[fill[static_cast<std::size_t>(cell[i])]++] = static_cast<std::uint32_t>(i);
   }
+  const BinnedCopy binned(p, members);
   // Candidates particle by particle, each particle's partners sorted: the list is ordered by
   // (first, second) whatever the binning and the thread count. Threads take contiguous ranges
   // of particles and their lists are joined in order.
@@ -165,7 +196,8 @@ void NeighborList::build(const Particles& p) {
             if (x < 0 || y < 0 || z < 0 || x >= nb[0] || y >= nb[1] || z >= nb[2]) continue;
             const std::size_t c = static_cast<std::size_t>((z * nb[1] + y) * nb[0] + x);
             const std::uint32_t *first = members.data() + cell_start[c], *last = members.data() + cell_start[c + 1];
-            cand.insert(cand.end(), std::upper_bound(first, last, static_cast<std::uint32_t>(i)), last);  // j > i
+            const std::size_t a = static_cast<std::size_t>(std::upper_bound(first, last, static_cast<std::uint32_t>(i)) - members.data());
+            appendWithinBounds(p, i, skin_, binned, members.data(), a, cell_start[c + 1], keep, cand);  // j > i
           }
       keepWithinSkin(p, i, cand, keep, S);
       std::sort(S.begin() + static_cast<long>(from), S.end());

@@ -90,7 +90,7 @@ class NeighborList {
   // Per particle: how far (rad) its axis can turn before the next build, while no segment end
   // moves by more than half the skin (infinity for a sphere, which has no end contacts).
   std::vector<double> turnBounds(const Particles& p) const;
-  void keepWithinSkin(const Particles& p, std::size_t i, std::vector<std::uint32_t>& cand,
+  void keepWithinSkin(const Particles& p, std::size_t i, const std::vector<std::uint32_t>& cand,
                       std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out) const;
   // From the pairs: the particle ids they were formed between, per-particle ranges and incidences.
   void derive(const Particles& p);
