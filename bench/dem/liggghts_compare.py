@@ -5,7 +5,7 @@ counts. Reports particle-steps per second per core of the timed phase as a ratio
 parity of the settled bed (mean centre height within 1 %, coordination number within 5 %).
 Then the same bed made of AR 10 needles: cost per particle-step relative to spheres.
 
-Needs the Debian packages liggghts and python3-h5py. Usage (from the repository root, built):
+Needs the Debian packages liggghts, python3-h5py and time. Usage (from the repository root, built):
   /usr/bin/python3 bench/dem/liggghts_compare.py --build build --shared ../shared [--ns 2000,8000,32000] [--threads 1,2]
 """
 import argparse
@@ -24,13 +24,15 @@ import numpy as np
 
 def run_rss(cmd, cwd=None, env=None):
     """Runs cmd to the end; returns its peak resident memory in bytes (of the process started:
-    for mpirun that is the launcher, so only serial runs are reported)."""
-    proc = subprocess.Popen(cmd, cwd=cwd, env=env)
-    _, status, usage = os.wait4(proc.pid, 0)
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    if proc.returncode != 0:
-        raise subprocess.CalledProcessError(proc.returncode, cmd)
-    return usage.ru_maxrss * 1024  # Linux reports KiB
+    for mpirun that is the launcher, so only serial runs are reported). Measured by GNU time
+    (Debian package `time`) around the command: the rusage of a child of this script counts the
+    script's own pages, which the child holds between fork and exec (both codes showed the
+    script's 44 MiB)."""
+    if not os.path.exists("/usr/bin/time"):
+        sys.exit("liggghts_compare.py: /usr/bin/time not found (install the Debian package `time`)")
+    with tempfile.NamedTemporaryFile(mode="r") as out:
+        subprocess.run(["/usr/bin/time", "-f", "%M", "-o", out.name] + list(cmd), cwd=cwd, env=env, check=True)
+        return int(out.read().split()[-1]) * 1024  # GNU time reports KiB
 
 
 def liggghts(workdir, n, procs, nsettle, ntimed):
