@@ -324,8 +324,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
       const std::size_t k = k0 + q;
       const std::uint32_t i = nl.first_[k], j = nl.second_[k];
       double* xi = &nl.xi_[3 * k];  // slot 0
-      const std::size_t ends_at = nl.springAt(k, 1);
-      double* ends = ends_at == static_cast<std::size_t>(-1) ? nullptr : &nl.xi_[ends_at];  // slots 1 and 2, if held
+      double* ends = nl.spring(k, 1);  // slots 1 and 2, if held
       double* off = kOffsets ? &nl.offset_[3 * k] : nullptr;
       if (B.delta[q] <= 0) {
         const double reach = p.radius[i] + p.radius[j] + p.half[i] + p.half[j];

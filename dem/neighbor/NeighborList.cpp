@@ -137,7 +137,6 @@ void NeighborList::build(const Particles& p) {
   const std::vector<long long> old_ids = std::move(ids_);
   const std::vector<double> old_xi = std::move(xi_);
   const std::vector<std::uint32_t> old_end_slots = std::move(end_slots_);
-  const std::size_t old_P = old_first.size();
   const std::vector<std::uint8_t> old_touching = std::move(touching_);
   const std::vector<double> old_offset = std::move(offset_);
 
@@ -242,9 +241,9 @@ void NeighborList::build(const Particles& p) {
   // Puts the springs from(slot) (nullptr: none) into the slots pair k holds.
   auto take = [&](std::size_t k, auto&& from) {
     for (int slot = 0; slot < slots_; ++slot) {
-      const std::size_t at = springAt(k, slot);
+      double* to = spring(k, slot);
       const double* src = from(slot);
-      if (at != static_cast<std::size_t>(-1) && src) std::copy_n(src, 3, &xi_[at]);
+      if (to && src) std::copy_n(src, 3, to);
     }
   };
   // Histories: both lists are sorted by (first, second) index, so one merge finds each pair's
@@ -252,7 +251,7 @@ void NeighborList::build(const Particles& p) {
   // one daughter, with a new id, and appends the other), so a match also needs the same ids;
   // a daughter's pairs get their histories from the hand-over instead.
   std::size_t o = 0;
-  const std::size_t O = old_P;
+  const std::size_t O = old_first.size();
   for (std::size_t k = 0; k < P; ++k) {
     const auto ho = handover_.empty() ? handover_.end() : handover_.find(key(ids_[first_[k]], ids_[second_[k]]));
     if (ho != handover_.end()) {
@@ -264,11 +263,7 @@ void NeighborList::build(const Particles& p) {
     while (o < O && (old_first[o] < first_[k] || (old_first[o] == first_[k] && old_second[o] < second_[k]))) ++o;
     if (o == O || old_first[o] != first_[k] || old_second[o] != second_[k]) continue;
     if (old_ids[first_[k]] != ids_[first_[k]] || old_ids[second_[k]] != ids_[second_[k]]) continue;
-    take(k, [&](int slot) -> const double* {
-      if (slot == 0) return &old_xi[3 * o];
-      const std::uint32_t e = old_end_slots[o];
-      return e == kNoEnds ? nullptr : &old_xi[3 * old_P + 6 * e + 3 * (slot - 1)];
-    });
+    take(k, [&](int slot) { return springIn(old_xi, old_end_slots, o, slot); });
     if (offsets_) std::copy_n(&old_offset[o * slots_], slots_, &offset_[k * slots_]);
     touching_[k] = old_touching[o];
   }

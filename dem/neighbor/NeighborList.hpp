@@ -43,16 +43,9 @@ class NeighborList {
   std::vector<double> xi_;
   std::vector<std::uint32_t> end_slots_;  // pairs (rod lists only): kNoEnds, or the pair's place among the end springs
   static constexpr std::uint32_t kNoEnds = 0xffffffffu;
-  // Where the spring of pair k's slot lives in xi_ (npos: a slot the pair does not hold).
-  std::size_t springAt(std::size_t k, int slot) const {
-    if (slot == 0) return 3 * k;
-    const std::uint32_t e = end_slots_.empty() ? kNoEnds : end_slots_[k];
-    return e == kNoEnds ? static_cast<std::size_t>(-1) : 3 * pairs() + 6 * static_cast<std::size_t>(e) + 3 * (slot - 1);
-  }
-  const double* spring(std::size_t k, int slot) const {
-    const std::size_t at = springAt(k, slot);
-    return at == static_cast<std::size_t>(-1) ? nullptr : &xi_[at];
-  }
+  // The spring of pair k's slot (nullptr: a slot the pair does not hold).
+  const double* spring(std::size_t k, int slot) const { return springIn(xi_, end_slots_, k, slot); }
+  double* spring(std::size_t k, int slot) { return springIn(xi_, end_slots_, k, slot); }
   std::vector<double> force_, torque_first_, torque_second_;  // PairOwners::stored × 3: this step's results, several threads
   std::vector<std::uint8_t> touching_;                         // pairs: bit s set while slot s touches
   std::vector<double> offset_;                                 // pairs × slots: overlap a contact was born with (hasOffsets)
@@ -78,8 +71,7 @@ class NeighborList {
   static std::uint64_t key(long long a, long long b);
   // History to give to the pair (a, b) at the next build (breakage hands a parent's contact
   // histories to the daughter that holds each contact point): springs (slots × 3 values, in
-  // slot order),
-  // overlap offsets (slots; nullptr without offsets) and which slots touch.
+  // slot order), overlap offsets (slots; nullptr without offsets) and which slots touch.
   void handOver(long long a, long long b, const double* xi, const double* offsets, std::uint8_t touching);
   // The whole list state, so that a restarted run continues bit for bit.
   void save(ArchiveWriter& a) const;
@@ -92,8 +84,16 @@ class NeighborList {
   std::vector<double> turnBounds(const Particles& p) const;
   void keepWithinSkin(const Particles& p, std::size_t i, const std::vector<std::uint32_t>& cand,
                       std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out) const;
-  // From the pairs: the particle ids they were formed between, per-particle ranges and incidences.
+  // From the pairs: the particle ids they were formed between (and a new generation).
   void derive(const Particles& p);
+  // The layout of the springs (see xi_), for this list's arrays or the ones a rebuild replaces.
+  template <class Springs>
+  static auto springIn(Springs& xi, const std::vector<std::uint32_t>& end_slots, std::size_t k, int slot) -> decltype(&xi[0]) {
+    if (slot == 0) return &xi[3 * k];
+    const std::uint32_t e = end_slots.empty() ? kNoEnds : end_slots[k];
+    if (e == kNoEnds) return nullptr;
+    return &xi[3 * end_slots.size() + 6 * static_cast<std::size_t>(e) + 3 * (slot - 1)];
+  }
   double skin_;
   int slots_;
   bool offsets_;
