@@ -23,8 +23,8 @@ target_link_libraries(needle_dem PUBLIC needle_common OpenMP::OpenMP_CXX)
 # and tools that include the DEM headers compile their inline code the same way.
 target_compile_options(needle_dem PUBLIC -fno-math-errno -fno-trapping-math -ffp-contract=off)
 # The batched loops of the pair kernel, the neighbour search and the break test run over short
-# batches (20-60 contacts or candidates, 10-20 planes): GCC's cost model would keep them scalar below 64 iterations, so it
-# is off for those files. The host's vector width is used only there, where the batched loops
+# batches (20-60 contacts or candidates, 10-20 planes): GCC's cost model would keep them scalar
+# below 64 iterations, so it is off for those files. The host's vector width is used only there, where the batched loops
 # gain from it; elsewhere GCC 12 fuses the quaternion product into vfmaddsub despite
 # -ffp-contract=off, and the trajectory would depend on the build.
 set(batched_loop_options -fvect-cost-model=unlimited)

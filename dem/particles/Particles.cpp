@@ -16,14 +16,9 @@ CapsuleMass capsuleMass(double R, double L, double rho) {
   return m;
 }
 
-std::array<std::vector<double>*, 31> Particles::doubleColumns() {
-  return {&x, &y, &z, &qw, &qx, &qy, &qz, &ax, &ay, &az, &vx, &vy, &vz, &Lx, &Ly, &Lz, &wx, &wy, &wz, &fx, &fy, &fz,
-          &tx, &ty, &tz, &radius, &length, &half, &mass, &inv_axial, &inv_transverse};
-}
-
 std::size_t Particles::add(long long pid, int mat, double R, double L, double rho, const Vec3& c, const Quat& q) {
   const CapsuleMass m = capsuleMass(R, L, rho);
-  for (auto* v : doubleColumns())
+  for (auto* v : doubleColumnsOf(*this))
     v->push_back(0.0);
   id.push_back(pid);
   material.push_back(mat);
@@ -45,7 +40,7 @@ std::size_t Particles::add(long long pid, int mat, double R, double L, double rh
 }
 
 void Particles::removeLast() {
-  for (auto* v : doubleColumns())
+  for (auto* v : doubleColumnsOf(*this))
     v->pop_back();
   id.pop_back();
   material.pop_back();
@@ -83,7 +78,7 @@ double Particles::kineticEnergy(std::size_t i) const {
 }
 
 void Particles::save(ArchiveWriter& a) const {
-  for (const auto* v : const_cast<Particles*>(this)->doubleColumns())
+  for (const auto* v : doubleColumnsOf(*this))
     a.put(*v);
   a.put(id);
   a.put(material);
@@ -92,7 +87,7 @@ void Particles::save(ArchiveWriter& a) const {
 }
 
 void Particles::load(ArchiveReader& a) {
-  for (auto* v : doubleColumns())
+  for (auto* v : doubleColumnsOf(*this))
     a.get(*v);
   a.get(id);
   a.get(material);

@@ -77,7 +77,13 @@ struct Particles {
   void load(ArchiveReader& a);
 
  private:
-  std::array<std::vector<double>*, 31> doubleColumns();  // every per-particle column of doubles
+  // Every per-particle column of doubles (const or not, as the particles are).
+  template <class Self>
+  static auto doubleColumnsOf(Self& s) {
+    return std::array{&s.x,  &s.y,  &s.z,  &s.qw, &s.qx, &s.qy, &s.qz, &s.ax, &s.ay, &s.az, &s.vx,
+                      &s.vy, &s.vz, &s.Lx, &s.Ly, &s.Lz, &s.wx, &s.wy, &s.wz, &s.fx, &s.fy, &s.fz,
+                      &s.tx, &s.ty, &s.tz, &s.radius, &s.length, &s.half, &s.mass, &s.inv_axial, &s.inv_transverse};
+  }
 };
 
 }  // namespace needle::dem
