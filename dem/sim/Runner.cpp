@@ -58,7 +58,8 @@ ColumnTable wallTable() {
 struct State {
   std::size_t phase = 0;
   double phase_start_time = 0, revolutions = 0;  // impeller revolutions in this phase
-  double phase_wall_start = 0;                      // wall-clock seconds since the run began, at the phase start
+  double phase_wall_start = 0;  // wall-clock seconds since the run began, at the phase start (in a checkpoint:
+                                // since the checkpoint was written, so ≤ 0)
   long phase_start_step = 0;
   bool phase_begun = false;
   double servo_stress = 0;  // the lid servo's target stress while one is active, Pa
@@ -219,6 +220,9 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
     loadCheckpoint(*o.restart, sim, st, rec, scene_sha);
     spdlog::info("resumed from {} at t = {} s (step {}, phase {})", o.restart->string(), sim.time(), sim.step(),
                  scene.phases[std::min(st.phase, scene.phases.size() - 1)].name);
+    // A phase under way goes on as it was: with breakage on if it had it (the phase start,
+    // which sets this, is not run again).
+    if (st.phase_begun) sim.setBreakageOn(st.breakage);
   }
   const OutputSpec& os = scene.output;
   Wall* lid = sim.wallWithRole("lid");
@@ -384,7 +388,13 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
         st.phase += 1;
         st.phase_begun = false;
       }
-      if (checkpoint_due || stop) saveCheckpoint(summary.checkpoint, sim, st, rec, scene_sha);
+      if (checkpoint_due || stop) {
+        // The phase's wall clock as seconds before this run's start, so that a resumed run
+        // reports the phase's whole wall time (its own clock starts at zero).
+        State saved = st;
+        saved.phase_wall_start -= std::chrono::duration<double>(Clock::now() - wall_start).count();
+        saveCheckpoint(summary.checkpoint, sim, saved, rec, scene_sha);
+      }
       if (stop) {
         summary.interrupted = true;
         summary.steps = sim.step();

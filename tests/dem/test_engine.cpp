@@ -267,6 +267,44 @@ TEST_CASE("a run stopped and restarted from its checkpoint continues the same tr
   CHECK_FALSE(fs::exists(c.checkpoint));  // a finished run removes its checkpoint
 }
 
+TEST_CASE("a run stopped in a breakage phase resumes with breakage on and the same events", "[dem][restart][breakage]") {
+  // Rods dropped into the box break on landing; the run stops mid-way through the breakage
+  // phase. The phase start (which turns breakage on) is not run again on the resume, so the
+  // resumed run must take the phase's state from the checkpoint.
+  const fs::path dir = fs::temp_directory_path() / "needle-restart-breakage";
+  fs::remove_all(dir);
+  nlohmann::json j = boxScene(200, 8.0, 1, 0.04);
+  j["effects"].push_back("breakage");
+  j["materials"][0]["tensile_strength"] = 1e4;  // Pa: 11 breaks, at steps 352 to 790
+  j["phases"] = {{{"name", "fall"}, {"steps", 200}}, {{"name", "land"}, {"steps", 600}, {"breakage", true}}};
+  j["output"] = {{"series_every", 50}, {"histogram_every", 100}};
+  const Scene scene = makeScene(j);
+  const char* argv[] = {"test"};
+  const Provenance prov("test", 1, argv);
+  RunOptions full;
+  full.out = dir / "full";
+  const RunSummary a = runScene(scene, full, prov);
+  RunOptions part;
+  part.out = dir / "part";
+  part.stop_after_steps = 400;
+  REQUIRE(runScene(scene, part, prov).interrupted);
+  RunOptions resume;
+  resume.out = dir / "part";
+  resume.restart = dir / "part" / "checkpoint.bin";
+  const RunSummary c = runScene(scene, resume, prov);
+  h5::Reader ra(a.dem_h5), rc(c.dem_h5);
+  const auto steps = ra.doubles("/events/step");
+  INFO(steps.size() << " events");
+  REQUIRE(std::count_if(steps.begin(), steps.end(), [](double s) { return s <= 400; }) > 0);
+  REQUIRE(std::count_if(steps.begin(), steps.end(), [](double s) { return s > 400; }) > 0);  // after the stop
+  for (const char* col : {"/events/step", "/events/parent_id", "/events/sigma_max", "/series/kinetic_energy"}) {
+    INFO(col);
+    CHECK(ra.doubles(col) == rc.doubles(col));
+  }
+  // The phase's wall time counts both runs' parts, not the resumed run's clock less the first's.
+  for (double secs : rc.doubles("/phases/wall_seconds")) CHECK(secs > 0);
+}
+
 TEST_CASE("only the effects a scene names are built", "[dem][effects]") {
   Props m;
   Simulation bare(makeScene(sceneJson(m, 1e-3, 1.0, 2, nlohmann::json::array())));
