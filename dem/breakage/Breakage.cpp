@@ -29,7 +29,7 @@ BreakageOptions BreakageOptions::fromScene(const Scene& scene) {
   return o;
 }
 
-BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(BreakageOptions::fromScene(scene)) {
+BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(BreakageOptions::fromScene(scene)), sim_(&sim) {
   gravity_ = scene.has("gravity") ? scene.gravity : Vec3{};
   for (const auto& m : scene.materials.materials) {
     tensile_.push_back(m.tensile_strength);
@@ -44,6 +44,8 @@ BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(Break
   bool any = false;
   for (std::size_t i = 0; i < p.size() && !any; ++i) any = tensile_[p.material[i]] > 0;
   if (!any) spdlog::warn("breakage is named but no particle material has a tensile_strength: nothing can break");
+  updateSegments(p);
+  sim.setPlaneSegments(&segments_);
   if (opt_.histogram_edges.empty()) {
     double ar_max = 1;
     for (std::size_t i = 0; i < p.size(); ++i) ar_max = std::max(ar_max, p.aspectRatio(i));
@@ -53,6 +55,17 @@ BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(Break
 
 double BreakageEffect::spacingOf(const Particles& p, std::size_t i) const {
   return opt_.spacing > 0 ? opt_.spacing : opt_.spacing_radii * p.radius[i];
+}
+
+void BreakageEffect::updateSegments(const Particles& p) {
+  const std::size_t n = p.size();
+  segments_.resize(n);
+  density_of_.resize(n), tensile_of_.resize(n), shear_of_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int m = p.material[i];
+    segments_[i] = tensile_[m] > 0 ? planeSegments(p.radius[i], p.half[i], spacingOf(p, i)) : PlaneSegments{};
+    density_of_[i] = density_[m], tensile_of_[i] = tensile_[m], shear_of_[i] = shear_[m];
+  }
 }
 
 RigidState BreakageEffect::state(const Simulation& sim, std::size_t i) const {
@@ -129,25 +142,19 @@ void BreakageEffect::gatherContacts(const Simulation& sim, const WallContactsByP
 
 bool BreakageEffect::summarise(const Simulation& sim) {
   const auto& sums = sim.kernel().pairSums();
-  const auto& loads = sim.kernel().contactLoads();
+  const auto& by_segment = sim.kernel().segmentSums();
   const Particles& p = sim.particles();
   const std::size_t n = p.size();
-  if (loads.size() != 2 * n || sums.size() != 6 * n) return false;
-  summary_.resize(kSummaryStride * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    double* s = &summary_[kSummaryStride * i];
-    std::copy_n(&sums[6 * i], 6, s);
-    s[6] = loads[2 * i];
-    s[7] = loads[2 * i + 1];
-  }
+  if (by_segment.size() != kSegmentSums * n || sums.size() != 6 * n) return false;
+  resultant_.assign(kResultantStride * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) std::copy_n(&sums[6 * i], 6, &resultant_[kResultantStride * i]);
+  by_segment_.assign(by_segment.begin(), by_segment.end());
   for (const WallContact& w : sim.wallContactRecord()) {
     const std::size_t i = w.particle;
     const Vec3 r = w.point - p.position(i), m = cross(r, w.force);
-    const double f = norm(w.force);
-    double* s = &summary_[kSummaryStride * i];
+    double* s = &resultant_[kResultantStride * i];
     s[0] += w.force.x, s[1] += w.force.y, s[2] += w.force.z, s[3] += m.x, s[4] += m.y, s[5] += m.z;
-    s[6] += f;
-    s[7] += f * std::abs(dot(r, p.axis(i)));
+    segments_[i].add(&by_segment_[kSegmentSums * i], dot(r, p.axis(i)), w.force, m, norm(w.force));
   }
   return true;
 }
@@ -173,22 +180,17 @@ void BreakageEffect::afterForces(Simulation& sim) {
   // First the bound from the sums the force kernels formed, for every particle: most end
   // there, before their planes or contacts are listed.
   long long planes = 0;
-  reach_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double spacing = spacingOf(p, i);
-    const int count = breakagePlaneCount(p.radius[i], p.half[i], spacing);
-    reach_[i] = count > 0 ? 0.5 * (count - 1) * spacing : -1.0;
-    if (tensile_[p.material[i]] > 0) planes += count;
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (tensile_[p.material[i]] > 0) planes += breakagePlaneCount(p.radius[i], p.half[i], spacingOf(p, i));
   needs_contacts_.resize(n);
   const bool summed = !opt_.check_both_sides && summarise(sim);
   if (summed) {
     const BoundInputs in{n, p.ax.data(), p.ay.data(), p.az.data(), p.wx.data(), p.wy.data(), p.wz.data(),
-                         p.radius.data(), p.half.data(), reach_.data(), summary_.data(), p.material.data(),
-                         density_.data(), tensile_.data(), shear_.data()};
+                         p.radius.data(), p.half.data(), segments_.data(), resultant_.data(), by_segment_.data(),
+                         density_of_.data(), tensile_of_.data(), shear_of_.data()};
     mayBreak(in, needs_contacts_.data());
   } else {
-    for (std::size_t i = 0; i < n; ++i) needs_contacts_[i] = tensile_[p.material[i]] > 0 && reach_[i] >= 0;
+    for (std::size_t i = 0; i < n; ++i) needs_contacts_[i] = segments_[i].count > 0;
   }
   long long needing = 0;
   for (std::size_t i = 0; i < n; ++i) needing += static_cast<long long>(needs_contacts_[i]);
@@ -207,7 +209,7 @@ void BreakageEffect::afterForces(Simulation& sim) {
     std::vector<std::pair<double, std::uint32_t>> scratch;
     BreakTestWork buckets;
     std::vector<AxialContact> own;
-    ContactSummary summary;
+    ContactResultant resultant;
 #pragma omp for schedule(dynamic, 64) reduction(+ : swept) nowait
     for (std::size_t i = 0; i < n; ++i) {
       if (!needs_contacts_[i]) continue;
@@ -233,11 +235,11 @@ void BreakageEffect::afterForces(Simulation& sim) {
         }
       }
       if (summed) {
-        const double* c = &summary_[kSummaryStride * i];
-        summary = {{c[0], c[1], c[2]}, {c[3], c[4], c[5]}, c[6], c[7]};
+        const double* c = &resultant_[kResultantStride * i];
+        resultant = {{c[0], c[1], c[2]}, {c[3], c[4], c[5]}};
       }
       const StrongestPlane best =
-          strongestPlane(st, mine_c, s, tensile_[mat], shear_[mat], buckets, summed ? &summary : nullptr);
+          strongestPlane(st, mine_c, s, tensile_[mat], shear_[mat], buckets, summed ? &resultant : nullptr);
       if (!best.bounded) swept += static_cast<long long>(s.size());
       if (best.plane >= 0) mine.push_back({i, s[best.plane], best.sigma, best.tau, best.mode});
     }
@@ -304,6 +306,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
     born[id1[b]] = born[id2[b]] = 1;
   }
   sim.particlesChanged();
+  updateSegments(p);
   // Contacts that exist only because a daughter was born (at its new cap, or a neighbour now
   // meeting a daughter in another slot) start force-free: their overlap at birth is an offset
   // that relaxes as the bodies part. Without it a split would double the contacts of a rod
@@ -480,6 +483,7 @@ void BreakageEffect::load(ArchiveReader& a) {
   histo_time_.load(a);
   a.get(counts_);
   fines_.load(a);
+  updateSegments(sim_->particles());  // the checkpoint's particles, loaded before the effects
 }
 
 }  // namespace needle::dem

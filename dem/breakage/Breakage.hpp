@@ -77,10 +77,12 @@ class BreakageEffect final : public StepHook {
   void applyBreaks(Simulation& sim, std::vector<Break> breaks);
 
  private:
-  // Every particle's contact summary for the first stress bound (summary_, n × kSummaryStride as
+  // Every particle's contacts as the first stress bound reads them (resultant_, by_segment_, as
   // BoundInputs), from the pair kernel's sums and the wall contacts; false where the pair
-  // kernel did not measure (no capsule kernel).
+  // kernel did not sum them (no capsule kernel).
   bool summarise(const Simulation& sim);
+  // Each particle's plane segments (segments_), for the pair kernel: whenever particles change.
+  void updateSegments(const Particles& p);
   RigidState state(const Simulation& sim, std::size_t i) const;
   double spacingOf(const Particles& p, std::size_t i) const;  // plane spacing, m
   void split(Simulation& sim, const Break& b, long long id1, long long id2);
@@ -90,7 +92,10 @@ class BreakageEffect final : public StepHook {
   std::vector<double> tensile_, shear_, density_;  // per material
   WallContactsByParticle wall_contacts_;  // reused each step
   ContactsByParticle by_particle_;         // reused each step where many particles need their contacts
-  std::vector<double> summary_, reach_;       // per particle, this step: contact summary, plane reach
+  const Simulation* sim_;                     // the simulation it belongs to (its particles, on load)
+  std::vector<PlaneSegments> segments_;       // per particle: its planes in segments (count 0: unbreakable or too short)
+  std::vector<double> density_of_, tensile_of_, shear_of_;  // per particle, from its material (for mayBreak)
+  std::vector<double> resultant_, by_segment_;  // per particle, this step: n × 6, n × kSegmentSums
   std::vector<std::uint64_t> needs_contacts_;  // per particle, this step: not settled by the first bound
   std::vector<BreakEvent> events_;
   double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;

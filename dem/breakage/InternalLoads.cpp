@@ -33,6 +33,11 @@ void breakagePlanes(double R, double h, double spacing, std::vector<double>& s) 
   for (int k = 0; k < n; ++k) s.push_back((k - 0.5 * (n - 1)) * spacing);
 }
 
+PlaneSegments planeSegments(double R, double h, double spacing) {
+  const int n = breakagePlaneCount(R, h, spacing);
+  return PlaneSegments::of(-0.5 * (n - 1) * spacing, spacing, n, R);
+}
+
 std::vector<double> breakagePlanes(double R, double h, double spacing) {
   std::vector<double> s;
   breakagePlanes(R, h, spacing, s);
@@ -92,12 +97,13 @@ struct Section {
 };
 
 // A bound on the loads at any plane from the terms of the balance below. The loads are those
-// of either piece, so |F_int| and |M_int| are at most the mean of the two pieces' bounds:
+// of either piece, so |F_int| is at most the mean of the two pieces' bounds, and |M_int| at
+// most the inertial terms of the largest piece plus a bound on the contacts' moment about the
+// plane, `contact_moment`, taken from either side:
 //   |F_int| ≤ ½ [m|u| + m(h+R)|w| + Σ|F_c|]
-//   |M_int| ≤ J|α| + max(Ia, J)|p2| + ½ m L (|a×u| + h|a×w|) + ½ max_s Σ|F_c| (|z_c − s| + R)
-// (J, Ia of the largest piece, which bounds each piece; z_c the axial coordinate of contact
-// c, each contact acting on one of the two pieces; `lever` is the last sum). True when neither
-// strength can be reached.
+//   |M_int| ≤ J|α| + max(Ia, J)|p2| + ½ m L (|a×u| + h|a×w|) + contact_moment
+// (J, Ia of the largest piece, which bounds each piece). True when neither strength can be
+// reached.
 //
 // On scalar components, so that mayBreak's vectorised loop can inline it (OpenMP simd lanes
 // cannot hold structs): the capsule's radius R, core half-length h and density ρ, its axis a
@@ -105,7 +111,7 @@ struct Section {
 // centre. The motion is that of sideFrame, with u = F_c/m (the acceleration less gravity).
 [[gnu::always_inline]] inline bool firstBoundHolds(double R, double h, double rho, double ax, double ay, double az, double wx, double wy,
                             double wz, double Fx, double Fy, double Fz, double Tx, double Ty, double Tz, double F_sum,
-                            double lever, double tensile, double shear) {
+                            double contact_moment, double tensile, double shear) {
   const double pi = std::numbers::pi;
   // Mass and inertia of the capsule (as sideFrame), and of the largest piece (pieceBeyond(−h)).
   const double l = 2 * h, mc = rho * pi * R * R * l, m_cap = rho * 2.0 / 3.0 * pi * R * R * R, m = mc + 2 * m_cap;
@@ -133,7 +139,7 @@ struct Section {
   const double L = 2 * (h + R);
   const double Fb = 0.5 * (m * len(ux, uy, uz) + m * (h + R) * len(w_x, w_y, w_z) + F_sum);
   const double Mb = big_plane * len(alx, aly, alz) + std::max(big_axial, big_plane) * len(p2x, p2y, p2z) +
-                    0.5 * m * L * (len(aux, auy, auz) + h * len(awx, awy, awz)) + 0.5 * lever;
+                    0.5 * m * L * (len(aux, auy, auz) + h * len(awx, awy, awz)) + contact_moment;
   // Section constants of Eqs. 3–4 (Section): 1/A, R/I, 4/(3A), R/I_p.
   const double per_area = 1 / (pi * R * R), bending = 4 / (pi * R * R * R), shear_area = 4 / (3 * pi * R * R),
                torsion = 2 / (pi * R * R * R);
@@ -239,7 +245,7 @@ void internalLoads(const RigidState& st, std::span<const AxialContact> contacts,
 }
 
 StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
-                              double tensile, double shear, BreakTestWork& work, const ContactSummary* summary) {
+                              double tensile, double shear, BreakTestWork& work, const ContactResultant* resultant) {
   const Section sec(st.radius);
   StrongestPlane best;
   if (planes.empty()) return best;
@@ -272,10 +278,12 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
     Fb[b] += c.force;
     Tb[b] += cross(r, c.force);
   }
-  if (summary) F_c = summary->force, T_c = summary->moment;
-  // Most particles in a bed are far from breaking and end here, before any plane is visited.
+  if (resultant) F_c = resultant->force, T_c = resultant->moment;
+  // The contacts' moment about any plane is at most the mean over the two pieces of
+  // Σ|F_c| (|z_c − s| + R). Particles near breaking get here past mayBreak; a few end here.
+  const double contact_moment = 0.5 * (std::max(lever_lo, lever_hi) + st.radius * F_sum);
   if (firstBoundHolds(st.radius, st.half, st.density, a.x, a.y, a.z, st.omega.x, st.omega.y, st.omega.z, F_c.x, F_c.y,
-                      F_c.z, T_c.x, T_c.y, T_c.z, F_sum, std::max(lever_lo, lever_hi) + st.radius * F_sum, tensile, shear)) {
+                      F_c.z, T_c.x, T_c.y, T_c.z, F_sum, contact_moment, tensile, shear)) {
     best.bounded = true;
     return best;
   }
@@ -324,33 +332,99 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
   return best;
 }
 
+namespace {
+// max(|T − lo (a × F)|, |T − hi (a × F)|): the norm of an affine function of s is convex, so
+// over the planes lo … hi of a segment it is largest at the first or the last.
+[[gnu::always_inline]] inline double affineMax(double ax, double ay, double az, double Fx, double Fy, double Fz, double Tx,
+                                               double Ty, double Tz, double lo, double hi) {
+  const double bx = ay * Fz - az * Fy, by = az * Fx - ax * Fz, bz = ax * Fy - ay * Fx;
+  const double lx = Tx - lo * bx, ly = Ty - lo * by, lz = Tz - lo * bz, hx = Tx - hi * bx, hy = Ty - hi * by, hz = Tz - hi * bz;
+  const double l2 = lx * lx + ly * ly + lz * lz, h2 = hx * hx + hy * hy + hz * hz;
+  return std::sqrt(l2 > h2 ? l2 : h2);
+}
+
+// The bound on the contacts' moment about any plane (firstBoundHolds' contact_moment) from the
+// sums by segment g (PlaneSegments::add), and a bound on Σ|F_c| (`F_sum`). For a plane s of
+// segment k, from the + side:
+//   |Σ_{z_c > s} (r_c − s a) × F_c| ≤ |T_{>k} − s a × F_{>k}| + Σ_{c in k} |F_c| (max(z_c − lo_k, 0) + R)
+// with F_{>k}, T_{>k} the resultants of the segments beyond k (all their contacts lie beyond
+// every plane of k) and lo_k its first plane (|r_c − s a| ≤ |z_c − s| + R); from the − side the
+// same with the segments before k and the last plane hi_k. Either side bounds the moment, so
+// the smaller holds; the bound is the largest over the segments. For Σ|F_c|: each contact's
+// two terms add up to at least |F_c| (hi_k − lo_k + 2R).
+//
+// Segment k, given the resultants of the segments before it (b…) and of all (t…).
+[[gnu::always_inline]] inline double segmentSide(const double* c, double bx, double by, double bz, double btx, double bty,
+                                                 double btz, double tx, double ty, double tz, double ttx, double tty,
+                                                 double ttz, double lo, double hi, double ax, double ay, double az) {
+  const double plus = affineMax(ax, ay, az, tx - bx - c[0], ty - by - c[1], tz - bz - c[2], ttx - btx - c[3], tty - bty - c[4],
+                                ttz - btz - c[5], lo, hi) + c[6];
+  const double minus = affineMax(ax, ay, az, bx, by, bz, btx, bty, btz, lo, hi) + c[7];
+  return plus < minus ? plus : minus;
+}
+// All segments, unrolled by hand: mayBreak's loop is vectorised only without inner loops, and
+// without references or arrays of locals (GCC would keep per-lane copies of them).
+static_assert(kSegments == 4, "segmentMoment is written out for four segments");
+[[gnu::always_inline]] inline double segmentMoment(const double* g, double first, double spacing, double run, double last,
+                                                   double count, double ax, double ay, double az, double R, double& F_sum) {
+  const double *c0 = g, *c1 = g + kSegmentStride, *c2 = g + 2 * kSegmentStride, *c3 = g + 3 * kSegmentStride;
+  // Resultants of the segments before 1, 2, 3, and of all four.
+  const double f1x = c0[0], f1y = c0[1], f1z = c0[2], t1x = c0[3], t1y = c0[4], t1z = c0[5];
+  const double f2x = f1x + c1[0], f2y = f1y + c1[1], f2z = f1z + c1[2], t2x = t1x + c1[3], t2y = t1y + c1[4], t2z = t1z + c1[5];
+  const double f3x = f2x + c2[0], f3y = f2y + c2[1], f3z = f2z + c2[2], t3x = t2x + c2[3], t3y = t2y + c2[4], t3z = t2z + c2[5];
+  const double fx = f3x + c3[0], fy = f3y + c3[1], fz = f3z + c3[2], tx = t3x + c3[3], ty = t3y + c3[4], tz = t3z + c3[5];
+  auto hiOf = [&](double lo) { const double h = lo + (run - spacing); return h < last ? h : last; };
+  const double lo0 = first, lo1 = first + run, lo2 = first + 2 * run, lo3 = first + 3 * run;
+  const double hi0 = hiOf(lo0), hi1 = hiOf(lo1), hi2 = hiOf(lo2), hi3 = hiOf(lo3);
+  const double s0 = segmentSide(c0, 0, 0, 0, 0, 0, 0, fx, fy, fz, tx, ty, tz, lo0, hi0, ax, ay, az);
+  const double s1 = segmentSide(c1, f1x, f1y, f1z, t1x, t1y, t1z, fx, fy, fz, tx, ty, tz, lo1, hi1, ax, ay, az);
+  const double s2 = segmentSide(c2, f2x, f2y, f2z, t2x, t2y, t2z, fx, fy, fz, tx, ty, tz, lo2, hi2, ax, ay, az);
+  const double s3 = segmentSide(c3, f3x, f3y, f3z, t3x, t3y, t3z, fx, fy, fz, tx, ty, tz, lo3, hi3, ax, ay, az);
+  double m = count > 0 ? s0 : 0.0;
+  m = (count > 1 && s1 > m) ? s1 : m;
+  m = (count > 2 && s2 > m) ? s2 : m;
+  m = (count > 3 && s3 > m) ? s3 : m;
+  const double d = 2 * R;
+  F_sum = (count > 0 ? (c0[6] + c0[7]) / (hi0 - lo0 + d) : 0.0) + (count > 1 ? (c1[6] + c1[7]) / (hi1 - lo1 + d) : 0.0) +
+          (count > 2 ? (c2[6] + c2[7]) / (hi2 - lo2 + d) : 0.0) + (count > 3 ? (c3[6] + c3[7]) / (hi3 - lo3 + d) : 0.0);
+  return m;
+}
+}  // namespace
+
 void mayBreak(const BoundInputs& in, std::uint64_t* out) {
-  // A margin of 1e-9 on the strengths covers the round-off between the summed measures and the
-  // contact-by-contact sums of strongestPlane.
+  // A margin of 1e-9 on the strengths covers the round-off between the force kernels' sums and
+  // the contact-by-contact sums of strongestPlane.
   const double margin = 1 - 1e-9;
 #pragma omp simd
   for (std::size_t i = 0; i < in.n; ++i) {
-    const int mat = in.material[i];
-    const double R = in.radius[i], reach = in.reach[i], tensile = in.tensile[mat];
-    const double* c = in.summary + kSummaryStride * i;
-    // |z_c − s| <= |z_c| + reach for every plane s.
-    const double lever = c[7] + (reach + R) * c[6];
-    const bool holds = firstBoundHolds(R, in.half[i], in.density[mat], in.ax[i], in.ay[i], in.az[i], in.wx[i], in.wy[i],
-                                       in.wz[i], c[0], c[1], c[2], c[3], c[4], c[5], c[6], lever, margin * tensile,
-                                       margin * in.shear[mat]);
-    out[i] = (tensile > 0 && reach >= 0 && !holds) ? 1 : 0;
+    const PlaneSegments& g = in.segments[i];
+    const double R = in.radius[i], tensile = in.tensile[i];
+    const double* r = in.resultant + kResultantStride * i;
+    double F_sum = 0;
+    const double moment = segmentMoment(in.by_segment + kSegmentSums * i, g.first, g.spacing, g.run, g.last, g.count, in.ax[i],
+                                        in.ay[i], in.az[i], R, F_sum);
+    const bool holds = firstBoundHolds(R, in.half[i], in.density[i], in.ax[i], in.ay[i], in.az[i], in.wx[i], in.wy[i],
+                                       in.wz[i], r[0], r[1], r[2], r[3], r[4], r[5], F_sum, moment, margin * tensile,
+                                       margin * in.shear[i]);
+    out[i] = (tensile > 0 && g.count > 0 && !holds) ? 1 : 0;
   }
 }
 
-bool ruledOut(const RigidState& st, const ContactSummary& c, double s_lo, double s_hi, double tensile, double shear) {
-  const double reach = std::max(std::abs(s_lo), std::abs(s_hi));
-  const double summary[kSummaryStride] = {c.force.x, c.force.y, c.force.z, c.moment.x, c.moment.y, c.moment.z, c.force_sum, c.lever_sum};
-  const std::int32_t material = 0;
+void ContactSummary::add(const RigidState& st, const PlaneSegments& g, const AxialContact& c) {
+  const Vec3 r = c.point - st.centre, m = cross(r, c.force);
+  resultant.force += c.force;
+  resultant.moment += m;
+  g.add(by_segment, dot(r, st.axis), c.force, m, norm(c.force));
+}
+
+bool ruledOut(const RigidState& st, const PlaneSegments& g, const ContactSummary& c, double tensile, double shear) {
+  const Vec3 &F = c.resultant.force, &T = c.resultant.moment;
+  const double resultant[kResultantStride] = {F.x, F.y, F.z, T.x, T.y, T.z};
   BoundInputs in{1, &st.axis.x, &st.axis.y, &st.axis.z, &st.omega.x, &st.omega.y, &st.omega.z, &st.radius, &st.half,
-                 &reach, summary, &material, &st.density, &tensile, &shear};
+                 &g, resultant, c.by_segment, &st.density, &tensile, &shear};
   std::uint64_t may = 0;
   mayBreak(in, &may);
-  return tensile > 0 && !may;
+  return tensile > 0 && g.count > 0 && !may;
 }
 
 std::vector<PlaneLoad> internalLoads(const RigidState& st, const std::vector<AxialContact>& contacts,

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "dem/breakage/PlaneSegments.hpp"
 #include "dem/math/Vec3.hpp"
 
 namespace needle::dem {
@@ -50,31 +51,37 @@ void internalLoads(const RigidState& st, std::span<const AxialContact> contacts,
 std::vector<PlaneLoad> internalLoads(const RigidState& st, const std::vector<AxialContact>& contacts,
                                      const std::vector<double>& planes, bool minus_side = false);
 
-// What the first stress bound needs of a particle's contacts, summed where they are computed
-// (the pair kernel and the walls): the resultant force and moment about the centre, Σ|F_c|,
-// and Σ|F_c| |z_c| with z_c the contact's axial coordinate from the centre.
-struct ContactSummary {
+// A particle's contacts as the force kernels sum them (the pair kernel and the walls): the
+// resultant force and moment about the centre, which give its motion, and the sums by segment
+// of its planes, which give the first stress bound (PlaneSegments).
+struct ContactResultant {
   Vec3 force, moment;
-  double force_sum = 0, lever_sum = 0;
 };
-// True when no plane in [s_lo, s_hi] can reach the tensile or shear strength by the first
-// bound of strongestPlane (with the lever |z_c| + max|s|): the particle need not be looked at.
-bool ruledOut(const RigidState& st, const ContactSummary& contacts, double s_lo, double s_hi, double tensile, double shear);
+struct ContactSummary {
+  ContactResultant resultant;
+  double by_segment[kSegmentSums] = {};
+  void add(const RigidState& st, const PlaneSegments& g, const AxialContact& c);
+};
+// True when no plane of the particle can reach the tensile or shear strength by the first
+// bound: the particle need not be looked at.
+bool ruledOut(const RigidState& st, const PlaneSegments& g, const ContactSummary& contacts, double tensile, double shear);
 
-inline constexpr std::size_t kSummaryStride = 8;  // a ContactSummary as a row of BoundInputs::summary
+inline constexpr std::size_t kResultantStride = 8;  // force, moment, two unused (a power of two, for the vectorised loop)
 // ruledOut for many particles at once, in one vectorised loop (it runs for every breakable
 // particle every step), from columns: one entry per particle unless said otherwise.
 struct BoundInputs {
   std::size_t n = 0;
   const double *ax, *ay, *az, *wx, *wy, *wz;  // axis, angular velocity
   const double *radius, *half;                // R, core half-length, m
-  const double* reach;    // the planes lie within ±reach of the centre, m
-  const double* summary;  // n × kSummaryStride: ContactSummary (force, moment about the centre, Σ|F_c|, Σ|F_c||z_c|)
-  const std::int32_t* material;
-  const double *density, *tensile, *shear;  // per material (a tensile strength ≤ 0: unbreakable)
+  const PlaneSegments* segments;              // its planes (count 0: none)
+  const double* resultant;   // n × kResultantStride: force, moment about the centre
+  const double* by_segment;  // n × kSegmentSums (PlaneSegments::add)
+  // Per particle, from its material (a 32-bit material index in the loop made GCC run it 16
+  // lanes wide, with twice the spills): density, tensile strength (≤ 0: unbreakable), shear strength.
+  const double *density, *tensile, *shear;
 };
 // out[i] = 1 where particle i may break and so needs its contacts listed, 0 where it is ruled
-// out (or has no planes: reach < 0, or is unbreakable).
+// out (or has no planes, or is unbreakable).
 void mayBreak(const BoundInputs& in, std::uint64_t* out);
 
 // The plane where max(σ/σ_t, τ/τ_s) is largest, if that exceeds 1 (plane −1 otherwise): the
@@ -92,11 +99,11 @@ struct StrongestPlane {
   int mode = 0;  // 1: tensile, 2: shear
   bool bounded = false;  // ruled out by a bound on its loads, no plane visited
 };
-// With `summary` (the same contacts summed by the force kernels) the particle's motion is taken
-// from it instead of being summed again from the contacts.
+// With `resultant` (the same contacts summed by the force kernels) the particle's motion is
+// taken from it instead of being summed again from the contacts.
 StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact> contacts, std::span<const double> planes,
                               double tensile, double shear, BreakTestWork& work,
-                              const ContactSummary* summary = nullptr);
+                              const ContactResultant* resultant = nullptr);
 
 // Planes spaced `spacing` apart, symmetric about the centre, where both daughters would be at
 // least a sphere (cut at least 2R from either tip): empty when the particle is too short.
@@ -105,5 +112,7 @@ std::vector<double> breakagePlanes(double radius, double half, double spacing);
 int breakagePlaneCount(double radius, double half, double spacing);
 // The same planes written into `out` (cleared first), without allocating once it has grown.
 void breakagePlanes(double radius, double half, double spacing, std::vector<double>& out);
+// The same planes in segments, for the force kernels' sums.
+PlaneSegments planeSegments(double radius, double half, double spacing);
 
 }  // namespace needle::dem

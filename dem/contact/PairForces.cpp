@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "dem/breakage/PlaneSegments.hpp"
 #include "dem/contact/CapsuleContacts.hpp"
 #include "dem/contact/HertzMindlin.hpp"
 #include "dem/geometry/SegmentDistance.hpp"
@@ -40,19 +41,22 @@ template <bool kDirect>
 struct Sink {
   NeighborList& nl;
   double* sums;
-  double* loads = nullptr;  // particles × 2 (recording only)
+  const PlaneSegments* segments = nullptr;  // per particle (recording only)
+  double* segment_sums = nullptr;           // particles × kSegmentSums (recording only)
   const PairOwners* owners = nullptr;  // several threads
   std::int32_t range = 0;               // the range being computed (several threads)
   bool owns(std::uint32_t i) const {
     if constexpr (kDirect) return true;
     return owners->owner[i] == range;
   }
-  // Σ|f| and Σ|f||z| of a pair's slots for its two particles: to the particles, and (several
-  // threads) into the pair's record after its slots, for addLate().
-  void putLoads(std::size_t k, std::uint32_t i, std::uint32_t j, const double* m) {
-    if (owns(i)) loads[2 * i] += m[0], loads[2 * i + 1] += m[1];
-    if (owns(j)) loads[2 * j] += m[0], loads[2 * j + 1] += m[2];
-    if constexpr (!kDirect) std::copy_n(m, 3, &nl.contacts_[kRecordStride * k + 18]);
+  // One contact slot (force f on i, moments r_i × f and r_j × f; each side's segment and
+  // terms, PlaneSegments) to the segment sums of the sides this range owns; addLate() adds the
+  // others from the record.
+  void putContact(std::uint32_t i, std::uint32_t j, const Vec3& f, const Vec3& ti, const Vec3& tj, const double* side_i,
+                  const double* side_j) {
+    if (owns(i) && segments[i].count > 0) PlaneSegments::addTerms(segment_sums + kSegmentSums * i, side_i[0], f, ti, side_i[1], side_i[2]);
+    if (owns(j) && segments[j].count > 0)
+      PlaneSegments::addTerms(segment_sums + kSegmentSums * j, side_j[0], -1.0 * f, -1.0 * tj, side_j[1], side_j[2]);
   }
   void put(std::size_t k, std::uint32_t i, std::uint32_t j, const Vec3& F, const Vec3& ti, const Vec3& tj) {
     const bool to_i = owns(i), to_j = owns(j);
@@ -167,7 +171,7 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, dou
   const int ranges = owners ? owners->ranges() : 1;
 #pragma omp parallel for schedule(static, 1) reduction(+ : touching) if (!kDirect)
   for (int t = 0; t < ranges; ++t) {
-  Sink<kDirect> sink{nl, sums, nullptr, owners, t};
+  Sink<kDirect> sink{nl, sums, nullptr, nullptr, owners, t};
   const auto [b0, b1] = batchesOf(owners, t, batches, kSphereBatch);
   for (std::size_t b = b0; b < b1; ++b) {
     SphereBatch B;
@@ -218,9 +222,9 @@ struct CapsuleBatch {
       meet[kCapsuleSlots], active[kCapsuleSlots], law[kCapsuleSlots];
   double a[3][kCapsuleSlots], b[3][kCapsuleSlots], w[kCapsuleSlots], nm[3][kCapsuleSlots];
   // Results: force on i, torques r_i × f and r_j × f, contact point, new spring and birth
-  // overlap, and |f|, |f||z_i|, |f||z_j| (recording).
+  // overlap, and (recording) each side's segment and terms (PlaneSegments).
   double f[3][kCapsuleSlots], ti[3][kCapsuleSlots], tj[3][kCapsuleSlots], xc[3][kCapsuleSlots];
-  double xi[3][kCapsuleSlots], offset[kCapsuleSlots], loads[3][kCapsuleSlots];
+  double xi[3][kCapsuleSlots], offset[kCapsuleSlots], side_i[3][kCapsuleSlots], side_j[3][kCapsuleSlots];
   void copyEntry(int from, int to) {
     k[to] = k[from], i[to] = i[from], j[to] = j[from], slot[to] = slot[from], spring[to] = spring[from], meet[to] = meet[from],
     law[to] = law[from], w[to] = w[from];
@@ -247,10 +251,10 @@ __attribute__((noinline)) void capsuleGeometry(const Particles& p, const Neighbo
 // weight w. `offset` (kOffsets, where breakage is on): an overlap the contact was born with (see
 // Breakage.cpp), not counted as elastic: it relaxes to the overlap as the bodies separate and
 // vanishes with the contact. A slot touches (`active`) while the overlap beyond it is positive.
-// The contact point and the load measures only with kRecord (breakage reads them).
+// The contact point and each side's segment terms only with kRecord (breakage reads them).
 template <bool kFriction, bool kDamping, bool kRecord, bool kOffsets>
-__attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList& nl, const LawView& law_columns, double dt,
-                                          CapsuleBatch& B) {
+__attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList& nl, const LawView& law_columns,
+                                          const PlaneSegments* SEG, double dt, CapsuleBatch& B) {
   const LawView law = law_columns;  // as in sphereLaw
   const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data(), *M = p.mass.data();
   const double *AX = p.ax.data(), *AY = p.ay.data(), *AZ = p.az.data();
@@ -298,18 +302,20 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
     B.ti[0][m] = riy * fz - riz * fy, B.ti[1][m] = riz * fx - rix * fz, B.ti[2][m] = rix * fy - riy * fx;
     B.tj[0][m] = rjy * fz - rjz * fy, B.tj[1][m] = rjz * fx - rjx * fz, B.tj[2][m] = rjx * fy - rjy * fx;
     if constexpr (kRecord) {
-      const double fn = std::sqrt(fx * fx + fy * fy + fz * fz);
       B.xc[0][m] = cx, B.xc[1][m] = cy, B.xc[2][m] = cz;
-      B.loads[0][m] = fn;
-      B.loads[1][m] = fn * std::abs(rix * AX[i] + riy * AY[i] + riz * AZ[i]);
-      B.loads[2][m] = fn * std::abs(rjx * AX[j] + rjy * AY[j] + rjz * AZ[j]);
+      const double fn = std::sqrt(fx * fx + fy * fy + fz * fz);
+      const double zi = rix * AX[i] + riy * AY[i] + riz * AZ[i], zj = rjx * AX[j] + rjy * AY[j] + rjz * AZ[j];
+      const PlaneSegments &gi = SEG[i], &gj = SEG[j];
+      const double ki = gi.segmentOf(zi), kj = gj.segmentOf(zj);
+      B.side_i[0][m] = ki, B.side_i[1][m] = gi.beyondTerm(ki, zi, fn), B.side_i[2][m] = gi.beforeTerm(ki, zi, fn);
+      B.side_j[0][m] = kj, B.side_j[1][m] = gj.beyondTerm(kj, zj, fn), B.side_j[2][m] = gj.beforeTerm(kj, zj, fn);
     }
   }
 }
 
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord, bool kOffsets>
-std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums, double* loads,
-                          const PairOwners* owners) {
+std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
+                          const PlaneSegments* segments, double* segment_sums, const PairOwners* owners) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
   if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * kRecordStride);
   const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
@@ -317,7 +323,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
   const int ranges = owners ? owners->ranges() : 1;
 #pragma omp parallel for schedule(static, 1) reduction(+ : touching, unheld) if (!kDirect)
   for (int t = 0; t < ranges; ++t) {
-  Sink<kDirect> sink{nl, sums, loads, owners, t};
+  Sink<kDirect> sink{nl, sums, segments, segment_sums, owners, t};
   const auto [b0, b1] = batchesOf(owners, t, batches, kCapsuleBatch);
   for (std::size_t bt = b0; bt < b1; ++bt) {
     CapsuleBatch B;
@@ -375,13 +381,12 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
         setLane(B.nm, m, n);
       }
     }
-    capsuleLaw<kFriction, kDamping, kRecord, kOffsets>(p, nl, law, dt, B);
+    capsuleLaw<kFriction, kDamping, kRecord, kOffsets>(p, nl, law, segments, dt, B);
     // Each pair's touching slots in slot order: their sum, springs, offsets and records.
     for (int m = 0; m < B.count;) {
       const std::size_t k = B.k[m];
       const std::uint32_t i = static_cast<std::uint32_t>(B.i[m]), j = static_cast<std::uint32_t>(B.j[m]);
       double* rec = kRecord ? &nl.contacts_[kRecordStride * k] : nullptr;
-      double measures[3] = {0, 0, 0};
       Vec3 F, ti, tj;
       int active = 0;
       for (; m < B.count && B.k[m] == k; ++m) {
@@ -401,14 +406,15 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
           const Vec3 xc = lane(B.xc, m);
           double* r = rec + 6 * slot;
           r[0] = xc.x, r[1] = xc.y, r[2] = xc.z, r[3] = f.x, r[4] = f.y, r[5] = f.z;
-          for (int c = 0; c < 3; ++c) measures[c] += B.loads[c][m];
+          const double si[3] = {B.side_i[0][m], B.side_i[1][m], B.side_i[2][m]};
+          const double sj[3] = {B.side_j[0][m], B.side_j[1][m], B.side_j[2][m]};
+          sink.putContact(i, j, f, lane(B.ti, m), lane(B.tj, m), si, sj);
         }
         active |= 1 << slot;
       }
       nl.touching_[k] = static_cast<std::uint8_t>(active);
       if (active) {
         sink.put(k, i, j, F, ti, tj);
-        if constexpr (kRecord) sink.putLoads(k, i, j, measures);
         ++touching;
       }
     }
@@ -421,8 +427,10 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
 }
 
 // Several threads: the pairs of the particles near a range boundary that lie beyond their
-// owner's range, added to their sums in pair order (and their load measures when recording).
-void addLate(const NeighborList& nl, const PairOwners& owners, double* sums, double* loads) {
+// owner's range, added to their sums in pair order (and, recording, each touching slot to
+// their segment sums, from the pair's record: the same operations as the kernel's).
+void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owners, double* sums,
+             const PlaneSegments* segments, double* segment_sums) {
   const std::size_t n = owners.late.size();
 #pragma omp parallel for schedule(static)
   for (std::size_t q = 0; q < n; ++q) {
@@ -431,15 +439,18 @@ void addLate(const NeighborList& nl, const PairOwners& owners, double* sums, dou
     for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
       const std::uint32_t code = nl.incidence_[e], k = code >> 1;
       if (k < owned_end || !nl.touching_[k]) continue;  // added already, or not touching
-      if (loads) {
-        const double* m = &nl.contacts_[kRecordStride * k + 18];
-        loads[2 * i] += m[0];
-        loads[2 * i + 1] += (code & 1) ? m[2] : m[1];
-      }
+      const double sign = (code & 1) ? -1.0 : 1.0;
+      if (segment_sums)
+        for (int slot = 0; slot < 3; ++slot) {
+          if (!(nl.touching_[k] & (1 << slot))) continue;
+          const double* r = nl.record(k, slot);
+          const Vec3 x{r[0], r[1], r[2]}, f{r[3], r[4], r[5]}, arm = x - p.position(i);
+          segments[i].add(segment_sums + kSegmentSums * i, dot(arm, p.axis(i)), sign * f, sign * cross(arm, f), norm(f));
+        }
       const std::size_t s = owners.place[k];
       const double* F = &nl.force_[3 * s];
       const double* T = (code & 1) ? &nl.torque_second_[3 * s] : &nl.torque_first_[3 * s];
-      addTo(sums, i, (code & 1) ? -1.0 : 1.0, {F[0], F[1], F[2]}, {T[0], T[1], T[2]});
+      addTo(sums, i, sign, {F[0], F[1], F[2]}, {T[0], T[1], T[2]});
     }
   }
 }
@@ -448,24 +459,24 @@ void addLate(const NeighborList& nl, const PairOwners& owners, double* sums, dou
 // combinations of the two flags are built.
 template <bool kF, bool kD, bool kDirect>
 std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                double* loads, const PairOwners* owners) {
+                double* segment_sums, const PairOwners* owners) {
   if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, law, dt, sums, owners);
   if (K.record) {
     if (!nl.hasOffsets()) throw std::logic_error("recording contacts needs a neighbour list with overlap offsets (breakage)");
-    return capsuleKernel<kF, kD, kDirect, true, true>(p, nl, law, dt, sums, loads, owners);
+    return capsuleKernel<kF, kD, kDirect, true, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners);
   }
-  return nl.hasOffsets() ? capsuleKernel<kF, kD, kDirect, false, true>(p, nl, law, dt, sums, loads, owners)
-                         : capsuleKernel<kF, kD, kDirect, false, false>(p, nl, law, dt, sums, loads, owners);
+  return nl.hasOffsets() ? capsuleKernel<kF, kD, kDirect, false, true>(p, nl, law, dt, sums, nullptr, nullptr, owners)
+                         : capsuleKernel<kF, kD, kDirect, false, false>(p, nl, law, dt, sums, nullptr, nullptr, owners);
 }
 
 template <bool kDirect>
 std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                     double* loads, const PairOwners* owners) {
+                     double* segment_sums, const PairOwners* owners) {
   if (K.friction)
-    return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, loads, owners)
-                     : run<true, false, kDirect>(K, p, nl, law, dt, sums, loads, owners);
-  return K.damping ? run<false, true, kDirect>(K, p, nl, law, dt, sums, loads, owners)
-                   : run<false, false, kDirect>(K, p, nl, law, dt, sums, loads, owners);
+    return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners)
+                     : run<true, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners);
+  return K.damping ? run<false, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners)
+                   : run<false, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners);
 }
 
 }  // namespace
@@ -497,8 +508,12 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
   const std::size_t n = p.size();
   std::size_t touching;
   const bool measure = record && !spheres;
-  if (measure) loads_.assign(2 * n, 0.0);
-  double* loads = measure ? loads_.data() : nullptr;
+  if (measure) {
+    if (!segments || segments->size() != n)
+      throw std::logic_error("recording contacts needs every particle's plane segments (breakage sets them)");
+    segment_sums_.assign(kSegmentSums * n, 0.0);
+  }
+  double* segment_sums = measure ? segment_sums_.data() : nullptr;
   law_.assign(mt);
   const LawView law(law_);
   sums_.assign(6 * n, 0.0);
@@ -506,7 +521,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
   const bool serial = !runParallel(n) || (spheres && n < kParallelMinSpheres);
   if (measure || !serial) nl.ensureIncidences();  // breakage lists contacts through them; threads add late pairs by them
   if (serial) {
-    touching = runFlags<true>(*this, p, nl, law, dt, out, loads, nullptr);
+    touching = runFlags<true>(*this, p, nl, law, dt, out, segment_sums, nullptr);
   } else {
     static_assert(kSphereBatch == kCapsuleBatch, "one range layout for both kernels");
     const int threads = omp_get_max_threads();
@@ -517,8 +532,8 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       nl.torque_first_ = std::vector<double>(S3);
       nl.torque_second_ = std::vector<double>(S3);
     }
-    touching = runFlags<false>(*this, p, nl, law, dt, out, loads, &owners_);
-    addLate(nl, owners_, out, loads);
+    touching = runFlags<false>(*this, p, nl, law, dt, out, segment_sums, &owners_);
+    addLate(p, nl, owners_, out, measure ? segments->data() : nullptr, segment_sums);
   }
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t i = 0; i < n; ++i) {

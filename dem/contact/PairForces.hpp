@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "dem/breakage/PlaneSegments.hpp"
 #include "dem/contact/HertzMindlin.hpp"
 #include "dem/contact/Materials.hpp"
 #include "dem/math/Capacity.hpp"
@@ -38,9 +39,11 @@ struct PairOwners {
 struct PairKernel {
   bool spheres = true, friction = true, damping = true;
   // Record every contact's point and force per pair and slot (NeighborList::contacts_), for the
-  // internal loads of breakage, and per particle the measures its first stress bound needs
-  // (contactLoads); off (and so free) unless breakage is on.
+  // internal loads of breakage, and sum them per particle by the segments of its planes
+  // (`segments`, one per particle, set by breakage) for its first stress bound (segmentSums);
+  // off (and so free) unless breakage is on.
   bool record = false;
+  const std::vector<PlaneSegments>* segments = nullptr;
   // Computes the pair forces and adds each particle's sum to p.f and p.t; returns the number
   // of touching pairs. With one thread the sums are formed as the pairs are visited; with more,
   // as well, except the pairs of particles near a thread's range boundary, which are stored and
@@ -50,17 +53,17 @@ struct PairKernel {
 
   // From the last apply(): each particle's pair force and torque about its centre (particles × 6).
   const std::vector<double>& pairSums() const { return sums_; }
-  // With `record`, from the last apply (capsule kernel): per particle Σ|F_c| and Σ|F_c| |z_c|
-  // over its pair contacts, z_c the contact's axial coordinate from its centre (particles × 2).
-  const std::vector<double>& contactLoads() const { return loads_; }
-  // Bytes its scratch holds: the pair sums, the measures of recording, the owners of several threads.
+  // With `record`, from the last apply (capsule kernel): per particle its pair contacts summed
+  // by segment (particles × kSegmentSums, as PlaneSegments::add).
+  const std::vector<double>& segmentSums() const { return segment_sums_; }
+  // Bytes its scratch holds: the pair sums, the segment sums of recording, the owners of several threads.
   std::size_t bytes() const {
-    return capacityBytes(sums_, loads_, owners_.start, owners_.owner, owners_.late, owners_.place);
+    return capacityBytes(sums_, segment_sums_, owners_.start, owners_.owner, owners_.late, owners_.place);
   }
 
  private:
   mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque
-  mutable std::vector<double> loads_;  // particles × 2 (recording only)
+  mutable std::vector<double> segment_sums_;  // particles × kSegmentSums (recording only)
   mutable PairOwners owners_;           // several threads: who adds which pair
   mutable LawColumns law_;              // the material pairs' constants, refreshed each apply (a few entries)
 };

@@ -50,9 +50,8 @@ class NeighborList {
   std::vector<std::uint8_t> touching_;                         // pairs: bit s set while slot s touches
   std::vector<double> offset_;                                 // pairs × slots: overlap a contact was born with (hasOffsets)
   // While recording (breakage), per pair: 3 slots × (point, force on first), valid where
-  // touching_ has the slot's bit, then Σ|f|, Σ|f||z_first|, Σ|f||z_second| over its touching
-  // slots (z: the contact's axial coordinate from each particle's centre).
-  static constexpr std::size_t kRecordStride = 21;
+  // touching_ has the slot's bit.
+  static constexpr std::size_t kRecordStride = 18;
   std::vector<double> contacts_;
   // Whether the last force computation recorded the contacts, and pair k's record of a slot:
   // its point and the force on the first particle.

@@ -58,6 +58,9 @@ class Simulation {
     kernel_.record = on;
     record_walls_ = on;
   }
+  // Each particle's plane segments, by which the pair kernel sums the contacts it records
+  // (breakage keeps them, one per particle).
+  void setPlaneSegments(const std::vector<PlaneSegments>* segments) { kernel_.segments = segments; }
   ContactFlags flags() const { return {kernel_.friction, kernel_.damping}; }
 
   double dt() const { return dt_; }

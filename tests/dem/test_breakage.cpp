@@ -235,6 +235,101 @@ TEST_CASE("the break test's loads match the sorted sweep with contacts on, betwe
   }
 }
 
+TEST_CASE("the first stress bound by plane segments holds, and sees forces that cancel", "[dem][breakage]") {
+  // ruledOut (the per-step pre-filter, from the contacts summed by the segments of the planes)
+  // must never rule out a particle whose largest stress reaches the strength: contacts
+  // anywhere, on planes, half a spacing from them (the segment boundaries), beyond the tips,
+  // and in pairs of opposite forces (a rod squeezed in a bed). For the squeezed rods it must
+  // also be tighter than the bound from the contacts one by one (strongestPlane's), which
+  // cannot see their moments cancel: the strength each first rules out at, against the peak.
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> g;
+  std::uniform_int_distribution<int> pick(0, 16);
+  std::vector<AxialContact> contacts;
+  BreakTestWork work;
+  std::vector<double> gain;  // per squeezed rod: (segment bound) / (contact-by-contact bound)
+  for (int trial = 0; trial < 2000; ++trial) {
+    RigidState st = randomRod(rng, contacts);
+    const auto planes = breakagePlanes(st.radius, st.half, st.radius);
+    const PlaneSegments seg = planeSegments(st.radius, st.half, st.radius);
+    REQUIRE(seg.count == 4);  // 17 planes in runs of 5, 5, 5 and 2
+    const int kind = trial % 4;
+    if (kind == 1) {  // on planes and on segment boundaries, axis exact
+      st.centre = {0, 0, 0};
+      st.axis = {0, 0, 1};
+      for (std::size_t c = 0; c < contacts.size(); ++c) {
+        const double s = planes[pick(rng)];
+        contacts[c].point = {st.radius * (c % 2 ? 1.0 : -1.0), 0, c % 3 == 0 ? s + 0.5 * st.radius : s};
+      }
+    }
+    if (kind >= 2) {  // squeezed: each contact force met by an opposite one nearby along the rod
+      st.omega = 0.1 * st.omega;
+      const std::size_t n = contacts.size();
+      for (std::size_t c = 0; c < n; ++c) {
+        AxialContact other = contacts[c];
+        other.point = contacts[c].point + (kind == 2 ? 0.2 : 1.0) * st.radius * g(rng) * st.axis;
+        other.force = -1.0 * contacts[c].force;
+        contacts.push_back(other);
+      }
+    }
+    const auto L = internalLoads(st, contacts, planes);
+    double peak = 0;
+    for (const PlaneLoad& l : L) peak = std::max({peak, l.sigma, l.tau});
+    REQUIRE(peak > 0);
+    ContactSummary sum;
+    for (const AxialContact& c : contacts) sum.add(st, seg, c);
+    INFO("trial " << trial << " kind " << kind);
+    CHECK_FALSE(ruledOut(st, seg, sum, peak * (1 - 1e-6), peak * (1 - 1e-6)));  // it breaks: never ruled out
+    if (kind >= 2) {
+      // The least strength (as a multiple of the peak, to 1e-3) that each bound rules out.
+      auto least = [&](auto rules_out) {
+        double lo = 1, hi = 1e6;
+        while (hi / lo > 1.001) {
+          const double m = std::sqrt(lo * hi);
+          (rules_out(m * peak) ? hi : lo) = m;
+        }
+        return hi;
+      };
+      const double by_segments = least([&](double s) { return ruledOut(st, seg, sum, s, s); });
+      const double one_by_one = least([&](double s) { return strongestPlane(st, contacts, planes, s, s, work).bounded; });
+      gain.push_back(by_segments / one_by_one);
+    }
+  }
+  // A load the bound sees almost exactly: a rod at rest pulled along its axis by two forces ±F
+  // at radius R (tension F and a bending moment R F between them, nothing inertial), one just
+  // past the first plane of a segment (or just before its last plane), the other in another
+  // segment. The peak is 5 F/(π R²); the bound takes R F for each force in its own segment
+  // (2 R F, not R F: it cannot see the two cancel) and a force bound a little above F where a
+  // force lies beyond the planes: 9.0-9.1 F/(π R²), 1.80-1.82 times the peak.
+  for (int k = 0; k < 4; ++k)
+    for (const bool beyond_side : {true, false}) {
+      const RigidState st{{0, 0, 0}, {0, 0, 1}, {}, {}, 1e-3, 9e-3, 1400};
+      const PlaneSegments seg = planeSegments(st.radius, st.half, st.radius);
+      const auto planes = breakagePlanes(st.radius, st.half, st.radius);
+      const double F = 2.0, eps = 1e-9 * st.radius;
+      // Beyond side: just past segment k's first plane, pulling +z; the other in a lower
+      // segment (or, for k = 0, beyond the planes of segment 3 and the pull reversed).
+      const double z1 = beyond_side ? seg.firstPlane(k) + eps : seg.lastPlane(k) - eps;
+      const double z2 = beyond_side ? (k > 0 ? seg.firstPlane(0) - 0.2e-3 : seg.last + 0.6e-3)
+                                    : (k < 3 ? seg.last + 0.6e-3 : seg.firstPlane(0) - 0.2e-3);
+      const double pull = (z1 > z2 ? 1.0 : -1.0) * F;
+      const std::vector<AxialContact> pair{{{st.radius, 0, z1}, {0, 0, pull}}, {{st.radius, 0, z2}, {0, 0, -pull}}};
+      const auto L = internalLoads(st, pair, planes);
+      double peak = 0;
+      for (const PlaneLoad& l : L) peak = std::max({peak, l.sigma, l.tau});
+      ContactSummary sum;
+      for (const AxialContact& c : pair) sum.add(st, seg, c);
+      INFO("segment " << k << (beyond_side ? ", force past its first plane" : ", force before its last plane"));
+      CHECK(peak == Approx(5 * F / (kPi * st.radius * st.radius)).epsilon(1e-6));  // N/A + (R F) R/I
+      CHECK_FALSE(ruledOut(st, seg, sum, peak * (1 - 1e-6), 1e30));
+      CHECK(ruledOut(st, seg, sum, peak * 1.83, 1e30));
+    }
+  std::sort(gain.begin(), gain.end());
+  INFO("segment bound / contact-by-contact bound: median " << gain[gain.size() / 2] << ", largest " << gain.back());
+  CHECK(gain[gain.size() / 2] < 0.5);  // measured: median 0.29, largest 0.83
+  CHECK(gain[gain.size() * 9 / 10] < 1.0);
+}
+
 TEST_CASE("a rod loaded just above its strength breaks and just below does not", "[dem][breakage]") {
   // Sets the strength within 1e-9 of the largest stress: neither bound may rule the plane out.
   std::mt19937_64 rng(9);
@@ -256,14 +351,10 @@ TEST_CASE("a rod loaded just above its strength breaks and just below does not",
       CHECK(best.plane == (f < 1 ? at : -1));
       CHECK_FALSE((f < 1 && best.bounded));
       // Nor the pre-filter breakage runs on the force kernels' sums of the same contacts.
+      const PlaneSegments g = planeSegments(st.radius, st.half, st.radius);
       ContactSummary sum;
-      for (const AxialContact& c : contacts) {
-        sum.force += c.force;
-        sum.moment += cross(c.point - st.centre, c.force);
-        sum.force_sum += norm(c.force);
-        sum.lever_sum += norm(c.force) * std::abs(dot(c.point - st.centre, st.axis));
-      }
-      if (f < 1) CHECK_FALSE(ruledOut(st, sum, planes.front(), planes.back(), tensile, shear));
+      for (const AxialContact& c : contacts) sum.add(st, g, c);
+      if (f < 1) CHECK_FALSE(ruledOut(st, g, sum, tensile, shear));
     }
   }
 }

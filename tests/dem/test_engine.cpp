@@ -162,9 +162,10 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
   }
 }
 
-TEST_CASE("the pair kernel's contact measures equal the sums over the recorded contacts", "[dem][threads][breakage]") {
-  // What breakage's first stress bound reads per particle (Σ|F_c|, Σ|F_c||z_c| and the pair
-  // resultants), against the contact records summed here, on one thread and on two.
+TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over the recorded contacts", "[dem][threads][breakage]") {
+  // What breakage's first stress bound reads per particle (the pair resultants, and the
+  // contacts summed by the segments of its planes), against the contact records summed here,
+  // on one thread and on two.
   for (int t = 1; t <= 2; ++t) {
     omp_set_num_threads(t);
     nlohmann::json j = boxScene(1200, 6.0, 1, 0.08);  // above the parallel threshold
@@ -180,10 +181,12 @@ TEST_CASE("the pair kernel's contact measures equal the sums over the recorded c
     for (int s = 0; s < 400; ++s) sim.advance();
     const Particles& p = sim.particles();
     const NeighborList& nl = sim.neighbors();
-    const auto& loads = sim.kernel().contactLoads();
+    const auto& by_segment = sim.kernel().segmentSums();
     const auto& sums = sim.kernel().pairSums();
-    REQUIRE(loads.size() == 2 * p.size());
-    std::vector<double> f_sum(p.size()), lever(p.size()), F(3 * p.size()), T(3 * p.size());
+    REQUIRE(by_segment.size() == kSegmentSums * p.size());
+    REQUIRE(sim.kernel().segments != nullptr);
+    const std::vector<PlaneSegments>& segments = *sim.kernel().segments;
+    std::vector<double> expected(kSegmentSums * p.size()), f_sum(p.size()), F(3 * p.size()), T(3 * p.size());
     std::size_t slots = 0;
     for (std::size_t k = 0; k < nl.pairs(); ++k)
       for (int slot = 0; slot < 3; ++slot) {
@@ -193,8 +196,8 @@ TEST_CASE("the pair kernel's contact measures equal the sums over the recorded c
         const Vec3 x{r[0], r[1], r[2]}, f{r[3], r[4], r[5]};
         for (const auto& [i, sign] : {std::pair{nl.first_[k], 1.0}, std::pair{nl.second_[k], -1.0}}) {
           f_sum[i] += norm(f);
-          lever[i] += norm(f) * std::abs(dot(x - p.position(i), p.axis(i)));
           const Vec3 m = cross(x - p.position(i), sign * f);
+          segments[i].add(&expected[kSegmentSums * i], dot(x - p.position(i), p.axis(i)), sign * f, m, norm(f));
           for (int d = 0; d < 3; ++d) {
             F[3 * i + d] += sign * (d == 0 ? f.x : d == 1 ? f.y : f.z);
             T[3 * i + d] += d == 0 ? m.x : d == 1 ? m.y : m.z;
@@ -221,9 +224,13 @@ TEST_CASE("the pair kernel's contact measures equal the sums over the recorded c
       }
     }
     for (std::size_t i = 0; i < p.size(); ++i) {
-      REQUIRE(loads[2 * i] == Approx(f_sum[i]).epsilon(1e-12).margin(1e-300));
-      REQUIRE(loads[2 * i + 1] == Approx(lever[i]).epsilon(1e-12).margin(1e-300));
       const double scale = 1e-12 * (f_sum[i] + 1e-300), mscale = scale * (p.half[i] + p.radius[i]);
+      REQUIRE(segments[i].count > 0);  // rods of AR 6 have planes
+      for (std::size_t c = 0; c < kSegmentSums; ++c) {
+        const std::size_t at = kSegmentSums * i + c, within = c % kSegmentStride;
+        INFO("particle " << i << ", segment " << c / kSegmentStride << ", entry " << within);
+        REQUIRE(std::abs(by_segment[at] - expected[at]) <= (within >= 3 ? mscale : scale));
+      }
       for (int d = 0; d < 3; ++d) {
         REQUIRE(std::abs(sums[6 * i + d] - F[3 * i + d]) <= scale);
         REQUIRE(std::abs(sums[6 * i + 3 + d] - T[3 * i + d]) <= mscale);
