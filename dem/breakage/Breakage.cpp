@@ -142,19 +142,16 @@ void BreakageEffect::gatherContacts(const Simulation& sim, const WallContactsByP
 
 bool BreakageEffect::summarise(const Simulation& sim) {
   const auto& sums = sim.kernel().pairSums();
-  const auto& by_segment = sim.kernel().segmentSums();
   const Particles& p = sim.particles();
   const std::size_t n = p.size();
-  if (by_segment.size() != kSegmentSums * n || sums.size() != 6 * n) return false;
+  if (sim.kernel().segmentSums().size() != kSegmentSums * n || sums.size() != 6 * n) return false;
   resultant_.assign(kResultantStride * n, 0.0);
   for (std::size_t i = 0; i < n; ++i) std::copy_n(&sums[6 * i], 6, &resultant_[kResultantStride * i]);
-  by_segment_.assign(by_segment.begin(), by_segment.end());
-  for (const WallContact& w : sim.wallContactRecord()) {
+  for (const WallContact& w : sim.wallContactRecord()) {  // (the segment sums hold them already)
     const std::size_t i = w.particle;
-    const Vec3 r = w.point - p.position(i), m = cross(r, w.force);
+    const Vec3 m = cross(w.point - p.position(i), w.force);
     double* s = &resultant_[kResultantStride * i];
     s[0] += w.force.x, s[1] += w.force.y, s[2] += w.force.z, s[3] += m.x, s[4] += m.y, s[5] += m.z;
-    segments_[i].add(&by_segment_[kSegmentSums * i], dot(r, p.axis(i)), w.force, m, norm(w.force));
   }
   return true;
 }
@@ -186,7 +183,8 @@ void BreakageEffect::afterForces(Simulation& sim) {
   const bool summed = !opt_.check_both_sides && summarise(sim);
   if (summed) {
     const BoundInputs in{n, p.ax.data(), p.ay.data(), p.az.data(), p.wx.data(), p.wy.data(), p.wz.data(),
-                         p.radius.data(), p.half.data(), segments_.data(), resultant_.data(), by_segment_.data(),
+                         p.radius.data(), p.half.data(), segments_.data(), resultant_.data(),
+                         sim.kernel().segmentSums().data(),
                          density_of_.data(), tensile_of_.data(), shear_of_.data()};
     mayBreak(in, needs_contacts_.data());
   } else {

@@ -77,9 +77,9 @@ class BreakageEffect final : public StepHook {
   void applyBreaks(Simulation& sim, std::vector<Break> breaks);
 
  private:
-  // Every particle's contacts as the first stress bound reads them (resultant_, by_segment_, as
+  // Every particle's contacts' resultant for the first stress bound (resultant_, as
   // BoundInputs), from the pair kernel's sums and the wall contacts; false where the pair
-  // kernel did not sum them (no capsule kernel).
+  // kernel did not sum the contacts by segment (no capsule kernel).
   bool summarise(const Simulation& sim);
   // Each particle's plane segments (segments_), for the pair kernel: whenever particles change.
   void updateSegments(const Particles& p);
@@ -95,7 +95,7 @@ class BreakageEffect final : public StepHook {
   const Simulation* sim_;                     // the simulation it belongs to (its particles, on load)
   std::vector<PlaneSegments> segments_;       // per particle: its planes in segments (count 0: unbreakable or too short)
   std::vector<double> density_of_, tensile_of_, shear_of_;  // per particle, from its material (for mayBreak)
-  std::vector<double> resultant_, by_segment_;  // per particle, this step: n × 6, n × kSegmentSums
+  std::vector<double> resultant_;             // per particle, this step: n × kResultantStride
   std::vector<std::uint64_t> needs_contacts_;  // per particle, this step: not settled by the first bound
   std::vector<BreakEvent> events_;
   double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;

@@ -504,6 +504,12 @@ void PairOwners::assign(const NeighborList& nl, std::size_t particles, std::size
       if (owner[nl.first_[k]] != t || owner[nl.second_[k]] != t) place[k] = static_cast<std::uint32_t>(stored++);
 }
 
+void PairKernel::addContact(const Particles& p, std::uint32_t i, const Vec3& point, const Vec3& force) const {
+  if (segment_sums_.size() != kSegmentSums * p.size()) return;
+  const Vec3 r = point - p.position(i);
+  (*segments)[i].add(&segment_sums_[kSegmentSums * i], dot(r, p.axis(i)), force, cross(r, force), norm(force));
+}
+
 std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const {
   const std::size_t n = p.size();
   std::size_t touching;

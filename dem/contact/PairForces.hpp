@@ -53,9 +53,13 @@ struct PairKernel {
 
   // From the last apply(): each particle's pair force and torque about its centre (particles × 6).
   const std::vector<double>& pairSums() const { return sums_; }
-  // With `record`, from the last apply (capsule kernel): per particle its pair contacts summed
-  // by segment (particles × kSegmentSums, as PlaneSegments::add).
+  // With `record`, from the last apply (capsule kernel): per particle its contacts summed by
+  // segment (particles × kSegmentSums, as PlaneSegments::add): its pairs, and the contacts
+  // given to addContact (the walls').
   const std::vector<double>& segmentSums() const { return segment_sums_; }
+  // A contact of particle i the kernel did not compute (a wall's), at `point` with `force` on
+  // it, added to its segment sums; nothing unless the last apply summed them.
+  void addContact(const Particles& p, std::uint32_t i, const Vec3& point, const Vec3& force) const;
   // Bytes its scratch holds: the pair sums, the segment sums of recording, the owners of several threads.
   std::size_t bytes() const {
     return capacityBytes(sums_, segment_sums_, owners_.start, owners_.owner, owners_.late, owners_.place);

@@ -120,6 +120,8 @@ void Simulation::computeForces() {
   wall_contacts_ = 0;
   wall_record_.clear();
   for (auto& w : walls_) wall_contacts_ += w->apply(p_, scene_.materials, flags(), dt_, record_walls_ ? &wall_record_ : nullptr);
+  if (kernel_.record)  // breakage's sums by plane segment hold every contact
+    for (const WallContact& c : wall_record_) kernel_.addContact(p_, c.particle, c.point, c.force);
   timings_.walls += since(t0);
 }
 

@@ -163,9 +163,9 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
 }
 
 TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over the recorded contacts", "[dem][threads][breakage]") {
-  // What breakage's first stress bound reads per particle (the pair resultants, and the
-  // contacts summed by the segments of its planes), against the contact records summed here,
-  // on one thread and on two.
+  // What breakage's first stress bound reads per particle (the pair resultants, and the pair
+  // and wall contacts summed by the segments of its planes), against the contact records
+  // summed here, on one thread and on two.
   for (int t = 1; t <= 2; ++t) {
     omp_set_num_threads(t);
     nlohmann::json j = boxScene(1200, 6.0, 1, 0.08);  // above the parallel threshold
@@ -204,8 +204,16 @@ TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over t
           }
         }
       }
-    INFO(t << " thread(s), " << slots << " touching slots");
+    // The segment sums hold the wall contacts too.
+    for (const WallContact& w : sim.wallContactRecord()) {
+      const Vec3 arm = w.point - p.position(w.particle);
+      f_sum[w.particle] += norm(w.force);
+      segments[w.particle].add(&expected[kSegmentSums * w.particle], dot(arm, p.axis(w.particle)), w.force, cross(arm, w.force),
+                               norm(w.force));
+    }
+    INFO(t << " thread(s), " << slots << " touching slots, " << sim.wallContactRecord().size() << " wall contacts");
     REQUIRE(slots > 200);
+    REQUIRE(sim.wallContactRecord().size() > 10);
     // Breakage lists a particle's contacts through its incidence list or in one pass over all
     // pairs, by how many particles need them: the same contacts in the same order either way.
     BreakageEffect::WallContactsByParticle walls;
