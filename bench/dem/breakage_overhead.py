@@ -114,8 +114,10 @@ def main():
     lines += ["", "`off`: breakage not named. `unbreakable`: named, strength 1e30 Pa (same trajectory as off; the "
               "difference is the bookkeeping: contact recording, internal loads, break test). `on`: as shipped.",
               "The host's speed drifts by 15-30 % between runs, so the ratio of the breakage timer to the rest of the "
-              "same run's phase is the steadier measure of the bookkeeping's cost. Each particle is tested in up to three "
-              "stages: a bound from the sums the force kernels form (all particles, one vectorised loop), then, where "
+              "same run's phase is the steadier measure of the bookkeeping's cost; `cost per particle-step / off` holds all "
+              "of it (the pair kernel's recording too). Each particle is tested in up to three "
+              "stages: a bound from the sums the force kernels form by segments of its planes (all particles, one "
+              "vectorised loop), then, where "
               "that does not settle it, its contacts are listed (`contacts listed`: the share of particle-steps) and "
               "bounded one by one, then the loads at every plane (`planes swept`: the share of planes whose loads were "
               "formed).", ""]
