@@ -291,11 +291,14 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
   // The constant and linear terms at each plane, from the far tip inwards (SweepTerms), as
   // columns, so that the stresses of all planes are formed in one vectorised loop.
   const LoadPolynomials P = loadPolynomials(st, f);
-  work.columns.resize(12 * n);
+  // The columns run to a whole number of 8-wide vectors (the planes beyond n repeat the last),
+  // so that no plane is left to a scalar remainder.
+  const std::size_t m = (n + 7) / 8 * 8;
+  work.columns.resize(13 * m);
   double* col = work.columns.data();
-  double *F0x = col, *F0y = col + n, *F0z = col + 2 * n, *M0x = col + 3 * n, *M0y = col + 4 * n, *M0z = col + 5 * n;
-  double *M1x = col + 6 * n, *M1y = col + 7 * n, *M1z = col + 8 * n, *sig = col + 9 * n, *ta = col + 10 * n,
-         *ratio = col + 11 * n;
+  double *F0x = col, *F0y = col + m, *F0z = col + 2 * m, *M0x = col + 3 * m, *M0y = col + 4 * m, *M0z = col + 5 * m;
+  double *M1x = col + 6 * m, *M1y = col + 7 * m, *M1z = col + 8 * m, *sig = col + 9 * m, *ta = col + 10 * m,
+         *ratio = col + 11 * m, *S = col + 12 * m;
   SweepTerms t{P.f0, P.g0, P.g1};
   for (std::size_t k = n; k-- > 0;) {
     t.F0 -= Fb[k + 1];
@@ -304,10 +307,13 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
     F0x[k] = t.F0.x, F0y[k] = t.F0.y, F0z[k] = t.F0.z;
     M0x[k] = t.M0.x, M0y[k] = t.M0.y, M0z[k] = t.M0.z;
     M1x[k] = t.M1.x, M1y[k] = t.M1.y, M1z[k] = t.M1.z;
+    S[k] = planes[k];
   }
-  const double *S = planes.data();
+  for (std::size_t k = n; k < m; ++k)
+    for (double* c : {F0x, F0y, F0z, M0x, M0y, M0z, M1x, M1y, M1z, S}) c[k] = c[n - 1];
+  // On scalars with ternaries (std::max takes references: GCC would keep per-lane copies).
 #pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = 0; k < m; ++k) {
     // F = F0 + s (f1 + s f2), M = M0 + s (M1 + s (g2 + s g3)) as in forEachPlane.
     const double s = S[k];
     const double Fx = F0x[k] + s * (P.f1.x + s * P.f2.x), Fy = F0y[k] + s * (P.f1.y + s * P.f2.y),
@@ -316,11 +322,11 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
                  My = M0y[k] + s * (M1y[k] + s * (P.g2.y + s * P.g3.y)),
                  Mz = M0z[k] + s * (M1z[k] + s * (P.g2.z + s * P.g3.z));
     const double N = -(Fx * a.x + Fy * a.y + Fz * a.z), T = Mx * a.x + My * a.y + Mz * a.z;
-    const double V2 = std::max(0.0, (Fx * Fx + Fy * Fy + Fz * Fz) - N * N);
-    const double Mb2 = std::max(0.0, (Mx * Mx + My * My + Mz * Mz) - T * T);
-    sig[k] = N * sec.per_area + std::sqrt(Mb2) * sec.bending;
-    ta[k] = std::sqrt(V2) * sec.shear + std::abs(T) * sec.torsion;
-    ratio[k] = std::max(sig[k] / tensile, ta[k] / shear);
+    const double v2 = (Fx * Fx + Fy * Fy + Fz * Fz) - N * N, mb2 = (Mx * Mx + My * My + Mz * Mz) - T * T;
+    const double V2 = 0.0 < v2 ? v2 : 0.0, Mb2 = 0.0 < mb2 ? mb2 : 0.0;  // as std::max(0.0, x)
+    const double sk = N * sec.per_area + std::sqrt(Mb2) * sec.bending, tk = std::sqrt(V2) * sec.shear + std::abs(T) * sec.torsion;
+    const double rs = sk / tensile, rt = tk / shear;
+    sig[k] = sk, ta[k] = tk, ratio[k] = rs < rt ? rt : rs;  // as std::max(rs, rt)
   }
   for (std::size_t k = n; k-- > 0;)  // from the far tip inwards: a tie goes to the plane met first
     if (ratio[k] > best.ratio) best.ratio = ratio[k], best.plane = static_cast<int>(k);
