@@ -215,11 +215,8 @@ struct CapsuleBatch {
   // a (on i) and b (on j); weight; normal for axes that meet (used where `meet`).
   int count = 0;
   // All 64 bits wide: the narrowest type sets the vector length (a byte array would need 64 lanes).
-  // `law`: the material pair's row of the law's columns, formed here so that the law's loop
-  // reads no 32-bit material index (that made GCC run it 16 lanes at a time, and the last 8 of
-  // a batch scalar).
   std::uint64_t k[kCapsuleSlots], i[kCapsuleSlots], j[kCapsuleSlots], slot[kCapsuleSlots], spring[kCapsuleSlots],
-      meet[kCapsuleSlots], active[kCapsuleSlots], law[kCapsuleSlots];
+      meet[kCapsuleSlots], active[kCapsuleSlots];
   double a[3][kCapsuleSlots], b[3][kCapsuleSlots], w[kCapsuleSlots], nm[3][kCapsuleSlots];
   // Results: force on i, torques r_i × f and r_j × f, contact point, new spring and birth
   // overlap, and (recording) each side's segment and terms (PlaneSegments).
@@ -227,7 +224,7 @@ struct CapsuleBatch {
   double xi[3][kCapsuleSlots], offset[kCapsuleSlots], side_i[3][kCapsuleSlots], side_j[3][kCapsuleSlots];
   void copyEntry(int from, int to) {
     k[to] = k[from], i[to] = i[from], j[to] = j[from], slot[to] = slot[from], spring[to] = spring[from], meet[to] = meet[from],
-    law[to] = law[from], w[to] = w[from];
+    w[to] = w[from];
     for (int c = 0; c < 3; ++c) a[c][to] = a[c][from], b[c][to] = b[c][from], nm[c][to] = nm[c][from];
   }
 };
@@ -260,6 +257,7 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
   const double *AX = p.ax.data(), *AY = p.ay.data(), *AZ = p.az.data();
   const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data();
   const double *WX = p.wx.data(), *WY = p.wy.data(), *WZ = p.wz.data();
+  const std::int32_t* MAT = p.material.data();
   const double* XI = nl.xi_.data();
   const double* OFF = nl.offset_.data();
   if (B.count == 0) return;
@@ -274,8 +272,8 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
     const double dx = ax - B.b[0][m], dy = ay - B.b[1][m], dz = az - B.b[2][m];
     const double dist = std::sqrt(dx * dx + dy * dy + dz * dz), raw = Ri + Rj - dist, off = kOffsets ? OFF[e] : 0.0;
     // max(0, min(off, raw)) spelt out: std::min and std::max take references, and GCC then
-    // keeps a per-lane copy indexed by a 32-bit lane number, which made it run the loop 16
-    // lanes at a time and the last 8 of a batch scalar.
+    // keeps per-lane copies, and gave this loop no vectorised remainder: the last 8 lanes of a
+    // batch ran scalar.
     const double least = raw < off ? raw : off, offset = off > 0 ? (0.0 < least ? least : 0.0) : off;
     const double delta = off > 0 ? raw - offset : raw;
     const bool active = delta > 0;
@@ -290,7 +288,7 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
     const double vy = VY[i] + (WZ[i] * rix - WX[i] * riz) - VY[j] - (WZ[j] * rjx - WX[j] * rjz);
     const double vz = VZ[i] + (WX[i] * riy - WY[i] * rix) - VZ[j] - (WX[j] * rjy - WY[j] * rjx);
     double ex = XI[s], ey = XI[s + 1], ez = XI[s + 2], gx, gy, gz;  // by index: gathered
-    const std::size_t c = B.law[m];
+    const std::size_t c = static_cast<std::size_t>(MAT[i]) * law.materials + static_cast<std::size_t>(MAT[j]);
     const double mstar = kDamping ? reduced(M[i], M[j]) : 0.0;
     hertzMindlinLanes<kFriction, kDamping>(law, c, reduced(Ri, Rj), mstar, nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, gx, gy,
                                            gz);
@@ -365,7 +363,6 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
         }
         const int m = B.count++;
         B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = static_cast<std::uint64_t>(slot);
-        B.law[m] = static_cast<std::uint64_t>(p.material[i]) * law.materials + static_cast<std::uint64_t>(p.material[j]);
         B.spring[m] = static_cast<std::uint64_t>(spring - nl.xi_.data());
         setLane(B.a, m, cs.a[slot]);
         setLane(B.b, m, cs.b[slot]);
