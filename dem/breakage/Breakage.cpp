@@ -29,7 +29,7 @@ BreakageOptions BreakageOptions::fromScene(const Scene& scene) {
   return o;
 }
 
-BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(BreakageOptions::fromScene(scene)), sim_(&sim) {
+BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(BreakageOptions::fromScene(scene)) {
   gravity_ = scene.has("gravity") ? scene.gravity : Vec3{};
   for (const auto& m : scene.materials.materials) {
     tensile_.push_back(m.tensile_strength);
@@ -177,8 +177,7 @@ void BreakageEffect::afterForces(Simulation& sim) {
   // First the bound from the sums the force kernels formed, for every particle: most end
   // there, before their planes or contacts are listed.
   long long planes = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (tensile_[p.material[i]] > 0) planes += breakagePlaneCount(p.radius[i], p.half[i], spacingOf(p, i));
+  for (const PlaneSegments& g : segments_) planes += static_cast<long long>(g.planes);  // (none where unbreakable)
   needs_contacts_.resize(n);
   const bool summed = !opt_.check_both_sides && summarise(sim);
   if (summed) {
@@ -468,7 +467,7 @@ void BreakageEffect::save(ArchiveWriter& a) const {
   fines_.save(a);
 }
 
-void BreakageEffect::load(ArchiveReader& a) {
+void BreakageEffect::load(ArchiveReader& a, const Simulation& sim) {
   a.get(events_);
   a.get(fines_mass_);
   a.get(initial_mass_);
@@ -481,7 +480,7 @@ void BreakageEffect::load(ArchiveReader& a) {
   histo_time_.load(a);
   a.get(counts_);
   fines_.load(a);
-  updateSegments(sim_->particles());  // the checkpoint's particles, loaded before the effects
+  updateSegments(sim.particles());  // the checkpoint's particles, loaded before the effects
 }
 
 }  // namespace needle::dem

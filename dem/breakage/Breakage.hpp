@@ -39,7 +39,7 @@ class BreakageEffect final : public StepHook {
   void sample(Simulation& sim) override;
   void write(const h5::Group& root) const override;
   void save(ArchiveWriter& a) const override;
-  void load(ArchiveReader& a) override;
+  void load(ArchiveReader& a, const Simulation& sim) override;
 
   // The loads at particle i's planes from the contacts recorded in the last force computation.
   std::vector<PlaneLoad> loads(const Simulation& sim, std::size_t i, bool minus_side = false) const;
@@ -92,7 +92,6 @@ class BreakageEffect final : public StepHook {
   std::vector<double> tensile_, shear_, density_;  // per material
   WallContactsByParticle wall_contacts_;  // reused each step
   ContactsByParticle by_particle_;         // reused each step where many particles need their contacts
-  const Simulation* sim_;                     // the simulation it belongs to (its particles, on load)
   std::vector<PlaneSegments> segments_;       // per particle: its planes in segments (count 0: unbreakable or too short)
   std::vector<double> density_of_, tensile_of_, shear_of_;  // per particle, from its material (for mayBreak)
   std::vector<double> resultant_;             // per particle, this step: n × kResultantStride

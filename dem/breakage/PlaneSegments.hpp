@@ -4,7 +4,6 @@
 // as resultants, whose forces cancel as they do in the true loads, and bounds only the
 // contacts among the segment's own planes term by term.
 #pragma once
-#include <algorithm>
 #include <cmath>
 #include <cstddef>
 
@@ -31,7 +30,7 @@ struct PlaneSegments {
   double first = 0, spacing = 0, run = 0, inv_run = 0, last = 0;  // m, m, p·spacing, 1/run, m
   double radius = 0;  // m
   double count = 0;   // segments; 0: no planes (too short, or unbreakable)
-  double planes = 0;
+  double planes = 0;  // how many planes
 
   // `planes` planes spaced `spacing` from `first` on, of a particle of radius R.
   static PlaneSegments of(double first, double spacing, int planes, double R) {

@@ -176,7 +176,7 @@ void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, State& s
       const double* ptr = v.data();
       wall->load(ptr);
     }
-    for (auto& h : sim.hooks()) h->load(a);
+    for (auto& h : sim.hooks()) h->load(a, sim);
     rec.series.load(a);
     rec.phases.load(a);
     for (auto& tbl : rec.walls) tbl.load(a);

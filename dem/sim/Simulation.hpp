@@ -37,7 +37,8 @@ class StepHook {
   virtual void sample(class Simulation&) {}
   virtual void write(const h5::Group&) const {}
   virtual void save(ArchiveWriter&) const {}
-  virtual void load(ArchiveReader&) {}
+  // From a checkpoint, after the simulation's particles (so a hook can rebuild what it keeps per particle).
+  virtual void load(ArchiveReader&, const class Simulation&) {}
 };
 
 class Simulation {
