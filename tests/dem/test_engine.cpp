@@ -248,13 +248,11 @@ TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over t
   omp_set_num_threads(2);
 }
 
-TEST_CASE("a run stopped and restarted from its checkpoint continues the same trajectory", "[dem][restart]") {
-  const fs::path dir = fs::temp_directory_path() / "needle-restart";
+namespace {
+// The scene run through in `dir`/full, and run in `dir`/part, stopped after `stop_after`
+// steps (as SIGTERM would) and resumed from its checkpoint: the two finished runs.
+std::pair<RunSummary, RunSummary> runStoppedAndResumed(const Scene& scene, const fs::path& dir, long stop_after) {
   fs::remove_all(dir);
-  nlohmann::json j = boxScene(300, 5.0, 600);
-  j["phases"] = {{{"name", "fall"}, {"steps", 300}}, {{"name", "more"}, {"steps", 300}}};
-  j["output"] = {{"series_every", 50}, {"snapshot_every", 200}};
-  const Scene scene = makeScene(j);
   const char* argv[] = {"test"};
   const Provenance prov("test", 1, argv);
   RunOptions full;
@@ -263,7 +261,7 @@ TEST_CASE("a run stopped and restarted from its checkpoint continues the same tr
   REQUIRE_FALSE(a.interrupted);
   RunOptions part;
   part.out = dir / "part";
-  part.stop_after_steps = 250;  // mid-phase, as SIGTERM would
+  part.stop_after_steps = stop_after;
   const RunSummary b = runScene(scene, part, prov);
   REQUIRE(b.interrupted);
   CHECK_FALSE(fs::exists(dir / "part" / "dem.h5"));  // nothing that looks finished
@@ -273,40 +271,34 @@ TEST_CASE("a run stopped and restarted from its checkpoint continues the same tr
   resume.restart = b.checkpoint;
   const RunSummary c = runScene(scene, resume, prov);
   REQUIRE_FALSE(c.interrupted);
+  CHECK_FALSE(fs::exists(c.checkpoint));  // a finished run removes its checkpoint
+  return {a, c};
+}
+}  // namespace
+
+TEST_CASE("a run stopped and restarted from its checkpoint continues the same trajectory", "[dem][restart]") {
+  nlohmann::json j = boxScene(300, 5.0, 600);
+  j["phases"] = {{{"name", "fall"}, {"steps", 300}}, {{"name", "more"}, {"steps", 300}}};
+  j["output"] = {{"series_every", 50}, {"snapshot_every", 200}};
+  const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / "needle-restart", 250);  // mid-phase
   h5::Reader ra(a.dem_h5), rc(c.dem_h5);
   for (const char* col : {"/series/time", "/series/kinetic_energy", "/series/n_contacts"}) {
     INFO(col);
     CHECK(ra.doubles(col) == rc.doubles(col));
   }
   CHECK(ra.doubles("/snapshots/snapshot_000000600/position") == rc.doubles("/snapshots/snapshot_000000600/position"));
-  CHECK_FALSE(fs::exists(c.checkpoint));  // a finished run removes its checkpoint
 }
 
 TEST_CASE("a run stopped in a breakage phase resumes with breakage on and the same events", "[dem][restart][breakage]") {
   // Rods dropped into the box break on landing; the run stops mid-way through the breakage
   // phase. The phase start (which turns breakage on) is not run again on the resume, so the
   // resumed run must take the phase's state from the checkpoint.
-  const fs::path dir = fs::temp_directory_path() / "needle-restart-breakage";
-  fs::remove_all(dir);
   nlohmann::json j = boxScene(200, 8.0, 1, 0.04);
   j["effects"].push_back("breakage");
   j["materials"][0]["tensile_strength"] = 1e4;  // Pa: 11 breaks, at steps 352 to 790
   j["phases"] = {{{"name", "fall"}, {"steps", 200}}, {{"name", "land"}, {"steps", 600}, {"breakage", true}}};
   j["output"] = {{"series_every", 50}, {"histogram_every", 100}};
-  const Scene scene = makeScene(j);
-  const char* argv[] = {"test"};
-  const Provenance prov("test", 1, argv);
-  RunOptions full;
-  full.out = dir / "full";
-  const RunSummary a = runScene(scene, full, prov);
-  RunOptions part;
-  part.out = dir / "part";
-  part.stop_after_steps = 400;
-  REQUIRE(runScene(scene, part, prov).interrupted);
-  RunOptions resume;
-  resume.out = dir / "part";
-  resume.restart = dir / "part" / "checkpoint.bin";
-  const RunSummary c = runScene(scene, resume, prov);
+  const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / "needle-restart-breakage", 400);
   h5::Reader ra(a.dem_h5), rc(c.dem_h5);
   const auto steps = ra.doubles("/events/step");
   INFO(steps.size() << " events");
