@@ -336,9 +336,12 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
       double* ends = nl.spring(k, 1);  // slots 1 and 2, if held
       double* off = kOffsets ? &nl.offset_[3 * k] : nullptr;
       if (B.delta[q] <= 0) {
+        // A pair that touched forgets. Every slot not touching after a step has a zero spring
+        // (below, and the law's), so without birth overlaps nothing else need be cleared. A
+        // birth overlap outlives its slot's touching while the overlap is within it, so with
+        // them every pair within the bounding spheres clears its slots.
         const double reach = p.radius[i] + p.radius[j] + p.half[i] + p.half[j];
-        // Beyond the bounding spheres only a pair that touched forgets; closer, every slot does.
-        if (nl.touching_[k] || norm2(p.position(i) - p.position(j)) < reach * reach) {
+        if (nl.touching_[k] || (kOffsets && norm2(p.position(i) - p.position(j)) < reach * reach)) {
           std::fill_n(xi, 3, 0.0);
           if (ends) std::fill_n(ends, 6, 0.0);
           if constexpr (kOffsets) std::fill_n(off, 3, 0.0);
