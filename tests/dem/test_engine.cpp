@@ -64,6 +64,44 @@ TEST_CASE("the neighbour list holds exactly the pairs within the skin", "[dem][n
   }
 }
 
+TEST_CASE("a rod pair that does not touch holds no tangential spring", "[dem][neighbor]") {
+  // The rod kernel clears the springs of a pair whose cores are apart only if it touched the
+  // step before; that is enough only while no slot keeps a spring after it stops touching.
+  // Rods of AR 4 and 10 thrown about in the box, spinning, meeting at every angle: after every
+  // step, each slot whose touching bit is clear has a zero spring.
+  for (double aspect : {4.0, 10.0}) {
+    Simulation sim(makeScene(boxScene(400, aspect, 1)));
+    // Random velocities of a few m/s: the rods collide with each other and the walls at once.
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> g(0.0, 3.0);
+    Particles& q = sim.particles();
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      q.vx[i] = g(rng), q.vy[i] = g(rng), q.vz[i] = g(rng);
+      q.setOmega(i, {100 * g(rng), 100 * g(rng), 100 * g(rng)});
+    }
+    std::size_t checked = 0, touching = 0;
+    for (int s = 0; s < 600; ++s) {
+      sim.advance();
+      const NeighborList& nl = sim.neighbors();
+      for (std::size_t k = 0; k < nl.pairs(); ++k)
+        for (int slot = 0; slot < 3; ++slot) {
+          const double* xi = nl.spring(k, slot);
+          if (!xi) continue;
+          if (nl.touching_[k] & (1 << slot)) {
+            ++touching;
+            continue;
+          }
+          ++checked;
+          INFO("AR " << aspect << ", step " << s << ", pair " << k << ", slot " << slot);
+          REQUIRE((xi[0] == 0.0 && xi[1] == 0.0 && xi[2] == 0.0));
+        }
+    }
+    INFO("AR " << aspect);
+    CHECK(touching > 1000);
+    CHECK(checked > 10000);
+  }
+}
+
 TEST_CASE("analytic walls that visit only their near particles compute what a full scan does", "[dem][walls]") {
   // Rods fall into a drum (cylinder) onto a floor while a lid comes down fast enough to travel
   // past its half-skin allowance between neighbour builds. The reference run makes every wall
