@@ -417,10 +417,8 @@ void mayBreak(const BoundInputs& in, std::uint64_t* out) {
 }
 
 void ContactSummary::add(const RigidState& st, const PlaneSegments& g, const AxialContact& c) {
-  const Vec3 r = c.point - st.centre, m = cross(r, c.force);
   resultant.force += c.force;
-  resultant.moment += m;
-  g.add(by_segment, dot(r, st.axis), c.force, m, norm(c.force));
+  resultant.moment += g.addAt(by_segment, st.centre, st.axis, c.point, c.force);
 }
 
 bool ruledOut(const RigidState& st, const PlaneSegments& g, const ContactSummary& c, double tensile, double shear) {

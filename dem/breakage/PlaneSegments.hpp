@@ -24,8 +24,8 @@ inline constexpr std::size_t kSegmentSums = kSegments * kSegmentStride;  // per 
 // fewer) and the contacts between the midpoints that bound those planes. The boundaries lie
 // half a spacing from the nearest plane, so a contact that rounding puts on the wrong side of
 // one has no plane between it and its segment: the segments' resultants are exactly the
-// contacts beyond (or before) every plane of the other segments.
-// Eight doubles (a power of two, as the sums: the vectorised bound reads them as a group).
+// contacts beyond (or before) every plane of the other segments. Eight doubles (a power of
+// two, as the sums: the vectorised bound reads them as a group).
 struct PlaneSegments {
   double first = 0, spacing = 0, run = 0, inv_run = 0, last = 0;  // m, m, p·spacing, 1/run, m
   double radius = 0;  // m
@@ -71,6 +71,13 @@ struct PlaneSegments {
     if (count == 0) return;
     const double k = segmentOf(z);
     addTerms(sums, k, f, m, beyondTerm(k, z, fn), beforeTerm(k, z, fn));
+  }
+  // The same for a contact at `point` (lab frame) with `force` on a particle at `centre` with
+  // axis `axis`; returns the force's moment about the centre.
+  Vec3 addAt(double* sums, const Vec3& centre, const Vec3& axis, const Vec3& point, const Vec3& force) const {
+    const Vec3 arm = point - centre, m = cross(arm, force);
+    add(sums, dot(arm, axis), force, m, norm(force));
+    return m;
   }
   // The same with the segment and the terms formed already (the pair kernel forms them in its
   // vectorised loop).

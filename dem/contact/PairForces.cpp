@@ -444,8 +444,8 @@ void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owner
         for (int slot = 0; slot < 3; ++slot) {
           if (!(nl.touching_[k] & (1 << slot))) continue;
           const double* r = nl.record(k, slot);
-          const Vec3 x{r[0], r[1], r[2]}, f{r[3], r[4], r[5]}, arm = x - p.position(i);
-          segments[i].add(segment_sums + kSegmentSums * i, dot(arm, p.axis(i)), sign * f, sign * cross(arm, f), norm(f));
+          segments[i].addAt(segment_sums + kSegmentSums * i, p.position(i), p.axis(i), {r[0], r[1], r[2]},
+                            sign * Vec3{r[3], r[4], r[5]});
         }
       const std::size_t s = owners.place[k];
       const double* F = &nl.force_[3 * s];
@@ -506,8 +506,7 @@ void PairOwners::assign(const NeighborList& nl, std::size_t particles, std::size
 
 void PairKernel::addContact(const Particles& p, std::uint32_t i, const Vec3& point, const Vec3& force) const {
   if (segment_sums_.size() != kSegmentSums * p.size()) return;
-  const Vec3 r = point - p.position(i);
-  (*segments)[i].add(&segment_sums_[kSegmentSums * i], dot(r, p.axis(i)), force, cross(r, force), norm(force));
+  (*segments)[i].addAt(&segment_sums_[kSegmentSums * i], p.position(i), p.axis(i), point, force);
 }
 
 std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const {

@@ -234,8 +234,7 @@ TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over t
         const Vec3 x{r[0], r[1], r[2]}, f{r[3], r[4], r[5]};
         for (const auto& [i, sign] : {std::pair{nl.first_[k], 1.0}, std::pair{nl.second_[k], -1.0}}) {
           f_sum[i] += norm(f);
-          const Vec3 m = cross(x - p.position(i), sign * f);
-          segments[i].add(&expected[kSegmentSums * i], dot(x - p.position(i), p.axis(i)), sign * f, m, norm(f));
+          const Vec3 m = segments[i].addAt(&expected[kSegmentSums * i], p.position(i), p.axis(i), x, sign * f);
           for (int d = 0; d < 3; ++d) {
             F[3 * i + d] += sign * (d == 0 ? f.x : d == 1 ? f.y : f.z);
             T[3 * i + d] += d == 0 ? m.x : d == 1 ? m.y : m.z;
@@ -244,10 +243,9 @@ TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over t
       }
     // The segment sums hold the wall contacts too.
     for (const WallContact& w : sim.wallContactRecord()) {
-      const Vec3 arm = w.point - p.position(w.particle);
       f_sum[w.particle] += norm(w.force);
-      segments[w.particle].add(&expected[kSegmentSums * w.particle], dot(arm, p.axis(w.particle)), w.force, cross(arm, w.force),
-                               norm(w.force));
+      segments[w.particle].addAt(&expected[kSegmentSums * w.particle], p.position(w.particle), p.axis(w.particle), w.point,
+                                 w.force);
     }
     INFO(t << " thread(s), " << slots << " touching slots, " << sim.wallContactRecord().size() << " wall contacts");
     REQUIRE(slots > 200);
