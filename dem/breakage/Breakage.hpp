@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dem/breakage/InternalLoads.hpp"
+#include "dem/math/CacheAligned.hpp"
 #include "dem/output/ColumnTable.hpp"
 #include "dem/sim/Simulation.hpp"
 
@@ -92,9 +93,9 @@ class BreakageEffect final : public StepHook {
   std::vector<double> tensile_, shear_, density_;  // per material
   WallContactsByParticle wall_contacts_;  // reused each step
   ContactsByParticle by_particle_;         // reused each step where many particles need their contacts
-  std::vector<PlaneSegments> segments_;       // per particle: its planes in segments (count 0: unbreakable or too short)
+  AlignedVector<PlaneSegments> segments_;     // per particle: its planes in segments (count 0: unbreakable or too short)
   std::vector<double> density_of_, tensile_of_, shear_of_;  // per particle, from its material (for mayBreak)
-  std::vector<double> resultant_;             // per particle, this step: n × kResultantStride
+  AlignedVector<double> resultant_;           // per particle, this step: n × kResultantStride
   std::vector<std::uint64_t> needs_contacts_;  // per particle, this step: not settled by the first bound
   std::vector<BreakEvent> events_;
   double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;

@@ -382,6 +382,15 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
       }
     }
     capsuleLaw<kFriction, kDamping, kRecord, kOffsets>(p, nl, law, segments, dt, B);
+    // The second particle's segment sums are a random line of a large array (32 doubles per
+    // particle): ask for them now, so that they arrive while the slots below are summed (the
+    // load of that line was the kernel's largest stall with recording: 13 % of its samples).
+    // (A particle without planes has segment −1 here and no sums: its first line is asked for.)
+    if constexpr (kRecord)
+      for (int m = 0; m < B.count; ++m) {
+        const double seg = B.side_j[0][m] > 0 ? B.side_j[0][m] : 0.0;
+        __builtin_prefetch(segment_sums + kSegmentSums * B.j[m] + kSegmentStride * static_cast<std::size_t>(seg), 1);
+      }
     // Each pair's touching slots in slot order: their sum, springs, offsets and records.
     for (int m = 0; m < B.count;) {
       const std::size_t k = B.k[m];

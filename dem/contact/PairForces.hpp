@@ -8,6 +8,7 @@
 #include "dem/breakage/PlaneSegments.hpp"
 #include "dem/contact/HertzMindlin.hpp"
 #include "dem/contact/Materials.hpp"
+#include "dem/math/CacheAligned.hpp"
 #include "dem/math/Capacity.hpp"
 #include "dem/neighbor/NeighborList.hpp"
 
@@ -43,7 +44,7 @@ struct PairKernel {
   // (`segments`, one per particle, set by breakage) for its first stress bound (segmentSums);
   // off (and so free) unless breakage is on.
   bool record = false;
-  const std::vector<PlaneSegments>* segments = nullptr;
+  const AlignedVector<PlaneSegments>* segments = nullptr;
   // Computes the pair forces and adds each particle's sum to p.f and p.t; returns the number
   // of touching pairs. With one thread the sums are formed as the pairs are visited; with more,
   // as well, except the pairs of particles near a thread's range boundary, which are stored and
@@ -56,7 +57,7 @@ struct PairKernel {
   // With `record`, from the last apply (capsule kernel): per particle its contacts summed by
   // segment (particles × kSegmentSums, as PlaneSegments::add): its pairs, and the contacts
   // given to addContact (the walls').
-  const std::vector<double>& segmentSums() const { return segment_sums_; }
+  const AlignedVector<double>& segmentSums() const { return segment_sums_; }
   // A contact of particle i the kernel did not compute (a wall's), at `point` with `force` on
   // it, added to its segment sums; nothing unless the last apply summed them.
   void addContact(const Particles& p, std::uint32_t i, const Vec3& point, const Vec3& force) const;
@@ -67,7 +68,7 @@ struct PairKernel {
 
  private:
   mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque
-  mutable std::vector<double> segment_sums_;  // particles × kSegmentSums (recording only)
+  mutable AlignedVector<double> segment_sums_;  // particles × kSegmentSums (recording only)
   mutable PairOwners owners_;           // several threads: who adds which pair
   mutable LawColumns law_;              // the material pairs' constants, refreshed each apply (a few entries)
 };

@@ -6,8 +6,8 @@
 
 namespace needle::dem {
 
-template <class... V>
-std::size_t capacityBytes(const std::vector<V>&... v) {
+template <class... V, class... A>
+std::size_t capacityBytes(const std::vector<V, A>&... v) {
   return ((v.capacity() * sizeof(V)) + ... + 0);
 }
 

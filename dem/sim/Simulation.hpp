@@ -61,7 +61,7 @@ class Simulation {
   }
   // Each particle's plane segments, by which the pair kernel sums the contacts it records
   // (breakage keeps them, one per particle).
-  void setPlaneSegments(const std::vector<PlaneSegments>* segments) { kernel_.segments = segments; }
+  void setPlaneSegments(const AlignedVector<PlaneSegments>* segments) { kernel_.segments = segments; }
   ContactFlags flags() const { return {kernel_.friction, kernel_.damping}; }
 
   double dt() const { return dt_; }

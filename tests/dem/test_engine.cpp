@@ -223,7 +223,7 @@ TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over t
     const auto& sums = sim.kernel().pairSums();
     REQUIRE(by_segment.size() == kSegmentSums * p.size());
     REQUIRE(sim.kernel().segments != nullptr);
-    const std::vector<PlaneSegments>& segments = *sim.kernel().segments;
+    const auto& segments = *sim.kernel().segments;
     std::vector<double> expected(kSegmentSums * p.size()), f_sum(p.size()), F(3 * p.size()), T(3 * p.size());
     std::size_t slots = 0;
     for (std::size_t k = 0; k < nl.pairs(); ++k)
