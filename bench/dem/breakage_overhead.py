@@ -13,7 +13,9 @@ and the planes evaluated per particle-step.
 
 Usage (from the repository root, built):
   /usr/bin/python3 bench/dem/breakage_overhead.py --build build [--scene data/scenes/agitation-cell-small.json]
-      [--revolutions 0.5] [--threads 1] [--out bench/results/dem-breakage-overhead.md]
+      [--revolutions 0.5] [--threads 1] [--side-by-side] [--out bench/results/dem-breakage-overhead.md]
+With --side-by-side, unbreakable and on are also each run at the same time as off, one per core,
+then with the cores swapped: the steadier whole-run ratio on a host whose speed drifts.
 """
 import argparse
 import copy
@@ -50,7 +52,8 @@ def variant(scene, kind, revolutions):
     return s
 
 
-def run(build, scene_path, scene, kind, revolutions, threads, work):
+def start(build, scene_path, scene, kind, revolutions, threads, work, tag="", cpu=None):
+    """Starts one variant (pinned to `cpu` with taskset if given); finish() waits and reads it."""
     path = os.path.join(work, f"{kind}.json")
     json.dump(variant(scene, kind, revolutions), open(path, "w"), indent=1)
     # Relative paths in the scene (the STL) resolve against the scene's folder: copy the mesh.
@@ -61,9 +64,16 @@ def run(build, scene_path, scene, kind, revolutions, threads, work):
             os.makedirs(os.path.dirname(dst), exist_ok=True)
             if not os.path.exists(dst):
                 open(dst, "wb").write(open(src, "rb").read())
-    out = os.path.join(work, f"out-{kind}")
+    out = os.path.join(work, f"out-{kind}{tag}")
     cmd = [os.path.join(build, "dem", "needle-dem"), "run", path, "-o", out, "-t", str(threads), "--no-frames"]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    pinned = ["taskset", "-c", str(cpu)] + cmd if cpu is not None else cmd
+    return kind, out, cmd, subprocess.Popen(pinned, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def finish(started):
+    kind, out, cmd, proc = started
+    if proc.wait() != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed (exit {proc.returncode})")
     with h5py.File(os.path.join(out, "dem.h5")) as f:
         ph = f["phases"]
         k = list(ph["name"][:]).index(b"measure") if isinstance(ph["name"][0], bytes) else list(ph["name"][:]).index("measure")
@@ -74,7 +84,26 @@ def run(build, scene_path, scene, kind, revolutions, threads, work):
         return {"kind": kind, "steps": int(ph["steps"][k]), "wall": float(ph["wall_seconds"][k]),
                 "psps": float(ph["particle_steps_per_second"][k]), "breakage_s": float(t["breakage"]),
                 "pair_s": float(t["pair"]), "events": events,
-                "n_end": int(f["series/n_particles"][-1]), "swept": swept, "listed": listed, "command": " ".join(cmd)}
+                "n_end": int(f["series/n_particles"][-1]), "swept": swept, "listed": listed, "command": " ".join(cmd),
+                "out": out}
+
+
+def run(*args, **kw):
+    return finish(start(*args, **kw))
+
+
+def side_by_side(a, scene, work):
+    """Each variant against `off` at the same time, one per core, then with the cores swapped:
+    the host's drift (up to 50 % within an hour here) then slows both runs of a pair alike.
+    Returns per variant the cost per particle-step over off's, one per pair of runs."""
+    ratios = {"unbreakable": [], "on": []}
+    for kind in ratios:
+        for n, (c_kind, c_off) in enumerate(((0, 1), (1, 0))):
+            pk = start(a.build, a.scene, scene, kind, a.revolutions, 1, work, f"-sbs{n}", c_kind)
+            po = start(a.build, a.scene, scene, "off", a.revolutions, 1, work, f"-sbs{kind}{n}", c_off)
+            rk, ro = finish(pk), finish(po)
+            ratios[kind].append((ro["psps"] / rk["psps"], c_kind, rk, ro))
+    return ratios
 
 
 def main():
@@ -84,7 +113,12 @@ def main():
     ap.add_argument("--revolutions", type=float, default=0.5)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--out", default="bench/results/dem-breakage-overhead.md")
+    ap.add_argument("--side-by-side", action="store_true",
+                    help="also run unbreakable and on each against off at the same time, one per core, cores swapped "
+                         "(one thread each; needs 2 cores)")
     a = ap.parse_args()
+    if a.side_by_side and (a.threads != 1 or (os.cpu_count() or 1) < 2):
+        ap.error("--side-by-side runs two one-thread runs at once: it needs --threads 1 and at least 2 cores")
     scene = json.load(open(a.scene))
     with tempfile.TemporaryDirectory() as work:
         rows = [run(a.build, a.scene, scene, k, a.revolutions, a.threads, work) for k in ("off", "unbreakable", "on")]
@@ -93,13 +127,14 @@ def main():
             e = f["events"].attrs
             planes = e["planes_evaluated"] / e["particle_steps_tested"]
             swept = e["planes_swept"] / e["planes_evaluated"]
+        pairs = side_by_side(a, scene, work) if a.side_by_side else None
     off = rows[0]
     lines = [f"# Breakage bookkeeping cost on an agitated needle bed",
              "",
              f"{datetime.date.today()}, {platform.node()}, {os.cpu_count()} cores, {a.threads} thread(s); "
              f"scene {a.scene}, measured phase {a.revolutions} revolution(s) after 0.25 to steady.",
              f"Command: `/usr/bin/python3 bench/dem/breakage_overhead.py --build {a.build} --scene {a.scene} "
-             f"--revolutions {a.revolutions} --threads {a.threads}`",
+             f"--revolutions {a.revolutions} --threads {a.threads}{' --side-by-side' if a.side_by_side else ''}`",
              "",
              f"Planes per particle and step (unbreakable run): {planes:.3g}; share whose loads were formed "
              f"(the rest ruled out by the stress bounds): {swept:.3g}",
@@ -121,6 +156,18 @@ def main():
               "that does not settle it, its contacts are listed (`contacts listed`: the share of particle-steps) and "
               "bounded one by one, then the loads at every plane (`planes swept`: the share of planes whose loads were "
               "formed).", ""]
+    if pairs:
+        lines += ["Side by side: each variant and `off` at the same time, one per core (taskset), then with the cores "
+                  "swapped, so that the host's drift slows both runs of a pair alike.", "",
+                  "| run | its core | cost per particle-step / off (same time) | breakage timer / rest of the phase | "
+                  "pair s (off's) | events |", "|---|---|---|---|---|---|"]
+        for kind, runs in pairs.items():
+            for ratio, cpu, rk, ro in runs:
+                lines.append(f"| {kind} | {cpu} | {ratio:.3f} | {rk['breakage_s'] / (rk['wall'] - rk['breakage_s']):.3f} | "
+                             f"{rk['pair_s']:.2f} ({ro['pair_s']:.2f}) | {rk['events']} |")
+            g = (runs[0][0] * runs[1][0]) ** 0.5
+            lines.append(f"| {kind}, both | | **{g:.3f}** (geometric mean) | | | |")
+        lines.append("")
     text = "\n".join(lines)
     print(text)
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
