@@ -7,20 +7,6 @@
 
 namespace needle::dem {
 
-Piece pieceBeyond(double R, double h, double rho, double s) {
-  const double pi = std::numbers::pi;
-  const double lc = h - s;                              // cylinder part of the piece
-  const double mc = rho * pi * R * R * lc, mh = rho * 2.0 / 3.0 * pi * R * R * R;
-  Piece p;
-  p.mass = mc + mh;
-  p.first_moment = mc * lc / 2 + mh * (lc + 3.0 * R / 8.0);  // hemisphere CM 3R/8 beyond its base
-  p.I_axial = mc * R * R / 2 + mh * 2.0 / 5.0 * R * R;
-  // Cylinder about an end diameter: m (l²/3 + R²/4); hemisphere about its base diameter 2/5 m R²,
-  // moved to the plane through its CM (parallel axes).
-  p.I_plane = mc * (lc * lc / 3 + R * R / 4) + mh * (2.0 / 5.0 * R * R + lc * lc + 3.0 / 4.0 * R * lc);
-  return p;
-}
-
 int breakagePlaneCount(double R, double h, double spacing) {
   const double range = h - R;  // |s| <= h − R keeps both tip-to-cut lengths >= 2R
   if (range < 0 || !(spacing > 0)) return 0;
@@ -96,29 +82,22 @@ struct Section {
         shear(4 / (3 * std::numbers::pi * R * R)), torsion(2 / (std::numbers::pi * R * R * R)) {}
 };
 
-// A bound on the loads at any plane from the terms of the balance below. The loads are those
-// of either piece, so |F_int| is at most the mean of the two pieces' bounds, and |M_int| at
-// most the inertial terms of the largest piece plus a bound on the contacts' moment about the
-// plane, `contact_moment`, taken from either side:
-//   |F_int| ≤ ½ [m|u| + m(h+R)|w| + Σ|F_c|]
-//   |M_int| ≤ J|α| + max(Ia, J)|p2| + ½ m L (|a×u| + h|a×w|) + contact_moment
-// (J, Ia of the largest piece, which bounds each piece). True when neither strength can be
-// reached.
-//
-// On scalar components, so that mayBreak's vectorised loop can inline it (OpenMP simd lanes
-// cannot hold structs): the capsule's radius R, core half-length h and density ρ, its axis a
-// and angular velocity ω, and its contacts' resultant force F_c and moment T_c about the
-// centre. The motion is that of sideFrame, with u = F_c/m (the acceleration less gravity).
-[[gnu::always_inline]] inline bool firstBoundHolds(double R, double h, double rho, double ax, double ay, double az, double wx, double wy,
-                            double wz, double Fx, double Fy, double Fz, double Tx, double Ty, double Tz, double F_sum,
-                            double contact_moment, double tensile, double shear) {
+// The particle's motion, as the norms the load bounds below use: its mass m, |u|, |w|, |α|, |p2|,
+// |a×u| and |a×w| of the balance below (LoadPolynomials). On scalar components, so that mayBreak's
+// vectorised loop can inline it (OpenMP simd lanes cannot hold structs): the capsule's radius
+// R, core half-length h and density ρ, its axis a and angular velocity ω, and its contacts'
+// resultant force F_c and moment T_c about the centre. The motion is that of sideFrame, with
+// u = F_c/m (the acceleration less gravity).
+[[gnu::always_inline]] inline void motionTerms(double R, double h, double rho, double ax, double ay, double az, double wx,
+                                               double wy, double wz, double Fx, double Fy, double Fz, double Tx, double Ty,
+                                               double Tz, double& m, double& u, double& w, double& alpha, double& p2,
+                                               double& au, double& aw) {
   const double pi = std::numbers::pi;
-  // Mass and inertia of the capsule (as sideFrame), and of the largest piece (pieceBeyond(−h)).
-  const double l = 2 * h, mc = rho * pi * R * R * l, m_cap = rho * 2.0 / 3.0 * pi * R * R * R, m = mc + 2 * m_cap;
+  // Mass and inertia of the capsule (as sideFrame).
+  const double l = 2 * h, mc = rho * pi * R * R * l, m_cap = rho * 2.0 / 3.0 * pi * R * R * R;
+  m = mc + 2 * m_cap;
   const double Ia = mc * R * R / 2 + 2 * m_cap * 2.0 / 5.0 * R * R;
   const double It = mc * (l * l / 12 + R * R / 4) + 2 * m_cap * (2 * R * R / 5 + l * l / 4 + 3 * l * R / 8);
-  const double big_axial = mc * R * R / 2 + m_cap * 2.0 / 5.0 * R * R;
-  const double big_plane = mc * (l * l / 3 + R * R / 4) + m_cap * (2.0 / 5.0 * R * R + l * l + 3.0 / 4.0 * R * l);
   const double ux = Fx / m, uy = Fy / m, uz = Fz / m;
   // α = I⁻¹ (T − ω × I ω), I ω = It ω + (Ia − It)(a·ω) a
   const double aw_dot = ax * wx + ay * wy + az * wz;
@@ -136,14 +115,38 @@ struct Section {
   const double aux = ay * uz - az * uy, auy = az * ux - ax * uz, auz = ax * uy - ay * ux;
   const double awx = ay * w_z - az * w_y, awy = az * w_x - ax * w_z, awz = ax * w_y - ay * w_x;
   auto len = [](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); };
-  const double L = 2 * (h + R);
-  const double Fb = 0.5 * (m * len(ux, uy, uz) + m * (h + R) * len(w_x, w_y, w_z) + F_sum);
-  const double Mb = big_plane * len(alx, aly, alz) + std::max(big_axial, big_plane) * len(p2x, p2y, p2z) +
-                    0.5 * m * L * (len(aux, auy, auz) + h * len(awx, awy, awz)) + contact_moment;
-  // Section constants of Eqs. 3–4 (Section): 1/A, R/I, 4/(3A), R/I_p.
+  u = len(ux, uy, uz), w = len(w_x, w_y, w_z), alpha = len(alx, aly, alz), p2 = len(p2x, p2y, p2z);
+  au = len(aux, auy, auz), aw = len(awx, awy, awz);
+}
+
+// Eqs. 3–4 with |F_int| ≤ Fb for both N and V, and |M_int| ≤ Mb for both bending and torsion.
+[[gnu::always_inline]] inline bool stressesWithin(double R, double Fb, double Mb, double tensile, double shear) {
+  const double pi = std::numbers::pi;
+  // Section constants (Section): 1/A, R/I, 4/(3A), R/I_p.
   const double per_area = 1 / (pi * R * R), bending = 4 / (pi * R * R * R), shear_area = 4 / (3 * pi * R * R),
                torsion = 2 / (pi * R * R * R);
   return Fb * per_area + Mb * bending <= tensile && Fb * shear_area + Mb * torsion <= shear;
+}
+
+// A bound on the loads at any plane from the terms of the balance below. The loads are those
+// of either piece, so |F_int| is at most the mean of the two pieces' bounds, and |M_int| at
+// most the inertial terms of the largest piece plus a bound on the contacts' moment about the
+// plane, `contact_moment`, taken from either side:
+//   |F_int| ≤ ½ [m|u| + m(h+R)|w| + Σ|F_c|]
+//   |M_int| ≤ J|α| + max(Ia, J)|p2| + ½ m L (|a×u| + h|a×w|) + contact_moment
+// (J, Ia of the largest piece, which bounds each piece). True when neither strength can be
+// reached. (mayBreak's bound takes the inertial terms segment by segment instead: pieceMoment.)
+[[gnu::always_inline]] inline bool firstBoundHolds(double R, double h, double rho, double ax, double ay, double az, double wx, double wy,
+                            double wz, double Fx, double Fy, double Fz, double Tx, double Ty, double Tz, double F_sum,
+                            double contact_moment, double tensile, double shear) {
+  double m, u, w, alpha, p2, au, aw;
+  motionTerms(R, h, rho, ax, ay, az, wx, wy, wz, Fx, Fy, Fz, Tx, Ty, Tz, m, u, w, alpha, p2, au, aw);
+  // The largest piece (pieceBeyond(−h)).
+  const Piece big = pieceBeyond(R, h, rho, -h);
+  const double L = 2 * (h + R);
+  const double Fb = 0.5 * (m * u + m * (h + R) * w + F_sum);
+  const double Mb = big.I_plane * alpha + std::max(big.I_axial, big.I_plane) * p2 + 0.5 * m * L * (au + h * aw) + contact_moment;
+  return stressesWithin(R, Fb, Mb, tensile, shear);
 }
 
 // The balance of the piece beyond s (Newton; Euler about the plane centre P = s a, a body
@@ -349,43 +352,69 @@ namespace {
   return std::sqrt(l2 > h2 ? l2 : h2);
 }
 
-// The bound on the contacts' moment about any plane (firstBoundHolds' contact_moment) from the
-// sums by segment g (PlaneSegments::add), and a bound on Σ|F_c| (`F_sum`). For a plane s of
-// segment k, from the + side:
+// The bound on |M_int| at any plane, contacts and inertia, from the sums by segment g
+// (PlaneSegments::add) and the motion's norms, and a bound on Σ|F_c| (`F_sum`). The contacts'
+// moment about a plane s of segment k, from the + side:
 //   |Σ_{z_c > s} (r_c − s a) × F_c| ≤ |T_{>k} − s a × F_{>k}| + Σ_{c in k} |F_c| (max(z_c − lo_k, 0) + R)
 // with F_{>k}, T_{>k} the resultants of the segments beyond k (all their contacts lie beyond
 // every plane of k) and lo_k its first plane (|r_c − s a| ≤ |z_c − s| + R); from the − side the
-// same with the segments before k and the last plane hi_k. Either side bounds the moment, so
-// the smaller holds; the bound is the largest over the segments. For Σ|F_c|: each contact's
+// same with the segments before k and the last plane hi_k. Each side adds its piece's inertial
+// terms (pieceMoment). M_int is the same from either side, so the smaller holds; the bound is
+// the largest over the segments. For Σ|F_c|: each contact's
 // two terms add up to at least |F_c| (hi_k − lo_k + 2R).
 //
-// Segment k, given the resultants of the segments before it (b…) and of all (t…).
+// Segment k, given the resultants of the segments before it (b…) and of all (t…), and the
+// inertial terms' bound of each side's piece (pieceMoment).
 [[gnu::always_inline]] inline double segmentSide(const double* c, double bx, double by, double bz, double btx, double bty,
                                                  double btz, double tx, double ty, double tz, double ttx, double tty,
-                                                 double ttz, double lo, double hi, double ax, double ay, double az) {
+                                                 double ttz, double lo, double hi, double ax, double ay, double az,
+                                                 double inertia_plus, double inertia_minus) {
   const double plus = affineMax(ax, ay, az, tx - bx - c[0], ty - by - c[1], tz - bz - c[2], ttx - btx - c[3], tty - bty - c[4],
-                                ttz - btz - c[5], lo, hi) + c[6];
-  const double minus = affineMax(ax, ay, az, bx, by, bz, btx, bty, btz, lo, hi) + c[7];
+                                ttz - btz - c[5], lo, hi) + c[6] + inertia_plus;
+  const double minus = affineMax(ax, ay, az, bx, by, bz, btx, bty, btz, lo, hi) + c[7] + inertia_minus;
   return plus < minus ? plus : minus;
 }
+
+// The inertial terms' moment at the planes s in [lo, hi] of a segment, on the piece beyond them
+// (the + side; the − side is the same in the frame a → −a, s → −s), from the balance below
+// LoadPolynomials (M_int = J α + (Ia − J) p2 + Q (a×u + s a×w) − contacts):
+//   ≤ J|α| + max(Ia, J)|p2| + Q (|a×u| + max(|lo|, |hi|)|a×w|)
+// with J, Ia, Q of the piece beyond lo, the largest over the segment (all three shrink as s
+// grows: pieceBeyond). The whole particle's (firstBoundHolds) is up to 8× this at a middle
+// plane, and on the agitated bed it was about half the bound of the particles listed past it.
+[[gnu::always_inline]] inline double pieceMoment(double R, double h, double rho, double edge, double far, double alpha,
+                                                 double p2, double au, double aw) {
+  const Piece q = pieceBeyond(R, h, rho, edge);
+  return q.I_plane * alpha + (q.I_axial > q.I_plane ? q.I_axial : q.I_plane) * p2 + q.first_moment * (au + far * aw);
+}
+
 // All segments, unrolled by hand: mayBreak's loop is vectorised only without inner loops, and
 // without references or arrays of locals (GCC would keep per-lane copies of them).
 static_assert(kSegments == 4, "segmentMoment is written out for four segments");
 [[gnu::always_inline]] inline double segmentMoment(const double* g, double first, double spacing, double run, double last,
-                                                   double count, double ax, double ay, double az, double R, double& F_sum) {
+                                                   double count, double ax, double ay, double az, double R, double h,
+                                                   double rho, double alpha, double p2, double au, double aw,
+                                                   double& F_sum) {
   const double *c0 = g, *c1 = g + kSegmentStride, *c2 = g + 2 * kSegmentStride, *c3 = g + 3 * kSegmentStride;
   // Resultants of the segments before 1, 2, 3, and of all four.
   const double f1x = c0[0], f1y = c0[1], f1z = c0[2], t1x = c0[3], t1y = c0[4], t1z = c0[5];
   const double f2x = f1x + c1[0], f2y = f1y + c1[1], f2z = f1z + c1[2], t2x = t1x + c1[3], t2y = t1y + c1[4], t2z = t1z + c1[5];
   const double f3x = f2x + c2[0], f3y = f2y + c2[1], f3z = f2z + c2[2], t3x = t2x + c2[3], t3y = t2y + c2[4], t3z = t2z + c2[5];
   const double fx = f3x + c3[0], fy = f3y + c3[1], fz = f3z + c3[2], tx = t3x + c3[3], ty = t3y + c3[4], tz = t3z + c3[5];
-  auto hiOf = [&](double lo) { const double h = lo + (run - spacing); return h < last ? h : last; };
+  auto hiOf = [&](double lo) { const double top = lo + (run - spacing); return top < last ? top : last; };
   const double lo0 = first, lo1 = first + run, lo2 = first + 2 * run, lo3 = first + 3 * run;
   const double hi0 = hiOf(lo0), hi1 = hiOf(lo1), hi2 = hiOf(lo2), hi3 = hiOf(lo3);
-  const double s0 = segmentSide(c0, 0, 0, 0, 0, 0, 0, fx, fy, fz, tx, ty, tz, lo0, hi0, ax, ay, az);
-  const double s1 = segmentSide(c1, f1x, f1y, f1z, t1x, t1y, t1z, fx, fy, fz, tx, ty, tz, lo1, hi1, ax, ay, az);
-  const double s2 = segmentSide(c2, f2x, f2y, f2z, t2x, t2y, t2z, fx, fy, fz, tx, ty, tz, lo2, hi2, ax, ay, az);
-  const double s3 = segmentSide(c3, f3x, f3y, f3z, t3x, t3y, t3z, fx, fy, fz, tx, ty, tz, lo3, hi3, ax, ay, az);
+  // Each side's piece: beyond lo (+), before hi (−, the piece beyond −hi seen from −a).
+  auto far = [](double lo, double hi) { const double l = lo < 0 ? -lo : lo, u = hi < 0 ? -hi : hi; return l > u ? l : u; };
+  auto plus = [&](double lo, double hi) { return pieceMoment(R, h, rho, lo, far(lo, hi), alpha, p2, au, aw); };
+  auto minus = [&](double lo, double hi) { return pieceMoment(R, h, rho, -hi, far(lo, hi), alpha, p2, au, aw); };
+  const double s0 = segmentSide(c0, 0, 0, 0, 0, 0, 0, fx, fy, fz, tx, ty, tz, lo0, hi0, ax, ay, az, plus(lo0, hi0), minus(lo0, hi0));
+  const double s1 = segmentSide(c1, f1x, f1y, f1z, t1x, t1y, t1z, fx, fy, fz, tx, ty, tz, lo1, hi1, ax, ay, az, plus(lo1, hi1),
+                                minus(lo1, hi1));
+  const double s2 = segmentSide(c2, f2x, f2y, f2z, t2x, t2y, t2z, fx, fy, fz, tx, ty, tz, lo2, hi2, ax, ay, az, plus(lo2, hi2),
+                                minus(lo2, hi2));
+  const double s3 = segmentSide(c3, f3x, f3y, f3z, t3x, t3y, t3z, fx, fy, fz, tx, ty, tz, lo3, hi3, ax, ay, az, plus(lo3, hi3),
+                                minus(lo3, hi3));
   double m = count > 0 ? s0 : 0.0;
   m = (count > 1 && s1 > m) ? s1 : m;
   m = (count > 2 && s2 > m) ? s2 : m;
@@ -406,12 +435,16 @@ void mayBreak(const BoundInputs& in, std::uint64_t* out) {
     const PlaneSegments& g = in.segments[i];
     const double R = in.radius[i], tensile = in.tensile[i];
     const double* r = in.resultant + kResultantStride * i;
+    const double h = in.half[i], rho = in.density[i];
+    double m, u, w, alpha, p2, au, aw;
+    motionTerms(R, h, rho, in.ax[i], in.ay[i], in.az[i], in.wx[i], in.wy[i], in.wz[i], r[0], r[1], r[2], r[3], r[4], r[5], m, u,
+                w, alpha, p2, au, aw);
     double F_sum = 0;
+    // The moment of contacts and inertia together, each segment from its smaller side.
     const double moment = segmentMoment(in.by_segment + kSegmentSums * i, g.first, g.spacing, g.run, g.last, g.count, in.ax[i],
-                                        in.ay[i], in.az[i], R, F_sum);
-    const bool holds = firstBoundHolds(R, in.half[i], in.density[i], in.ax[i], in.ay[i], in.az[i], in.wx[i], in.wy[i],
-                                       in.wz[i], r[0], r[1], r[2], r[3], r[4], r[5], F_sum, moment, margin * tensile,
-                                       margin * in.shear[i]);
+                                        in.ay[i], in.az[i], R, h, rho, alpha, p2, au, aw, F_sum);
+    const double Fb = 0.5 * (m * u + m * (h + R) * w + F_sum);  // as firstBoundHolds
+    const bool holds = stressesWithin(R, Fb, moment, margin * tensile, margin * in.shear[i]);
     out[i] = (tensile > 0 && g.count > 0 && !holds) ? 1 : 0;
   }
 }

@@ -6,6 +6,7 @@
 // stresses σ = N/A + M R/I and τ = 4|V|/(3A) + |T| R/I_p (Eqs. 3–4).
 #pragma once
 #include <cstdint>
+#include <numbers>
 #include <span>
 #include <utility>
 #include <vector>
@@ -22,7 +23,20 @@ namespace needle::dem {
 struct Piece {
   double mass, first_moment, I_axial, I_plane;  // kg, kg m, kg m², kg m²
 };
-Piece pieceBeyond(double R, double h, double density, double s);
+// Inline: the first stress bound's vectorised loop (mayBreak) evaluates it for every segment.
+inline Piece pieceBeyond(double R, double h, double rho, double s) {
+  const double pi = std::numbers::pi;
+  const double lc = h - s;  // cylinder part of the piece
+  const double mc = rho * pi * R * R * lc, mh = rho * 2.0 / 3.0 * pi * R * R * R;
+  Piece p;
+  p.mass = mc + mh;
+  p.first_moment = mc * lc / 2 + mh * (lc + 3.0 * R / 8.0);  // hemisphere CM 3R/8 beyond its base
+  p.I_axial = mc * R * R / 2 + mh * 2.0 / 5.0 * R * R;
+  // Cylinder about an end diameter: m (l²/3 + R²/4); hemisphere about its base diameter 2/5 m R²,
+  // moved to the plane through its CM (parallel axes).
+  p.I_plane = mc * (lc * lc / 3 + R * R / 4) + mh * (2.0 / 5.0 * R * R + lc * lc + 3.0 / 4.0 * R * lc);
+  return p;
+}
 
 struct AxialContact {
   Vec3 point, force;  // lab frame; force on this particle

@@ -330,6 +330,58 @@ TEST_CASE("the first stress bound by plane segments holds, and sees forces that 
   CHECK(gain[gain.size() * 9 / 10] < 1.0);
 }
 
+TEST_CASE("the first stress bound holds where the rod's inertia carries the load", "[dem][breakage]") {
+  // Loads the contacts do not balance: a free rod spinning fast (centripetal tension and the
+  // gyroscopic moment), a rod struck near one tip (the piece beyond the planes holds the force;
+  // the rest is loaded by its own inertia alone), and a couple at the two tips (pure angular
+  // acceleration). The bound takes each segment's inertial terms from the smaller side's piece
+  // (pieceMoment); it must never rule out a rod whose largest stress reaches the strength, and
+  // it must stay well below the bound with the whole particle's inertia on every plane.
+  std::mt19937_64 rng(33);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> tightness;  // per rod: the least strength ruled out, over the peak stress
+  for (int trial = 0; trial < 1500; ++trial) {
+    const int kind = trial % 3;
+    RigidState st{{g(rng), g(rng), g(rng)}, unit(Vec3{g(rng), g(rng), g(rng)}), (kind == 0 ? 2000.0 : 300.0) * Vec3{g(rng), g(rng), g(rng)},
+                  {0, 0, -9.81}, 1e-3, 9e-3, 1400};
+    std::vector<AxialContact> contacts;
+    const double tip = st.half + st.radius * u(rng);  // beyond the last plane (h − R)
+    const Vec3 radial = unit(cross(st.axis, Vec3{g(rng), g(rng), g(rng)}));
+    if (kind == 1) contacts.push_back({st.centre + tip * st.axis + st.radius * radial, Vec3{g(rng), g(rng), g(rng)}});
+    if (kind == 2) {
+      const Vec3 f = cross(st.axis, Vec3{g(rng), g(rng), g(rng)});
+      contacts.push_back({st.centre + tip * st.axis + st.radius * radial, f});
+      contacts.push_back({st.centre - tip * st.axis - st.radius * radial, -1.0 * f});
+    }
+    const auto planes = breakagePlanes(st.radius, st.half, st.radius);
+    const PlaneSegments seg = planeSegments(st.radius, st.half, st.radius);
+    const auto L = internalLoads(st, contacts, planes);
+    double peak = 0;
+    for (const PlaneLoad& l : L) peak = std::max({peak, l.sigma, l.tau});
+    REQUIRE(peak > 0);
+    ContactSummary sum;
+    for (const AxialContact& c : contacts) sum.add(st, seg, c);
+    INFO("trial " << trial << " kind " << kind);
+    CHECK_FALSE(ruledOut(st, seg, sum, peak * (1 - 1e-6), peak * (1 - 1e-6)));
+    double lo = 1, hi = 1e6;
+    while (hi / lo > 1.001) {
+      const double m = std::sqrt(lo * hi);
+      (ruledOut(st, seg, sum, m * peak, m * peak) ? hi : lo) = m;
+    }
+    tightness.push_back(hi);
+  }
+  std::sort(tightness.begin(), tightness.end());
+  INFO("bound / peak: median " << tightness[tightness.size() / 2] << ", 90th percentile " << tightness[tightness.size() * 9 / 10]);
+  // Measured: median 33.7, 90th percentile 108; with the whole particle's inertia on every
+  // plane (the bound before), 178 and 565. Loose either way: the bound adds the inertial terms'
+  // norms, which cancel in part in the true loads (J α against (Ia − J) p2 in a precessing rod,
+  // the piece's linear against its angular acceleration in a struck one), so a bound too small
+  // by 3× still passes the check above here; what holds it is the argument at pieceMoment.
+  CHECK(tightness[tightness.size() / 2] < 60);
+  CHECK(tightness[tightness.size() * 9 / 10] < 200);
+}
+
 TEST_CASE("a rod loaded just above its strength breaks and just below does not", "[dem][breakage]") {
   // Sets the strength within 1e-9 of the largest stress: neither bound may rule the plane out.
   std::mt19937_64 rng(9);
