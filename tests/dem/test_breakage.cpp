@@ -202,6 +202,31 @@ RigidState randomRod(std::mt19937_64& rng, std::vector<AxialContact>& contacts) 
   }
   return st;
 }
+
+// The largest σ or τ over the planes, from the contact-by-contact loads.
+double peakStress(const RigidState& st, const std::vector<AxialContact>& contacts, const std::vector<double>& planes) {
+  double peak = 0;
+  for (const PlaneLoad& l : internalLoads(st, contacts, planes)) peak = std::max({peak, l.sigma, l.tau});
+  return peak;
+}
+
+// The contacts summed by segment, as the force kernels sum them.
+ContactSummary summed(const RigidState& st, const PlaneSegments& seg, const std::vector<AxialContact>& contacts) {
+  ContactSummary sum;
+  for (const AxialContact& c : contacts) sum.add(st, seg, c);
+  return sum;
+}
+
+// The least strength, as a multiple of `peak` (to 1e-3, from 1 up), that a bound rules out.
+template <class RulesOut>
+double leastRuledOut(double peak, RulesOut rules_out) {
+  double lo = 1, hi = 1e6;
+  while (hi / lo > 1.001) {
+    const double m = std::sqrt(lo * hi);
+    (rules_out(m * peak) ? hi : lo) = m;
+  }
+  return hi;
+}
 }  // namespace
 
 TEST_CASE("the break test's loads match the sorted sweep with contacts on, between and beyond the planes", "[dem][breakage]") {
@@ -272,26 +297,16 @@ TEST_CASE("the first stress bound by plane segments holds, and sees forces that 
         contacts.push_back(other);
       }
     }
-    const auto L = internalLoads(st, contacts, planes);
-    double peak = 0;
-    for (const PlaneLoad& l : L) peak = std::max({peak, l.sigma, l.tau});
+    const double peak = peakStress(st, contacts, planes);
     REQUIRE(peak > 0);
-    ContactSummary sum;
-    for (const AxialContact& c : contacts) sum.add(st, seg, c);
+    const ContactSummary sum = summed(st, seg, contacts);
     INFO("trial " << trial << " kind " << kind);
     CHECK_FALSE(ruledOut(st, seg, sum, peak * (1 - 1e-6), peak * (1 - 1e-6)));  // it breaks: never ruled out
     if (kind >= 2) {
-      // The least strength (as a multiple of the peak, to 1e-3) that each bound rules out.
-      auto least = [&](auto rules_out) {
-        double lo = 1, hi = 1e6;
-        while (hi / lo > 1.001) {
-          const double m = std::sqrt(lo * hi);
-          (rules_out(m * peak) ? hi : lo) = m;
-        }
-        return hi;
-      };
-      const double by_segments = least([&](double s) { return ruledOut(st, seg, sum, s, s); });
-      const double one_by_one = least([&](double s) { return strongestPlane(st, contacts, planes, s, s, work).bounded; });
+      // The least strength (as a multiple of the peak) that each bound rules out.
+      const double by_segments = leastRuledOut(peak, [&](double s) { return ruledOut(st, seg, sum, s, s); });
+      const double one_by_one =
+          leastRuledOut(peak, [&](double s) { return strongestPlane(st, contacts, planes, s, s, work).bounded; });
       gain.push_back(by_segments / one_by_one);
     }
   }
@@ -314,11 +329,8 @@ TEST_CASE("the first stress bound by plane segments holds, and sees forces that 
                                     : (k < 3 ? seg.last + 0.6e-3 : seg.firstPlane(0) - 0.2e-3);
       const double pull = (z1 > z2 ? 1.0 : -1.0) * F;
       const std::vector<AxialContact> pair{{{st.radius, 0, z1}, {0, 0, pull}}, {{st.radius, 0, z2}, {0, 0, -pull}}};
-      const auto L = internalLoads(st, pair, planes);
-      double peak = 0;
-      for (const PlaneLoad& l : L) peak = std::max({peak, l.sigma, l.tau});
-      ContactSummary sum;
-      for (const AxialContact& c : pair) sum.add(st, seg, c);
+      const double peak = peakStress(st, pair, planes);
+      const ContactSummary sum = summed(st, seg, pair);
       INFO("segment " << k << (beyond_side ? ", force past its first plane" : ", force before its last plane"));
       CHECK(peak == Approx(5 * F / (kPi * st.radius * st.radius)).epsilon(1e-6));  // N/A + (R F) R/I
       CHECK_FALSE(ruledOut(st, seg, sum, peak * (1 - 1e-6), 1e30));
@@ -356,20 +368,12 @@ TEST_CASE("the first stress bound holds where the rod's inertia carries the load
     }
     const auto planes = breakagePlanes(st.radius, st.half, st.radius);
     const PlaneSegments seg = planeSegments(st.radius, st.half, st.radius);
-    const auto L = internalLoads(st, contacts, planes);
-    double peak = 0;
-    for (const PlaneLoad& l : L) peak = std::max({peak, l.sigma, l.tau});
+    const double peak = peakStress(st, contacts, planes);
     REQUIRE(peak > 0);
-    ContactSummary sum;
-    for (const AxialContact& c : contacts) sum.add(st, seg, c);
+    const ContactSummary sum = summed(st, seg, contacts);
     INFO("trial " << trial << " kind " << kind);
     CHECK_FALSE(ruledOut(st, seg, sum, peak * (1 - 1e-6), peak * (1 - 1e-6)));
-    double lo = 1, hi = 1e6;
-    while (hi / lo > 1.001) {
-      const double m = std::sqrt(lo * hi);
-      (ruledOut(st, seg, sum, m * peak, m * peak) ? hi : lo) = m;
-    }
-    tightness.push_back(hi);
+    tightness.push_back(leastRuledOut(peak, [&](double s) { return ruledOut(st, seg, sum, s, s); }));
   }
   std::sort(tightness.begin(), tightness.end());
   INFO("bound / peak: median " << tightness[tightness.size() / 2] << ", 90th percentile " << tightness[tightness.size() * 9 / 10]);
@@ -404,9 +408,7 @@ TEST_CASE("a rod loaded just above its strength breaks and just below does not",
       CHECK_FALSE((f < 1 && best.bounded));
       // Nor the pre-filter breakage runs on the force kernels' sums of the same contacts.
       const PlaneSegments g = planeSegments(st.radius, st.half, st.radius);
-      ContactSummary sum;
-      for (const AxialContact& c : contacts) sum.add(st, g, c);
-      if (f < 1) CHECK_FALSE(ruledOut(st, g, sum, tensile, shear));
+      if (f < 1) CHECK_FALSE(ruledOut(st, g, summed(st, g, contacts), tensile, shear));
     }
   }
 }
