@@ -315,7 +315,10 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
       const ContactSlots cs =
           capsuleSlots(p.position(i), p.axis(i), p.half[i], p.radius[i], p.position(j), p.axis(j), p.half[j], p.radius[j]);
       for (int slot = 0; slot < 3; ++slot)
-        if (cs.weight[slot] > 0 && cs.delta[slot] > 0 && !(nl.touching_[k] & (1 << slot))) nl.offset_[3 * k + slot] = cs.delta[slot];
+        if (cs.weight[slot] > 0 && cs.delta[slot] > 0 && !(nl.touching_[k] & (1 << slot))) {
+          nl.offset_[3 * k + slot] = cs.delta[slot];
+          nl.setOffsetsHeld(true);
+        }
     }
 }
 

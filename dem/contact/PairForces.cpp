@@ -245,7 +245,7 @@ __attribute__((noinline)) void capsuleGeometry(const Particles& p, const Neighbo
 }
 
 // The contact law at every slot of the batch, between axis points a (on i) and b (on j) with
-// weight w. `offset` (kOffsets, where breakage is on): an overlap the contact was born with (see
+// weight w. `offset` (kOffsets, while a slot holds one): an overlap the contact was born with (see
 // Breakage.cpp), not counted as elastic: it relaxes to the overlap as the bodies separate and
 // vanishes with the contact. A slot touches (`active`) while the overlap beyond it is positive.
 // The contact point and each side's segment terms only with kRecord (breakage reads them).
@@ -317,9 +317,9 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
   if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * kRecordStride);
   const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
-  std::size_t touching = 0, unheld = 0;
+  std::size_t touching = 0, unheld = 0, offsets = 0;
   const int ranges = owners ? owners->ranges() : 1;
-#pragma omp parallel for schedule(static, 1) reduction(+ : touching, unheld) if (!kDirect)
+#pragma omp parallel for schedule(static, 1) reduction(+ : touching, unheld, offsets) if (!kDirect)
   for (int t = 0; t < ranges; ++t) {
   Sink<kDirect> sink{nl, sums, segments, segment_sums, owners, t};
   const auto [b0, b1] = batchesOf(owners, t, batches, kCapsuleBatch);
@@ -427,8 +427,13 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
         ++touching;
       }
     }
+    // The batch's pairs that still hold a birth overlap (NeighborList::offsetsHeld).
+    if constexpr (kOffsets)
+      for (const double* off = &nl.offset_[3 * k0]; off < &nl.offset_[3 * k0] + 3 * count; off += 3)
+        offsets += (off[0] != 0) | (off[1] != 0) | (off[2] != 0);
   }
   }
+  if constexpr (kOffsets) nl.setOffsetsHeld(offsets > 0);
   if (unheld)
     throw std::logic_error(std::to_string(unheld) + " end contacts of nearly parallel rods had no spring in the neighbour list "
                            "(its bound on how far a rod turns between builds failed)");
@@ -464,18 +469,21 @@ void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owner
   }
 }
 
-// Recording serves breakage, whose lists keep the birth overlaps: three of the four
-// combinations of the two flags are built.
+// Recording serves breakage, whose lists keep the birth overlaps; the overlaps are visited only
+// while a slot holds one (most steps hold none: they are born at breaks and relax).
 template <bool kF, bool kD, bool kDirect>
 std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                 double* segment_sums, const PairOwners* owners) {
   if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, law, dt, sums, owners);
+  const bool offsets = nl.offsetsHeld();
   if (K.record) {
     if (!nl.hasOffsets()) throw std::logic_error("recording contacts needs a neighbour list with overlap offsets (breakage)");
-    return capsuleKernel<kF, kD, kDirect, true, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners);
+    const PlaneSegments* segments = K.segments->data();
+    return offsets ? capsuleKernel<kF, kD, kDirect, true, true>(p, nl, law, dt, sums, segments, segment_sums, owners)
+                   : capsuleKernel<kF, kD, kDirect, true, false>(p, nl, law, dt, sums, segments, segment_sums, owners);
   }
-  return nl.hasOffsets() ? capsuleKernel<kF, kD, kDirect, false, true>(p, nl, law, dt, sums, nullptr, nullptr, owners)
-                         : capsuleKernel<kF, kD, kDirect, false, false>(p, nl, law, dt, sums, nullptr, nullptr, owners);
+  return offsets ? capsuleKernel<kF, kD, kDirect, false, true>(p, nl, law, dt, sums, nullptr, nullptr, owners)
+                 : capsuleKernel<kF, kD, kDirect, false, false>(p, nl, law, dt, sums, nullptr, nullptr, owners);
 }
 
 template <bool kDirect>

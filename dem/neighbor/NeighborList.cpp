@@ -268,6 +268,7 @@ void NeighborList::build(const Particles& p) {
     touching_[k] = old_touching[o];
   }
   handover_.clear();
+  findOffsetsHeld();
   ends_.resize(6 * n);
   for (std::size_t i = 0; i < n; ++i) {
     const double h = p.half[i];
@@ -331,8 +332,13 @@ void NeighborList::load(ArchiveReader& a, const Particles& p) {
   if (offsets_ && offset.size() != first_.size() * slots_)
     throw std::runtime_error("checkpoint: the neighbour list has no overlap offsets, which this scene's breakage needs");
   offset_ = offsets_ ? std::move(offset) : std::vector<double>{};
+  findOffsetsHeld();
   ends_ = std::move(ends);
   builds_ = builds;
+}
+
+void NeighborList::findOffsetsHeld() {
+  offsets_held_ = std::any_of(offset_.begin(), offset_.end(), [](double d) { return d != 0; });
 }
 
 void NeighborList::derive(const Particles& p) {

@@ -23,6 +23,12 @@ class NeighborList {
   double skin() const { return skin_; }
   int slots() const { return slots_; }
   bool hasOffsets() const { return offsets_; }
+  // Whether a slot may hold a birth overlap: false only while every offset_ is zero (set by a
+  // build or load from the offsets, by breakage where it gives one, and by the force kernel
+  // that relaxes them). Until a break gives one, the kernels skip the overlaps: an overlap of
+  // zero changes nothing, so the results are the same.
+  bool offsetsHeld() const { return offsets_held_; }
+  void setOffsetsHeld(bool held) { offsets_held_ = offsets_ && held; }
   std::size_t pairs() const { return first_.size(); }
   long long builds() const { return builds_; }
   // Changes whenever the pairs do (a build, or a restart's load), and differs between lists:
@@ -96,7 +102,9 @@ class NeighborList {
   double skin_;
   int slots_;
   bool offsets_;
+  bool offsets_held_ = false;
   long long builds_ = 0;
+  void findOffsetsHeld();
   std::uint64_t generation_ = 0;
   std::uint64_t incidence_generation_ = 0;  // the pairs start_ and incidence_ were made for (0: none)
   std::vector<double> ends_;  // N × 6: both segment ends at the last build

@@ -284,6 +284,40 @@ TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over t
   omp_set_num_threads(2);
 }
 
+TEST_CASE("birth overlaps are visited only while a slot holds one, and skipping them changes nothing", "[dem][breakage]") {
+  // Rods dropped into the box break on landing, and their daughters' contacts are born with
+  // overlaps that relax as they part. The pair kernel visits the overlaps only while one is
+  // held (NeighborList::offsetsHeld): the same run with them visited at every step must give
+  // the same particles bit for bit, and no step may skip a held overlap.
+  nlohmann::json j = boxScene(200, 8.0, 1, 0.04);
+  j["effects"].push_back("breakage");
+  j["materials"][0]["tensile_strength"] = 1e4;  // Pa: about ten breaks while landing
+  Simulation skipping(makeScene(j)), visiting(makeScene(j));
+  skipping.setBreakageOn(true);
+  visiting.setBreakageOn(true);
+  int held = 0, free = 0;
+  for (int s = 0; s < 900; ++s) {
+    visiting.neighbors().setOffsetsHeld(true);
+    skipping.advance();
+    visiting.advance();
+    const NeighborList& nl = skipping.neighbors();
+    const bool any = std::any_of(nl.offset_.begin(), nl.offset_.end(), [](double d) { return d != 0; });
+    INFO("step " << s);
+    REQUIRE((nl.offsetsHeld() || !any));
+    (nl.offsetsHeld() ? held : free) += 1;
+  }
+  const Particles &a = skipping.particles(), &b = visiting.particles();
+  INFO(a.size() - 200 << " breaks; " << held << " steps holding overlaps, " << free << " without");
+  REQUIRE(a.size() >= 205);
+  CHECK(held > 0);
+  CHECK(free > 0);
+  REQUIRE(a.size() == b.size());
+  CHECK(a.x == b.x);
+  CHECK(a.y == b.y);
+  CHECK(a.z == b.z);
+  CHECK(a.wx == b.wx);
+}
+
 namespace {
 // The scene run through in `dir`/full, and run in `dir`/part, stopped after `stop_after`
 // steps (as SIGTERM would) and resumed from its checkpoint: the two finished runs.
