@@ -119,6 +119,11 @@ struct Section {
   au = len(aux, auy, auz), aw = len(awx, awy, awz);
 }
 
+// |F_int| ≤ Fb: the mean of the two pieces' bounds (firstBoundHolds).
+[[gnu::always_inline]] inline double forceBound(double m, double u, double w, double h, double R, double F_sum) {
+  return 0.5 * (m * u + m * (h + R) * w + F_sum);
+}
+
 // Eqs. 3–4 with |F_int| ≤ Fb for both N and V, and |M_int| ≤ Mb for both bending and torsion.
 [[gnu::always_inline]] inline bool stressesWithin(double R, double Fb, double Mb, double tensile, double shear) {
   const double pi = std::numbers::pi;
@@ -144,7 +149,7 @@ struct Section {
   // The largest piece (pieceBeyond(−h)).
   const Piece big = pieceBeyond(R, h, rho, -h);
   const double L = 2 * (h + R);
-  const double Fb = 0.5 * (m * u + m * (h + R) * w + F_sum);
+  const double Fb = forceBound(m, u, w, h, R, F_sum);
   const double Mb = big.I_plane * alpha + std::max(big.I_axial, big.I_plane) * p2 + 0.5 * m * L * (au + h * aw) + contact_moment;
   return stressesWithin(R, Fb, Mb, tensile, shear);
 }
@@ -443,7 +448,7 @@ void mayBreak(const BoundInputs& in, std::uint64_t* out) {
     // The moment of contacts and inertia together, each segment from its smaller side.
     const double moment = segmentMoment(in.by_segment + kSegmentSums * i, g.first, g.spacing, g.run, g.last, g.count, in.ax[i],
                                         in.ay[i], in.az[i], R, h, rho, alpha, p2, au, aw, F_sum);
-    const double Fb = 0.5 * (m * u + m * (h + R) * w + F_sum);  // as firstBoundHolds
+    const double Fb = forceBound(m, u, w, h, R, F_sum);
     const bool holds = stressesWithin(R, Fb, moment, margin * tensile, margin * in.shear[i]);
     out[i] = (tensile > 0 && g.count > 0 && !holds) ? 1 : 0;
   }

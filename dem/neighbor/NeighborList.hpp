@@ -104,7 +104,6 @@ class NeighborList {
   bool offsets_;
   bool offsets_held_ = false;
   long long builds_ = 0;
-  void findOffsetsHeld();
   std::uint64_t generation_ = 0;
   std::uint64_t incidence_generation_ = 0;  // the pairs start_ and incidence_ were made for (0: none)
   std::vector<double> ends_;  // N × 6: both segment ends at the last build
@@ -114,6 +113,7 @@ class NeighborList {
     std::uint8_t touching;
   };
   std::unordered_map<std::uint64_t, Handed> handover_;
+  void findOffsetsHeld();  // offsets_held_ from offset_
 };
 
 }  // namespace needle::dem
