@@ -55,14 +55,15 @@ struct PlaneSegments {
     const double h = first + k * run + (run - spacing);
     return h < last ? h : last;
   }
-  // A contact's two terms in segment k: |f| (max(z − lo, 0) + R) and |f| (max(hi − z, 0) + R).
-  double beyondTerm(double k, double z, double fn) const {
+  // A contact's two terms in segment k: |f| (max(z − lo, 0) + R) and |f| (max(hi − z, 0) + R),
+  // with R the particle's radius (`radius`; the pair kernel passes its own copy).
+  double beyondTerm(double k, double z, double fn, double R) const {
     const double d = z - firstPlane(k);
-    return fn * ((d > 0 ? d : 0.0) + radius);
+    return fn * ((d > 0 ? d : 0.0) + R);
   }
-  double beforeTerm(double k, double z, double fn) const {
+  double beforeTerm(double k, double z, double fn, double R) const {
     const double d = lastPlane(k) - z;
-    return fn * ((d > 0 ? d : 0.0) + radius);
+    return fn * ((d > 0 ? d : 0.0) + R);
   }
 
   // Adds a contact at axial coordinate z with force f, its moment m about the centre and |f|
@@ -70,7 +71,7 @@ struct PlaneSegments {
   void add(double* sums, double z, const Vec3& f, const Vec3& m, double fn) const {
     if (count == 0) return;
     const double k = segmentOf(z);
-    addTerms(sums, k, f, m, beyondTerm(k, z, fn), beforeTerm(k, z, fn));
+    addTerms(sums, k, f, m, beyondTerm(k, z, fn, radius), beforeTerm(k, z, fn, radius));
   }
   // The same for a contact at `point` (lab frame) with `force` on a particle at `centre` with
   // axis `axis`; returns the force's moment about the centre.

@@ -305,8 +305,9 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
       const double zi = rix * AX[i] + riy * AY[i] + riz * AZ[i], zj = rjx * AX[j] + rjy * AY[j] + rjz * AZ[j];
       const PlaneSegments &gi = SEG[i], &gj = SEG[j];
       const double ki = gi.segmentOf(zi), kj = gj.segmentOf(zj);
-      B.side_i[0][m] = ki, B.side_i[1][m] = gi.beyondTerm(ki, zi, fn), B.side_i[2][m] = gi.beforeTerm(ki, zi, fn);
-      B.side_j[0][m] = kj, B.side_j[1][m] = gj.beyondTerm(kj, zj, fn), B.side_j[2][m] = gj.beforeTerm(kj, zj, fn);
+      // The particles' radii, not the segments' copies of them (the same values): two gathers fewer.
+      B.side_i[0][m] = ki, B.side_i[1][m] = gi.beyondTerm(ki, zi, fn, Ri), B.side_i[2][m] = gi.beforeTerm(ki, zi, fn, Ri);
+      B.side_j[0][m] = kj, B.side_j[1][m] = gj.beyondTerm(kj, zj, fn, Rj), B.side_j[2][m] = gj.beforeTerm(kj, zj, fn, Rj);
     }
   }
 }
@@ -339,9 +340,11 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
         // A pair that touched forgets. Every slot not touching after a step has a zero spring
         // (below, and the law's), so without birth overlaps nothing else need be cleared. A
         // birth overlap outlives its slot's touching while the overlap is within it, so with
-        // them every pair within the bounding spheres clears its slots.
-        const double reach = p.radius[i] + p.radius[j] + p.half[i] + p.half[j];
-        if (nl.touching_[k] || (kOffsets && norm2(p.position(i) - p.position(j)) < reach * reach)) {
+        // them a pair that holds one clears it too: its cores have parted (an offset is exactly
+        // zero where none is held). A test on the centres' distance against the bounding spheres
+        // missed rods parting end to end, whose centres are exactly that far apart: their last
+        // overlap stayed, took from the pair's next contact and kept offsetsHeld() set.
+        if (nl.touching_[k] || (kOffsets && ((off[0] != 0) | (off[1] != 0) | (off[2] != 0)))) {
           std::fill_n(xi, 3, 0.0);
           if (ends) std::fill_n(ends, 6, 0.0);
           if constexpr (kOffsets) std::fill_n(off, 3, 0.0);

@@ -14,6 +14,7 @@
 #include "common/hdf5/H5File.hpp"
 #include "dem/DemTestSupport.hpp"
 #include "dem/breakage/Breakage.hpp"
+#include "dem/contact/CapsuleContacts.hpp"
 #include "dem/walls/EndHistories.hpp"
 #include "dem/output/Frames.hpp"
 #include "dem/sim/Runner.hpp"
@@ -316,6 +317,39 @@ TEST_CASE("birth overlaps are visited only while a slot holds one, and skipping 
   CHECK(a.y == b.y);
   CHECK(a.z == b.z);
   CHECK(a.wx == b.wx);
+}
+
+TEST_CASE("a birth overlap ends when its rods part, end to end too", "[dem][breakage]") {
+  // Two collinear rods tip to tip whose contact holds its whole overlap as a birth overlap (as a
+  // break's daughters' contacts may: Breakage.cpp), moving apart along their axis. Once their
+  // caps part, no overlap may be left: a stale one would take from the pair's next contact and
+  // keep the kernel visiting overlaps at every step. End to end, the centres are exactly as far
+  // apart as the bounding spheres allow, which a distance test on the centres misses.
+  Props m;
+  nlohmann::json j = sceneJson(m, 1e-3, 10.0, 2, {"breakage"});
+  j["materials"][0]["tensile_strength"] = 1e12;
+  Simulation sim(makeScene(j));
+  const double R = 1e-3, h = sim.particles().half[0], overlap = 0.05 * R;
+  place(sim.particles(), 0, {0, 0, 0}, {1, 0, 0}, {-0.01, 0, 0});
+  place(sim.particles(), 1, {2 * h + 2 * R - overlap, 0, 0}, {1, 0, 0}, {0.01, 0, 0});
+  sim.particlesChanged();
+  NeighborList& nl = sim.neighbors();
+  REQUIRE(nl.pairs() == 1);
+  const Particles& p = sim.particles();
+  const std::uint32_t a = nl.first_[0], b = nl.second_[0];
+  const ContactSlots cs = capsuleSlots(p.position(a), p.axis(a), p.half[a], R, p.position(b), p.axis(b), p.half[b], R);
+  for (int slot = 0; slot < 3; ++slot)
+    if (cs.weight[slot] > 0 && cs.delta[slot] > 0) nl.offset_[slot] = cs.delta[slot];
+  REQUIRE(std::any_of(nl.offset_.begin(), nl.offset_.end(), [](double d) { return d > 0; }));
+  nl.setOffsetsHeld(true);
+  sim.computeForces();
+  for (int s = 0; s < 3000; ++s) sim.advance();
+  const double gap = std::abs(p.x[1] - p.x[0]) - p.half[0] - p.half[1] - 2 * R;
+  INFO("gap between the caps " << gap << " m");
+  REQUIRE(gap > 0.1 * R);
+  REQUIRE(nl.pairs() == 1);  // still listed: the overlaps below are the pair's
+  CHECK(std::all_of(nl.offset_.begin(), nl.offset_.end(), [](double d) { return d == 0; }));
+  CHECK_FALSE(nl.offsetsHeld());
 }
 
 namespace {
