@@ -12,7 +12,6 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 include(cmake/Dependencies.cmake)
-include(cmake/CodeVersion.cmake)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # The DEM's pair kernel is written for the compiler to vectorise; with the host's full vector
