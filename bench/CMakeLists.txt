@@ -1,4 +1,4 @@
-# Benchmarks: programs run on demand (bench/README.md), never part of ctest.
+# Benchmarks: programs run on demand (the README, "Developing": Benchmarks), never part of ctest.
 add_executable(needle-bench-pbm pbm/AccuracyCost.cpp)
 target_link_libraries(needle-bench-pbm PRIVATE needle_pbm needle_oracles CLI11::CLI11)
 target_compile_definitions(needle-bench-pbm PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
