@@ -26,6 +26,9 @@ namespace {
 
 constexpr std::size_t kRecordStride = NeighborList::kRecordStride;
 
+// Whether a pair's three slots hold a birth overlap (an overlap is exactly zero where none is).
+inline bool holdsOverlap(const double* off) { return (off[0] != 0) | (off[1] != 0) | (off[2] != 0); }
+
 // Each particle's pair force and torque, formed from zero in pair order: particles × 6, one
 // cache line per particle (adding into the particles' six force and torque columns instead made
 // the sphere pair phase 1.4-1.7x slower: six lines per particle).
@@ -340,11 +343,11 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
         // A pair that touched forgets. Every slot not touching after a step has a zero spring
         // (below, and the law's), so without birth overlaps nothing else need be cleared. A
         // birth overlap outlives its slot's touching while the overlap is within it, so with
-        // them a pair that holds one clears it too: its cores have parted (an offset is exactly
-        // zero where none is held). A test on the centres' distance against the bounding spheres
-        // missed rods parting end to end, whose centres are exactly that far apart: their last
-        // overlap stayed, took from the pair's next contact and kept offsetsHeld() set.
-        if (nl.touching_[k] || (kOffsets && ((off[0] != 0) | (off[1] != 0) | (off[2] != 0)))) {
+        // them a pair that holds one clears it too: its cores have parted. A test on the
+        // centres' distance against the bounding spheres missed rods parting end to end, whose
+        // centres are exactly that far apart: their last overlap stayed, took from the pair's
+        // next contact and kept offsetsHeld() set.
+        if (nl.touching_[k] || (kOffsets && holdsOverlap(off))) {
           std::fill_n(xi, 3, 0.0);
           if (ends) std::fill_n(ends, 6, 0.0);
           if constexpr (kOffsets) std::fill_n(off, 3, 0.0);
@@ -433,7 +436,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
     // The batch's pairs that still hold a birth overlap (NeighborList::offsetsHeld).
     if constexpr (kOffsets)
       for (const double* off = &nl.offset_[3 * k0]; off < &nl.offset_[3 * k0] + 3 * count; off += 3)
-        offsets += (off[0] != 0) | (off[1] != 0) | (off[2] != 0);
+        offsets += holdsOverlap(off);
   }
   }
   if constexpr (kOffsets) nl.setOffsetsHeld(offsets > 0);
