@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Where a step of the agitated needle bed goes, with and without breakage: perf samples per
-closest-point search (`capsuleGeometry`, whose work is the same in every variant), so that
-builds and variants compare on a host whose speed drifts (issue 4's whole-step target).
+closest-point search (`capsuleGeometry`), so that builds and variants compare on a host whose
+speed drifts (issue 4's whole-step target). The search's work per step is the same in `off` and
+`unbreakable` (one trajectory); `on`'s daughters are shorter and hold fewer pairs per particle,
+so per search its costs look larger: the last column normalises by the integration instead
+(per particle-step, the benchmark's measure).
 
 Runs the three variants of breakage_overhead.py (off, unbreakable, on) to a checkpoint at
 --at steps, then each from its checkpoint to the end under `perf record`, and prints, per
@@ -45,6 +48,8 @@ def group(symbol):
         return "breakage"
     if "NeighborList::" in symbol:
         return "neighbour"
+    if any(f in symbol for f in ("Simulation::firstHalf", "Simulation::secondHalf", "Particles::setOrientation")):
+        return "integration"
     return "rest"
 
 
@@ -108,7 +113,8 @@ def main():
     lines = ["# Where a step of the agitated needle bed goes: perf samples per closest-point search", "",
              f"{datetime.date.today()}, {platform.node()}, {os.cpu_count()} cores, one thread; scene {a.scene}, "
              f"each variant restarted from its checkpoint at step {a.at} to the end.", f"Command: `{command}`", "",
-             "| binary | variant | kernel | law | breakage | neighbour | rest | all |", "|---|---|---|---|---|---|---|---|"]
+             "| binary | variant | kernel | law | breakage | neighbour | rest | all | all per integration |",
+             "|---|---|---|---|---|---|---|---|---|"]
     print("\n".join(lines), flush=True)
     for kind in KINDS:
         s = variant(scene, kind, 0.5)
@@ -119,12 +125,15 @@ def main():
         for n, binary in enumerate(binaries):
             c = profile(binary, path, ck, a.work, f"{kind}-{n}")
             per = {k: c[k] / c["search"] for k in c} if c["search"] else {}
-            row = " | ".join(f"{per.get(k, 0):.2f}" for k in ("kernel", "law", "breakage", "neighbour", "rest"))
-            lines.append(f"| {binary} | {kind} | {row} | {sum(c.values()) / c['search']:.2f} |")
+            rest = per.get("rest", 0) + per.get("integration", 0)
+            row = " | ".join(f"{per.get(k, 0):.2f}" for k in ("kernel", "law", "breakage", "neighbour")) + f" | {rest:.2f}"
+            total = sum(c.values())
+            lines.append(f"| {binary} | {kind} | {row} | {total / c['search']:.2f} | {total / c['integration']:.2f} |")
             print(lines[-1], flush=True)
     lines += ["", "kernel: the pair kernels (contact slots, sums, records); law: the batched contact laws; breakage: the "
               "break test's own functions (first bound, listing, sweeps, wall records, splitting); neighbour: the "
-              "list's builds and checks; rest: walls, integration and the rest. `off`: breakage not named; "
+              "list's builds and checks; rest: walls, integration and the rest; all per integration: all samples "
+              "over those of the integration (per particle-step). `off`: breakage not named; "
               "`unbreakable`: named, strength 1e30 Pa; `on`: as shipped (breaks: its trajectory is its own).", ""]
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     open(a.out, "w").write("\n".join(lines))
