@@ -17,8 +17,8 @@ class ArchiveWriter {
     tag('s', sizeof(T));
     append(&v, sizeof(T));
   }
-  template <class T>
-  void put(const std::vector<T>& v) {
+  template <class T, class A>
+  void put(const std::vector<T, A>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     tag('v', sizeof(T));
     const std::uint64_t n = v.size();
@@ -53,8 +53,8 @@ class ArchiveReader {
     expect('s', sizeof(T));
     take(&v, sizeof(T));
   }
-  template <class T>
-  void get(std::vector<T>& v) {
+  template <class T, class A>
+  void get(std::vector<T, A>& v) {
     expect('v', sizeof(T));
     std::uint64_t n = 0;
     take(&n, sizeof n);

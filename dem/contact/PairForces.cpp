@@ -502,12 +502,31 @@ std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const 
                    : run<false, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners);
 }
 
+// A particle's share of a step's work, for ThreadRanges: its own loops, and the pairs it is
+// first of (their range's), each a touch test and, touching, the contact law. The weights are
+// the one-thread profile of the settled 8,000-sphere bed (per particle 1.1, per listed pair 0.5,
+// per touching pair 1.0, in perf samples); rods' pairs cost more, in the same proportions.
+std::vector<double> pairWork(const NeighborList& nl, std::size_t particles) {
+  std::vector<double> work(particles, 1.0);
+  for (std::size_t k = 0; k < nl.pairs(); ++k) work[nl.first_[k]] += nl.touching_[k] ? 1.5 : 0.5;
+  return work;
+}
+
 }  // namespace
 
-void PairOwners::assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads) {
+void PairOwners::assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads, const ThreadRanges& ranges) {
   const std::size_t P = nl.pairs(), batches = (P + batch - 1) / batch;
-  start.resize(threads + 1);
-  for (int t = 0; t <= threads; ++t) start[t] = std::min(P, batches * t / threads * batch);
+  // Range t starts at the batch nearest the first pair of thread t's particles (ThreadRanges):
+  // the particles whose sums a range adds are then those the same thread zeroes, integrates and
+  // checks in the other particle loops, and their cache lines stay in its core.
+  start.assign(threads + 1, P);
+  start[0] = 0;
+  for (int t = 1; t < threads; ++t) {
+    const std::size_t i0 = ranges.of(t, threads, particles).first;
+    const std::size_t k0 = std::lower_bound(nl.first_.begin(), nl.first_.end(), i0) - nl.first_.begin();
+    start[t] = std::max(start[t - 1], std::min(batches, (k0 + batch / 2) / batch) * batch);
+    start[t] = std::min(start[t], P);
+  }
   auto rangeOf = [&](std::size_t k) {
     return static_cast<std::int32_t>(std::upper_bound(start.begin(), start.end(), k) - start.begin() - 1);
   };
@@ -544,7 +563,14 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
   double* segment_sums = measure ? segment_sums_.data() : nullptr;
   law_.assign(mt);
   const LawView law(law_);
-  sums_.assign(6 * n, 0.0);
+  // Zeroed by the threads that add to them (ThreadRanges): zeroed on one thread, each sum's
+  // cache line sat in that core and the other thread fetched it back to add (on this 2-core VM
+  // the second thread's kernel took 1.8x the first's).
+  if (sums_.size() != 6 * n) sums_.assign(6 * n, 0.0);
+  else
+    forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
+      std::fill(sums_.begin() + 6 * first, sums_.begin() + 6 * last, 0.0);
+    });
   double* out = sums_.data();
   const bool serial = !runParallel(n) || (spheres && n < kParallelMinSpheres);
   if (measure || !serial) nl.ensureIncidences();  // breakage lists contacts through them; threads add late pairs by them
@@ -554,7 +580,8 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
     static_assert(kSphereBatch == kCapsuleBatch, "one range layout for both kernels");
     const int threads = omp_get_max_threads();
     if (owners_.generation != nl.generation() || owners_.ranges() != threads || owners_.owner.size() != n) {
-      owners_.assign(nl, n, kSphereBatch, threads);  // the same until the list is rebuilt
+      p.ranges.balance(pairWork(nl, n), threads);
+      owners_.assign(nl, n, kSphereBatch, threads, p.ranges);  // the same until the list is rebuilt
       const std::size_t S3 = 3 * owners_.stored;  // results kept for addLate() (fresh: no spare capacity)
       nl.force_ = std::vector<double>(S3);
       nl.torque_first_ = std::vector<double>(S3);
@@ -563,16 +590,17 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
     touching = runFlags<false>(*this, p, nl, law, dt, out, segment_sums, &owners_);
     addLate(p, nl, owners_, out, measure ? segments->data() : nullptr, segment_sums);
   }
-#pragma omp parallel for schedule(static) if (runParallelLight(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    const double* s = &sums_[6 * i];
-    p.fx[i] += s[0];
-    p.fy[i] += s[1];
-    p.fz[i] += s[2];
-    p.tx[i] += s[3];
-    p.ty[i] += s[4];
-    p.tz[i] += s[5];
-  }
+  forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) {
+      const double* s = &sums_[6 * i];
+      p.fx[i] += s[0];
+      p.fy[i] += s[1];
+      p.fz[i] += s[2];
+      p.tx[i] += s[3];
+      p.ty[i] += s[4];
+      p.tz[i] += s[5];
+    }
+  });
   return touching;
 }
 

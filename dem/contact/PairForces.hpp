@@ -11,6 +11,7 @@
 #include "dem/math/CacheAligned.hpp"
 #include "dem/math/Capacity.hpp"
 #include "dem/neighbor/NeighborList.hpp"
+#include "dem/particles/ThreadRanges.hpp"
 
 namespace needle::dem {
 
@@ -32,7 +33,7 @@ struct PairOwners {
   std::uint64_t generation = 0;      // the neighbour list's pairs they were assigned for (0: none)
   static constexpr std::uint32_t kNone = 0xffffffffu;
   int ranges() const { return static_cast<int>(start.size()) - 1; }
-  void assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads);
+  void assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads, const ThreadRanges& ranges);
 };
 
 // Which kernel a scene needs, chosen once: spheres only (one contact, no segment algebra) or

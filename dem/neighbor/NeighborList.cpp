@@ -111,22 +111,36 @@ std::vector<double> NeighborList::turnBounds(const Particles& p) const {
 bool NeighborList::needsRebuild(const Particles& p) const {
   if (ends_.size() != 6 * p.size()) return true;
   const double limit2 = 0.25 * skin_ * skin_;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double h = p.half[i];
-    if (h == 0) {  // a sphere: both ends are the centre
+  const std::size_t n = p.size();
+  // On the threads of the particle loops (ThreadRanges), so that each reads the positions its own
+  // core has just written (read on one thread, they were fetched into that core, and the other
+  // thread's next write to them had to take them back).
+  bool moved = false;
+#pragma omp parallel reduction(|| : moved) if (runParallelLight(n))
+  {
+    const auto [first, last] = p.ranges.of(omp_get_thread_num(), omp_get_num_threads(), n);
+    for (std::size_t i = first; i < last; ++i) {
+      const double h = p.half[i];
       const double* r = &ends_[6 * i];
-      const double dx = p.x[i] - r[0], dy = p.y[i] - r[1], dz = p.z[i] - r[2];
-      if (dx * dx + dy * dy + dz * dz > limit2) return true;
-      continue;
+      if (h == 0) {  // a sphere: both ends are the centre
+        const double dx = p.x[i] - r[0], dy = p.y[i] - r[1], dz = p.z[i] - r[2];
+        if (dx * dx + dy * dy + dz * dz > limit2) {
+          moved = true;
+          break;
+        }
+        continue;
+      }
+      const double e[6] = {p.x[i] + h * p.ax[i], p.y[i] + h * p.ay[i], p.z[i] + h * p.az[i],
+                           p.x[i] - h * p.ax[i], p.y[i] - h * p.ay[i], p.z[i] - h * p.az[i]};
+      const double d1 = (e[0] - r[0]) * (e[0] - r[0]) + (e[1] - r[1]) * (e[1] - r[1]) + (e[2] - r[2]) * (e[2] - r[2]);
+      const double d2 = (e[3] - r[3]) * (e[3] - r[3]) + (e[4] - r[4]) * (e[4] - r[4]) + (e[5] - r[5]) * (e[5] - r[5]);
+      if (d1 > limit2 || d2 > limit2) {
+        moved = true;
+        break;
+      }
     }
-    const double e[6] = {p.x[i] + h * p.ax[i], p.y[i] + h * p.ay[i], p.z[i] + h * p.az[i],
-                         p.x[i] - h * p.ax[i], p.y[i] - h * p.ay[i], p.z[i] - h * p.az[i]};
-    const double* r = &ends_[6 * i];
-    const double d1 = (e[0] - r[0]) * (e[0] - r[0]) + (e[1] - r[1]) * (e[1] - r[1]) + (e[2] - r[2]) * (e[2] - r[2]);
-    const double d2 = (e[3] - r[3]) * (e[3] - r[3]) + (e[4] - r[4]) * (e[4] - r[4]) + (e[5] - r[5]) * (e[5] - r[5]);
-    if (d1 > limit2 || d2 > limit2) return true;
   }
-  return false;
+  return moved;
 }
 
 void NeighborList::build(const Particles& p) {
@@ -344,7 +358,7 @@ void NeighborList::findOffsetsHeld() {
 void NeighborList::derive(const Particles& p) {
   static std::atomic<std::uint64_t> pair_sets{0};  // unique across lists, so no cache mistakes one for another
   generation_ = ++pair_sets;
-  ids_ = p.id;
+  ids_.assign(p.id.begin(), p.id.end());
   // force_ and the torques are sized by the pair kernel, and only when it runs on several
   // threads (one thread adds every pair as it goes); the incidences when asked for.
   start_ = {};

@@ -9,6 +9,8 @@
 #include "dem/checkpoint/Archive.hpp"
 #include "dem/math/Vec3.hpp"
 #include "dem/math/Capacity.hpp"
+#include "dem/math/StaggeredColumns.hpp"
+#include "dem/particles/ThreadRanges.hpp"
 
 namespace needle::dem {
 
@@ -21,21 +23,25 @@ struct CapsuleMass {
 CapsuleMass capsuleMass(double radius, double length, double density);
 
 struct Particles {
-  std::vector<double> x, y, z;          // centre, m
-  std::vector<double> qw, qx, qy, qz;   // orientation (body +z is the axis)
-  std::vector<double> ax, ay, az;       // axis in the lab frame (from q)
-  std::vector<double> vx, vy, vz;       // m/s
-  std::vector<double> Lx, Ly, Lz;       // angular momentum about the centre, kg m²/s
-  std::vector<double> wx, wy, wz;       // angular velocity, rad/s (from L and the inertia)
-  std::vector<double> fx, fy, fz;       // force, N
-  std::vector<double> tx, ty, tz;       // torque about the centre, N m
-  std::vector<double> radius, length, half;  // R, L, h = (L − 2R)/2, m
-  std::vector<double> mass;
-  std::vector<double> inv_axial, inv_transverse;  // 1/I about the axis and across it, for ω = I⁻¹ L every step
-  std::vector<long long> id;
-  std::vector<std::int32_t> material;
-  std::vector<long long> parent_id;     // 0: an original particle
-  std::vector<std::int32_t> generation;
+  // Each column its own allocation, at its own page offset (StaggeredColumns.hpp).
+  ParticleColumn<double> x, y, z;          // centre, m
+  ParticleColumn<double> qw, qx, qy, qz;   // orientation (body +z is the axis)
+  ParticleColumn<double> ax, ay, az;       // axis in the lab frame (from q)
+  ParticleColumn<double> vx, vy, vz;       // m/s
+  ParticleColumn<double> Lx, Ly, Lz;       // angular momentum about the centre, kg m²/s
+  ParticleColumn<double> wx, wy, wz;       // angular velocity, rad/s (from L and the inertia)
+  ParticleColumn<double> fx, fy, fz;       // force, N
+  ParticleColumn<double> tx, ty, tz;       // torque about the centre, N m
+  ParticleColumn<double> radius, length, half;  // R, L, h = (L − 2R)/2, m
+  ParticleColumn<double> mass;
+  ParticleColumn<double> inv_axial, inv_transverse;  // 1/I about the axis and across it, for ω = I⁻¹ L every step
+  ParticleColumn<long long> id;
+  ParticleColumn<std::int32_t> material;
+  ParticleColumn<long long> parent_id;     // 0: an original particle
+  ParticleColumn<std::int32_t> generation;
+  // Which particles each thread takes in the particle loops (set by the pair kernel at each
+  // neighbour build; not saved: results do not depend on it).
+  ThreadRanges ranges;
 
   std::size_t size() const { return x.size(); }
   std::size_t bytes() const {

@@ -12,12 +12,13 @@ class Gravity final : public BodyForce {
   const char* name() const override { return "gravity"; }
   void apply(Particles& p) const override {
     const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (runParallelLight(n))
-    for (std::size_t i = 0; i < n; ++i) {
-      p.fx[i] += p.mass[i] * g_.x;
-      p.fy[i] += p.mass[i] * g_.y;
-      p.fz[i] += p.mass[i] * g_.z;
-    }
+    forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
+      for (std::size_t i = first; i < last; ++i) {
+        p.fx[i] += p.mass[i] * g_.x;
+        p.fy[i] += p.mass[i] * g_.y;
+        p.fz[i] += p.mass[i] * g_.z;
+      }
+    });
   }
 
  private:
@@ -31,15 +32,16 @@ class ViscousDamping final : public BodyForce {
   const char* name() const override { return "viscous_damping"; }
   void apply(Particles& p) const override {
     const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (runParallelLight(n))
-    for (std::size_t i = 0; i < n; ++i) {
-      p.fx[i] -= c_ * p.mass[i] * p.vx[i];
-      p.fy[i] -= c_ * p.mass[i] * p.vy[i];
-      p.fz[i] -= c_ * p.mass[i] * p.vz[i];
-      p.tx[i] -= c_ * p.Lx[i];
-      p.ty[i] -= c_ * p.Ly[i];
-      p.tz[i] -= c_ * p.Lz[i];
-    }
+    forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
+      for (std::size_t i = first; i < last; ++i) {
+        p.fx[i] -= c_ * p.mass[i] * p.vx[i];
+        p.fy[i] -= c_ * p.mass[i] * p.vy[i];
+        p.fz[i] -= c_ * p.mass[i] * p.vz[i];
+        p.tx[i] -= c_ * p.Lx[i];
+        p.ty[i] -= c_ * p.Ly[i];
+        p.tz[i] -= c_ * p.Lz[i];
+      }
+    });
   }
 
  private:

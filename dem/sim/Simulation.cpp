@@ -109,8 +109,9 @@ void Simulation::computeForces() {
   timings_.neighbor += since(t0);
   const std::size_t n = p_.size();
   t0 = Clock::now();
-#pragma omp parallel for schedule(static) if (runParallelLight(n))
-  for (std::size_t i = 0; i < n; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+  });
   for (const auto& b : body_) b->apply(p_);
   timings_.body += since(t0);
   t0 = Clock::now();
@@ -127,41 +128,43 @@ void Simulation::computeForces() {
 
 void Simulation::firstHalf() {
   const std::size_t n = p_.size();
-  const double h = 0.5 * dt_;
-#pragma omp parallel for schedule(static) if (runParallelLight(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    const double im = 1.0 / p_.mass[i];
-    p_.vx[i] += h * im * p_.fx[i];
-    p_.vy[i] += h * im * p_.fy[i];
-    p_.vz[i] += h * im * p_.fz[i];
-    p_.x[i] += dt_ * p_.vx[i];
-    p_.y[i] += dt_ * p_.vy[i];
-    p_.z[i] += dt_ * p_.vz[i];
-    p_.Lx[i] += h * p_.tx[i];
-    p_.Ly[i] += h * p_.ty[i];
-    p_.Lz[i] += h * p_.tz[i];
-    p_.updateOmega(i);  // ω at the half step, with the orientation at the start of the step
-    if (p_.half[i] > 0) {
-      p_.setOrientation(i, rotateBy(p_.orientation(i), dt_ * p_.omega(i)));
-      p_.updateOmega(i);  // the same L seen by the turned body
+  const double dt = dt_, h = 0.5 * dt;  // locals: a store to a column could alias the member
+  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) {
+      const double im = 1.0 / p_.mass[i];
+      p_.vx[i] += h * im * p_.fx[i];
+      p_.vy[i] += h * im * p_.fy[i];
+      p_.vz[i] += h * im * p_.fz[i];
+      p_.x[i] += dt * p_.vx[i];
+      p_.y[i] += dt * p_.vy[i];
+      p_.z[i] += dt * p_.vz[i];
+      p_.Lx[i] += h * p_.tx[i];
+      p_.Ly[i] += h * p_.ty[i];
+      p_.Lz[i] += h * p_.tz[i];
+      p_.updateOmega(i);  // ω at the half step, with the orientation at the start of the step
+      if (p_.half[i] > 0) {
+        p_.setOrientation(i, rotateBy(p_.orientation(i), dt * p_.omega(i)));
+        p_.updateOmega(i);  // the same L seen by the turned body
+      }
     }
-  }
+  });
 }
 
 void Simulation::secondHalf() {
   const std::size_t n = p_.size();
   const double h = 0.5 * dt_;
-#pragma omp parallel for schedule(static) if (runParallelLight(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    const double im = 1.0 / p_.mass[i];
-    p_.vx[i] += h * im * p_.fx[i];
-    p_.vy[i] += h * im * p_.fy[i];
-    p_.vz[i] += h * im * p_.fz[i];
-    p_.Lx[i] += h * p_.tx[i];
-    p_.Ly[i] += h * p_.ty[i];
-    p_.Lz[i] += h * p_.tz[i];
-    p_.updateOmega(i);
-  }
+  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) {
+      const double im = 1.0 / p_.mass[i];
+      p_.vx[i] += h * im * p_.fx[i];
+      p_.vy[i] += h * im * p_.fy[i];
+      p_.vz[i] += h * im * p_.fz[i];
+      p_.Lx[i] += h * p_.tx[i];
+      p_.Ly[i] += h * p_.ty[i];
+      p_.Lz[i] += h * p_.tz[i];
+      p_.updateOmega(i);
+    }
+  });
 }
 
 void Simulation::advance() {

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <tuple>
 
 #include "common/errors/InputError.hpp"
@@ -199,6 +200,52 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
     CHECK(results[0] == results[1]);
     CHECK(results[0] == results[2]);
   }
+}
+
+TEST_CASE("thread ranges split the particles into contiguous ranges of equal work", "[dem][threads]") {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 10.0);
+  std::vector<double> work(10001);
+  for (double& w : work) w = 1.0 + u(rng);
+  double total = 0, most = 0;
+  for (double w : work) total += w, most = std::max(most, w);
+  for (int threads : {1, 2, 3, 7}) {
+    ThreadRanges r;
+    r.balance(work, threads);
+    std::size_t next = 0;
+    for (int t = 0; t < threads; ++t) {
+      const auto [first, last] = r.of(t, threads, work.size());
+      CHECK(first == next);  // contiguous, in order, covering every particle once
+      next = last;
+      double sum = 0;
+      for (std::size_t i = first; i < last; ++i) sum += work[i];
+      // Each boundary lies within half a particle's work of its target.
+      CHECK(std::abs(sum - total / threads) <= most);
+    }
+    CHECK(next == work.size());
+  }
+  // Made for other counts, they give way to an even split.
+  ThreadRanges r;
+  r.balance(work, 2);
+  CHECK(r.of(1, 3, 9000) == std::pair<std::size_t, std::size_t>{3000, 6000});
+  CHECK(r.of(1, 2, 9000) == std::pair<std::size_t, std::size_t>{4500, 9000});
+}
+
+TEST_CASE("the particle columns start at different offsets within a page", "[dem]") {
+  // Blocks this large come from mmap, all at the same page offset, unless StaggeredColumn places
+  // them (see StaggeredColumns.hpp).
+  Particles p;
+  for (int i = 0; i < 20000; ++i) p.add(i + 1, 0, 1e-3, 4e-3, 1000, {1e-3 * i, 0, 0}, Quat{});
+  std::set<std::uintptr_t> offsets;
+  std::size_t columns = 0;
+  for (const auto* c : {&p.x, &p.y, &p.z, &p.qw, &p.qx, &p.qy, &p.qz, &p.ax, &p.ay, &p.az, &p.vx, &p.vy, &p.vz, &p.Lx, &p.Ly, &p.Lz,
+                        &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz, &p.radius, &p.length, &p.half, &p.mass,
+                        &p.inv_axial, &p.inv_transverse}) {
+    offsets.insert(reinterpret_cast<std::uintptr_t>(c->data()) % 4096);
+    ++columns;
+  }
+  CHECK(offsets.size() == columns);
+  CHECK(p.x[19999] == Approx(19.999));  // the columns hold what was put in
 }
 
 TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over the recorded contacts", "[dem][threads][breakage]") {

@@ -1,0 +1,62 @@
+// How the particle loops divide the particles among threads: contiguous ranges, the same in
+// every per-particle loop and in the pair kernel (whose ranges of pairs begin at these
+// particles), so that a particle's cache lines stay in the core of one thread. Fetching lines
+// from the other core cost more than the loops' own work on this 2-core VM: integrating 8,000
+// spheres took the second thread 3.8x as long as the first while the first still read every
+// position for the neighbour-list check. Which thread takes which particle never changes a
+// result, only where work is done.
+#pragma once
+#include <omp.h>
+
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+namespace needle::dem {
+
+class ThreadRanges {
+ public:
+  // Ranges of about equal summed work (one value per particle, ≥ 0) for `threads` threads.
+  void balance(const std::vector<double>& work, int threads) {
+    const std::size_t n = work.size();
+    double total = 0;
+    for (double w : work) total += w;
+    begin_.assign(static_cast<std::size_t>(threads) + 1, n);
+    begin_[0] = 0;
+    double sum = 0;
+    std::size_t i = 0;
+    for (int t = 1; t < threads; ++t) {
+      const double target = total * t / threads;
+      while (i < n && sum + 0.5 * work[i] < target) sum += work[i++];
+      begin_[t] = i;
+    }
+  }
+  // Thread t's particles [first, last) of n: the balanced ranges while they were made for n
+  // particles and this many threads, else an even split.
+  std::pair<std::size_t, std::size_t> of(int t, int threads, std::size_t n) const {
+    const std::size_t u = static_cast<std::size_t>(t);
+    if (begin_.size() == static_cast<std::size_t>(threads) + 1 && begin_.back() == n) return {begin_[u], begin_[u + 1]};
+    const std::size_t T = static_cast<std::size_t>(threads);
+    return {n * u / T, n * (u + 1) / T};
+  }
+
+ private:
+  std::vector<std::size_t> begin_;
+};
+
+// body(first, last) over every thread's range, on the threads of a parallel region when
+// `parallel`, else once over all n particles.
+template <class Body>
+void forEachRange(const ThreadRanges& r, std::size_t n, bool parallel, Body&& body) {
+  if (!parallel) {
+    body(std::size_t{0}, n);
+    return;
+  }
+#pragma omp parallel
+  {
+    const auto [first, last] = r.of(omp_get_thread_num(), omp_get_num_threads(), n);
+    body(first, last);
+  }
+}
+
+}  // namespace needle::dem
