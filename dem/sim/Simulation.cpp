@@ -27,6 +27,18 @@ std::unique_ptr<Wall> makeWall(const WallSpec& w) {
     for (Vec3& v : t) v = w.scale * v + w.offset;
   return std::make_unique<MeshWall>(w.name, w.material_index, std::move(tris), w.axis_point, w.axis);
 }
+
+// Half a step's kick of velocity Verlet: v += h F/m, L += h τ.
+inline void kick(Particles& p, std::size_t i, double h) {
+  const double im = 1.0 / p.mass[i];
+  p.vx[i] += h * im * p.fx[i];
+  p.vy[i] += h * im * p.fy[i];
+  p.vz[i] += h * im * p.fz[i];
+  p.Lx[i] += h * p.tx[i];
+  p.Ly[i] += h * p.ty[i];
+  p.Lz[i] += h * p.tz[i];
+}
+
 }  // namespace
 
 double rayleighTimeStep(const Particles& p, const MaterialTable& mt) {
@@ -131,16 +143,10 @@ void Simulation::firstHalf() {
   const double dt = dt_, h = 0.5 * dt;  // locals: a store to a column could alias the member
   forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
     for (std::size_t i = first; i < last; ++i) {
-      const double im = 1.0 / p_.mass[i];
-      p_.vx[i] += h * im * p_.fx[i];
-      p_.vy[i] += h * im * p_.fy[i];
-      p_.vz[i] += h * im * p_.fz[i];
+      kick(p_, i, h);
       p_.x[i] += dt * p_.vx[i];
       p_.y[i] += dt * p_.vy[i];
       p_.z[i] += dt * p_.vz[i];
-      p_.Lx[i] += h * p_.tx[i];
-      p_.Ly[i] += h * p_.ty[i];
-      p_.Lz[i] += h * p_.tz[i];
       p_.updateOmega(i);  // ω at the half step, with the orientation at the start of the step
       if (p_.half[i] > 0) {
         p_.setOrientation(i, rotateBy(p_.orientation(i), dt * p_.omega(i)));
@@ -155,13 +161,7 @@ void Simulation::secondHalf() {
   const double h = 0.5 * dt_;
   forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
     for (std::size_t i = first; i < last; ++i) {
-      const double im = 1.0 / p_.mass[i];
-      p_.vx[i] += h * im * p_.fx[i];
-      p_.vy[i] += h * im * p_.fy[i];
-      p_.vz[i] += h * im * p_.fz[i];
-      p_.Lx[i] += h * p_.tx[i];
-      p_.Ly[i] += h * p_.ty[i];
-      p_.Lz[i] += h * p_.tz[i];
+      kick(p_, i, h);
       p_.updateOmega(i);
     }
   });
