@@ -3,10 +3,12 @@
 same run: identical initial state (the shared CSVs), contact law, time step, walls and step
 counts. Reports particle-steps per second per core of the timed phase as a ratio, and physics
 parity of the settled bed (mean centre height within 1 %, coordination number within 5 %).
-Then the same bed made of AR 10 needles: cost per particle-step relative to spheres.
+Then the same bed made of AR 10 needles, alternating with the bed as spheres over
+--needle-rounds rounds: cost per particle-step relative to spheres (`--ns ''`: these beds only).
 
 Needs the Debian packages liggghts, python3-h5py and time. Usage (from the repository root, built):
   /usr/bin/python3 bench/dem/liggghts_compare.py --build build --shared ../shared [--ns 2000,8000,32000] [--threads 1,2]
+      [--needles 2000] [--needle-rounds 3] [--out bench/results/dem-vs-liggghts.md]
 """
 import argparse
 import json
@@ -116,11 +118,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default="build")
     ap.add_argument("--shared", default="../shared")
-    ap.add_argument("--ns", default="2000,8000,32000")
+    ap.add_argument("--ns", default="2000,8000,32000", help="sphere beds against LIGGGHTS ('': none, the needle beds only)")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--nsettle", type=int, default=12500)
     ap.add_argument("--ntimed", type=int, default=10000)
     ap.add_argument("--needles", type=int, default=2000, help="N of the AR 10 needle bed (0: skip)")
+    ap.add_argument("--needle-rounds", type=int, default=3,
+                    help="runs of the AR 1 and AR 10 beds, alternating: the host's speed drifts between two runs")
     ap.add_argument("--out", default="bench/results/dem-vs-liggghts.md")
     args = ap.parse_args()
     src = os.path.join(args.shared, "bench", "liggghts")
@@ -129,7 +133,7 @@ def main():
         shutil.copy(os.path.join(src, f), work)
     os.makedirs(os.path.join(work, "runs"))
     rows, lines = [], []
-    for n in [int(x) for x in args.ns.split(",")]:
+    for n in [int(x) for x in args.ns.split(",") if x]:
         subprocess.run([sys.executable, "gen_init.py", "-n", str(n), "-o", "runs"], cwd=work, check=True,
                        stdout=subprocess.DEVNULL)
         scene = needle_scene(os.path.join(src, "runs"), n, os.path.join(work, f"needle_N{n}"), args.nsettle, args.ntimed)
@@ -145,24 +149,33 @@ def main():
     needle_rows = []
     if args.needles:
         n = args.needles
-        for aspect in (1, 10):
-            scene = needle_scene(os.path.join(src, "runs"), n, "", args.nsettle, args.ntimed, aspect=aspect)
-            scene_file = os.path.join(work, f"scene_needles_AR{aspect}.json")
-            json.dump(scene, open(scene_file, "w"), indent=1)
-            r = needle(args.build, scene_file, os.path.join(work, f"needles_AR{aspect}"), 1)
-            needle_rows.append((aspect, r, n * args.ntimed / r["timed_s"]))
-            print(f"AR {aspect}: {n * args.ntimed / r['timed_s']:.3e} p-steps/s, Z {r['Z']:.2f}", flush=True)
+        # The two beds alternate, round after round, and each round gives its own ratio: run once
+        # each, minutes apart, the ratio moved between 2.3 and 3.8 with an unchanged rod path.
+        for k in range(args.needle_rounds):
+            row = []
+            for aspect in (1, 10):
+                scene = needle_scene(os.path.join(src, "runs"), n, "", args.nsettle, args.ntimed, aspect=aspect)
+                scene_file = os.path.join(work, f"scene_needles_AR{aspect}.json")
+                json.dump(scene, open(scene_file, "w"), indent=1)
+                r = needle(args.build, scene_file, os.path.join(work, f"needles_AR{aspect}_{k}"), 1)
+                row.append((aspect, r, n * args.ntimed / r["timed_s"]))
+                print(f"round {k + 1}, AR {aspect}: {n * args.ntimed / r['timed_s']:.3e} p-steps/s, Z {r['Z']:.2f}", flush=True)
+            needle_rows.append(row)
     cpu = open("/proc/cpuinfo").read()
     model = re.search(r"model name\s*:\s*(.*)", cpu).group(1)
     with open(args.out, "w") as f:
-        f.write("# needle-dem against LIGGGHTS 3.8 on the shared sphere bed\n\n")
-        f.write(f"Produced by `/usr/bin/python3 bench/dem/liggghts_compare.py --ns {args.ns} --threads {args.threads}` on "
-                f"{time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores ({model}). Both codes ran in the same invocation, one "
-                f"after the other, on identical initial states (the shared CSVs), {args.nsettle} settling steps and "
-                f"{args.ntimed} timed steps (one repeat). The host varies by up to 30 % between runs "
-                "(../shared/bench/liggghts/README.md).\n\n")
-        f.write("| N | processes / threads | LIGGGHTS p-steps/s/core | needle-dem p-steps/s/core | ratio | settled mean z: LIGGGHTS, needle-dem (diff) | Z: LIGGGHTS, needle-dem (diff) |\n")
-        f.write("|---|---|---|---|---|---|---|\n")
+        ns = args.ns if args.ns else "''"
+        f.write("# needle-dem against LIGGGHTS 3.8 on the shared sphere bed\n\n" if rows else "# needle-dem: the cost of AR 10 needles against spheres\n\n")
+        f.write(f"Produced by `/usr/bin/python3 bench/dem/liggghts_compare.py --ns {ns} --threads {args.threads} --needles {args.needles} "
+                f"--needle-rounds {args.needle_rounds}` on {time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores ({model}).")
+        if rows:
+            f.write(f" Both codes ran in the same invocation, one after the other, on identical initial states (the shared CSVs), "
+                    f"{args.nsettle} settling steps and {args.ntimed} timed steps (one repeat). The host varies by up to 30 % between "
+                    "runs (../shared/bench/liggghts/README.md).\n\n")
+            f.write("| N | processes / threads | LIGGGHTS p-steps/s/core | needle-dem p-steps/s/core | ratio | settled mean z: LIGGGHTS, needle-dem (diff) | Z: LIGGGHTS, needle-dem (diff) |\n")
+            f.write("|---|---|---|---|---|---|---|\n")
+        else:
+            f.write(f" {args.nsettle} settling and {args.ntimed} timed steps per bed.\n")
         for n, p, lig, ours, rl, ro in rows:
             f.write(f"| {n} | {p} | {rl:.3e} | {ro:.3e} | **{ro / rl:.2f}** | {lig['zmean'] * 1e3:.4f} mm, {ours['zmean'] * 1e3:.4f} mm "
                     f"({100 * (ours['zmean'] / lig['zmean'] - 1):+.2f} %) | {lig['Z']:.3f}, {ours['Z']:.3f} ({100 * (ours['Z'] / lig['Z'] - 1):+.1f} %) |\n")
@@ -179,13 +192,23 @@ def main():
                         f"{(l1['rss'] - l0['rss']) / (n1 - n0):.0f} B, needle-dem {(o1['rss'] - o0['rss']) / (n1 - n0):.0f} B.\n")
         if needle_rows:
             f.write(f"\n## Needles: N = {args.needles} spheres (AR 1) and AR 10 spherocylinders of the same radius and material "
-                    "(poured at random from a region 10 % full into a box of 3 x 3 times the shared footprint, settled, then timed), one thread, needle-dem's default skins\n\n| aspect ratio | p-steps/s | cost per particle-step relative to spheres | Z | held per particle | pairs per particle |\n|---|---|---|---|---|---|\n")
-            base = needle_rows[0][2]
-            for aspect, r, rate in needle_rows:
-                f.write(f"| {aspect} | {rate:.3e} | {base / rate:.2f} | {r['Z']:.2f} | {r['held_per_particle']:.0f} B | {r['pairs_per_particle']:.2f} |\n")
+                    "(poured at random from a region 10 % full into a box of 3 x 3 times the shared footprint, settled, then timed), one thread, "
+                    f"needle-dem's default skins; {len(needle_rows)} rounds, AR 1 then AR 10 in each\n\n"
+                    "| round | AR 1 p-steps/s | AR 10 p-steps/s | cost per particle-step relative to spheres |\n|---|---|---|---|\n")
+            ratios = []
+            for k, ((_, _, r1), (_, _, r10)) in enumerate(needle_rows):
+                ratios.append(r1 / r10)
+                f.write(f"| {k + 1} | {r1:.3e} | {r10:.3e} | {r1 / r10:.2f} |\n")
+            f.write(f"\nMedian of the rounds: **{float(np.median(ratios)):.2f}**.\n\n"
+                    "| aspect ratio | Z | held per particle | pairs per particle |\n|---|---|---|---|\n")
+            for aspect, r, _ in needle_rows[-1]:
+                f.write(f"| {aspect} | {r['Z']:.2f} | {r['held_per_particle']:.0f} B | {r['pairs_per_particle']:.2f} |\n")
         f.write("\nCommands, as run:\n\n")
         for n, p, lig, ours, _, _ in rows:
             f.write(f"    {lig['command']}\n    {ours['command']}\n")
+        for row in needle_rows:
+            for _, r, _ in row:
+                f.write(f"    {r['command']}\n")
     print("wrote", args.out)
 
 
