@@ -505,7 +505,8 @@ std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const 
 // A particle's share of a step's work, for ThreadRanges: its own loops, and the pairs it is
 // first of (their range's), each a touch test and, touching, the contact law. The weights are
 // the one-thread profile of the settled 8,000-sphere bed (per particle 1.1, per listed pair 0.5,
-// per touching pair 1.0, in perf samples); rods' pairs cost more, in the same proportions.
+// per touching pair 1.0, in perf samples; taken as 1, 0.5 and 1). Rods are weighted alike,
+// unmeasured: their pairs cost more, but so does all of their step.
 std::vector<double> pairWork(const NeighborList& nl, std::size_t particles) {
   std::vector<double> work(particles, 1.0);
   for (std::size_t k = 0; k < nl.pairs(); ++k) work[nl.first_[k]] += nl.touching_[k] ? 1.5 : 0.5;
