@@ -12,12 +12,14 @@
 #include <new>
 #include <vector>
 
+#include "dem/math/CacheAligned.hpp"
+
 namespace needle::dem {
 
 template <class T>
 struct StaggeredColumn {
   using value_type = T;
-  static constexpr std::size_t kPage = 4096, kLine = 64;
+  static constexpr std::size_t kPage = 4096;
   StaggeredColumn() = default;
   template <class U>
   StaggeredColumn(const StaggeredColumn<U>&) {}
@@ -26,7 +28,7 @@ struct StaggeredColumn {
   // offset is kept in the bytes just before the column.
   T* allocate(std::size_t n) {
     static std::atomic<unsigned> next{0};
-    const std::size_t shift = kLine * (1 + next.fetch_add(1, std::memory_order_relaxed) % (kPage / kLine - 1));
+    const std::size_t shift = kCacheLine * (1 + next.fetch_add(1, std::memory_order_relaxed) % (kPage / kCacheLine - 1));
     char* base = static_cast<char*>(::operator new(n * sizeof(T) + shift, std::align_val_t{kPage}));
     std::memcpy(base + shift - sizeof shift, &shift, sizeof shift);
     return reinterpret_cast<T*>(base + shift);

@@ -2,11 +2,10 @@
 // the per-particle loops (integration, zeroing, body forces, the pair sums, the rebuild check)
 // and in the pair kernel (whose ranges of pairs begin at these particles), so that a particle's
 // cache lines stay in the core of one thread. (The wall loops keep their static blocks of
-// particles, and breakage its dynamic schedule.) Fetching lines
-// from the other core cost more than the loops' own work on this 2-core VM: integrating 8,000
-// spheres took the second thread 3.8x as long as the first while the first still read every
-// position for the neighbour-list check. Which thread takes which particle never changes a
-// result, only where work is done.
+// particles, and breakage its dynamic schedule.) Fetching lines from the other core cost more
+// than the loops' own work on this 2-core VM: integrating 8,000 spheres took the second thread
+// 3.8x as long as the first while the first still read every position for the neighbour-list
+// check. Which thread takes which particle never changes a result, only where work is done.
 #pragma once
 #include <omp.h>
 
