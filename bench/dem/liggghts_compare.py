@@ -149,15 +149,17 @@ def main():
     needle_rows = []
     if args.needles:
         n = args.needles
+        scene_files = {}
+        for aspect in (1, 10):
+            scene_files[aspect] = os.path.join(work, f"scene_needles_AR{aspect}.json")
+            json.dump(needle_scene(os.path.join(src, "runs"), n, "", args.nsettle, args.ntimed, aspect=aspect),
+                      open(scene_files[aspect], "w"), indent=1)
         # The two beds alternate, round after round, and each round gives its own ratio: run once
         # each, minutes apart, the ratio moved between 2.3 and 3.8 with an unchanged rod path.
         for k in range(args.needle_rounds):
             row = []
             for aspect in (1, 10):
-                scene = needle_scene(os.path.join(src, "runs"), n, "", args.nsettle, args.ntimed, aspect=aspect)
-                scene_file = os.path.join(work, f"scene_needles_AR{aspect}.json")
-                json.dump(scene, open(scene_file, "w"), indent=1)
-                r = needle(args.build, scene_file, os.path.join(work, f"needles_AR{aspect}_{k}"), 1)
+                r = needle(args.build, scene_files[aspect], os.path.join(work, f"needles_AR{aspect}_{k}"), 1)
                 row.append((aspect, r, n * args.ntimed / r["timed_s"]))
                 print(f"round {k + 1}, AR {aspect}: {n * args.ntimed / r['timed_s']:.3e} p-steps/s, Z {r['Z']:.2f}", flush=True)
             needle_rows.append(row)
