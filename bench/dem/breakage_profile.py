@@ -40,7 +40,7 @@ BREAKAGE = ("mayBreak", "strongestPlane", "contactsOf", "summarise", "afterForce
 def group(symbol):
     if "capsuleGeometry" in symbol:
         return "search"
-    if "capsuleKernel" in symbol or "sphereKernel" in symbol:
+    if "capsuleKernel" in symbol or "capsuleBatch" in symbol or "sphereKernel" in symbol:
         return "kernel"
     if "capsuleLaw" in symbol or "sphereLaw" in symbol:
         return "law"

@@ -317,7 +317,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
       for (int slot = 0; slot < 3; ++slot)
         if (cs.weight[slot] > 0 && cs.delta[slot] > 0 && !(nl.touching_[k] & (1 << slot))) {
           nl.offset_[3 * k + slot] = cs.delta[slot];
-          nl.setOffsetsHeld(true);
+          nl.markOffsetHeld(k);
         }
     }
 }

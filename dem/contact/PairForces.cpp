@@ -24,7 +24,6 @@ double parallelBlend(double sin_angle) {
 
 namespace {
 
-constexpr std::size_t kRecordStride = NeighborList::kRecordStride;
 
 // Whether a pair's three slots hold a birth overlap (an overlap is exactly zero where none is).
 inline bool holdsOverlap(const double* off) { return (off[0] != 0) | (off[1] != 0) | (off[2] != 0); }
@@ -315,131 +314,160 @@ __attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList
   }
 }
 
+// What the batches add up to.
+struct BatchCounts {
+  std::size_t touching = 0;  // pairs with a touching slot
+  std::size_t unheld = 0;    // end contacts without a spring (an error)
+};
+
+// Batch bt of a rod kernel. kOffsets: the batch may hold a birth overlap (NeighborList::
+// offsetsHeldIn); the others run without reading or writing the overlaps, which are all zero
+// there, and an overlap of zero changes nothing, so the results are the same.
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord, bool kOffsets>
+void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt, const PlaneSegments* segments,
+                  double* segment_sums, Sink<kDirect>& sink, std::size_t bt, BatchCounts& n) {
+  const std::size_t P = nl.pairs();
+  CapsuleBatch B;
+  const std::size_t k0 = bt * kCapsuleBatch;
+  const int count = static_cast<int>(std::min<std::size_t>(kCapsuleBatch, P - k0));
+  capsuleGeometry(p, nl, k0, count, B);
+  // The slots of the pairs whose cores come within R_i + R_j; the others forget their contacts.
+  for (int q = 0; q < count; ++q) {
+    const std::size_t k = k0 + q;
+    const std::uint32_t i = nl.first_[k], j = nl.second_[k];
+    double* xi = &nl.xi_[3 * k];  // slot 0
+    double* ends = nl.spring(k, 1);  // slots 1 and 2, if held
+    double* off = kOffsets ? &nl.offset_[3 * k] : nullptr;
+    if (B.delta[q] <= 0) {
+      // A pair that touched forgets. Every slot not touching after a step has a zero spring
+      // (below, and the law's), so without birth overlaps nothing else need be cleared. A
+      // birth overlap outlives its slot's touching while the overlap is within it, so with
+      // them a pair that holds one clears it too: its cores have parted. A test on the
+      // centres' distance against the bounding spheres missed rods parting end to end, whose
+      // centres are exactly that far apart: their last overlap stayed, took from the pair's
+      // next contact and kept offsetsHeld() set.
+      if (nl.touching_[k] || (kOffsets && holdsOverlap(off))) {
+        std::fill_n(xi, 3, 0.0);
+        if (ends) std::fill_n(ends, 6, 0.0);
+        if constexpr (kOffsets) std::fill_n(off, 3, 0.0);
+      }
+      nl.touching_[k] = 0;
+      continue;
+    }
+    const Vec3 ci = p.position(i), cj = p.position(j), ai = p.axis(i), aj = p.axis(j);
+    const SegmentPair sc{B.s[q], B.t[q], ci + B.s[q] * ai, cj + B.t[q] * aj};
+    const ContactSlots cs = capsuleSlots(ci, ai, p.half[i], p.radius[i], cj, aj, p.half[j], p.radius[j], sc, B.delta[q]);
+    for (int slot = 0; slot < 3; ++slot) {
+      double* spring = slot == 0 ? xi : ends ? ends + 3 * (slot - 1) : nullptr;
+      if (!(cs.weight[slot] > 0)) {
+        if (spring) std::fill_n(spring, 3, 0.0);
+        if constexpr (kOffsets)
+          if (cs.delta[slot] <= 0) off[slot] = 0;
+        continue;
+      }
+      if (!spring) {  // cannot happen while the list's bound on turning holds (NeighborList::turnBounds)
+        ++n.unheld;
+        continue;
+      }
+      const int m = B.count++;
+      B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = static_cast<std::uint64_t>(slot);
+      B.spring[m] = static_cast<std::uint64_t>(spring - nl.xi_.data());
+      setLane(B.a, m, cs.a[slot]);
+      setLane(B.b, m, cs.b[slot]);
+      B.w[m] = cs.weight[slot];
+      const double Rs = p.radius[i] + p.radius[j];
+      B.meet[m] = !(norm2(cs.a[slot] - cs.b[slot]) > 1e-24 * Rs * Rs);
+      Vec3 n;
+      if (B.meet[m]) {  // a normal perpendicular to both axes (or to i's axis if they are parallel)
+        n = cross(ai, aj);
+        if (norm2(n) < 1e-20) n = cross(ai, std::abs(p.az[i]) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0});
+        n = (1.0 / norm(n)) * n;
+      }
+      setLane(B.nm, m, n);
+    }
+  }
+  capsuleLaw<kFriction, kDamping, kRecord, kOffsets>(p, nl, law, segments, dt, B);
+  // The second particle's segment sums are a random line of a large array (32 doubles per
+  // particle): ask for them now, so that they arrive while the slots below are summed (the
+  // load of that line was the kernel's largest stall with recording: 13 % of its samples).
+  // (A particle without planes has segment −1 here and no sums: its first line is asked for.)
+  if constexpr (kRecord)
+    for (int m = 0; m < B.count; ++m) {
+      const double seg = B.side_j[0][m] > 0 ? B.side_j[0][m] : 0.0;
+      __builtin_prefetch(segment_sums + kSegmentSums * B.j[m] + kSegmentStride * static_cast<std::size_t>(seg), 1);
+    }
+  // Each pair's touching slots in slot order: their sum, springs, offsets and records.
+  for (int m = 0; m < B.count;) {
+    const std::size_t k = B.k[m];
+    const std::uint32_t i = static_cast<std::uint32_t>(B.i[m]), j = static_cast<std::uint32_t>(B.j[m]);
+    Vec3 F, ti, tj;
+    int active = 0;
+    for (; m < B.count && B.k[m] == k; ++m) {
+      const int slot = B.slot[m];
+      double* xi = &nl.xi_[B.spring[m]];
+      xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
+      if constexpr (kOffsets) nl.offset_[3 * k + slot] = B.offset[m];
+      double* rec = kRecord ? &nl.contacts_[2 * B.spring[m]] : nullptr;  // (NeighborList::record)
+      if (!B.active[m]) {
+        if constexpr (kRecord) std::fill_n(rec, 6, 0.0);
+        continue;
+      }
+      const Vec3 f = lane(B.f, m);
+      F += f;
+      ti += lane(B.ti, m);
+      tj -= lane(B.tj, m);
+      if constexpr (kRecord) {
+        const Vec3 xc = lane(B.xc, m);
+        rec[0] = xc.x, rec[1] = xc.y, rec[2] = xc.z, rec[3] = f.x, rec[4] = f.y, rec[5] = f.z;
+        const double si[3] = {B.side_i[0][m], B.side_i[1][m], B.side_i[2][m]};
+        const double sj[3] = {B.side_j[0][m], B.side_j[1][m], B.side_j[2][m]};
+        sink.putContact(i, j, f, lane(B.ti, m), lane(B.tj, m), si, sj);
+      }
+      active |= 1 << slot;
+    }
+    nl.touching_[k] = static_cast<std::uint8_t>(active);
+    if (active) {
+      sink.put(k, i, j, F, ti, tj);
+      ++n.touching;
+    }
+  }
+  // The batch's pairs that still hold a birth overlap, and so whether the next step visits them.
+  if constexpr (kOffsets) {
+    std::size_t held = 0;
+    for (const double* off = &nl.offset_[3 * k0]; off < &nl.offset_[3 * k0] + 3 * count; off += 3) held += holdsOverlap(off);
+    nl.setBlockOffsetsHeld(bt, held > 0);
+  }
+}
+
+// Batches of different threads are different blocks of NeighborList's overlap flags.
+static_assert(kCapsuleBatch == NeighborList::kOffsetBlock, "one overlap flag per batch");
+
+template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
 std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                           const PlaneSegments* segments, double* segment_sums, const PairOwners* owners) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
-  if constexpr (kRecord) nl.contacts_.resize(nl.pairs() * kRecordStride);
+  if constexpr (kRecord) nl.contacts_.resize(2 * nl.xi_.size());
   const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
-  std::size_t touching = 0, unheld = 0, offsets = 0;
+  // Birth overlaps are born at breaks and relax within a contact's time: most steps hold none,
+  // and the steps that do hold them in a few batches (on the agitated bed with breakage, the
+  // overlap path had run for every pair on the steps holding any: 0.57 of the closest-point
+  // search's perf samples).
+  const bool offsets = nl.offsetsHeld();
   const int ranges = owners ? owners->ranges() : 1;
-#pragma omp parallel for schedule(static, 1) reduction(+ : touching, unheld, offsets) if (!kDirect)
+  std::size_t touching = 0, unheld = 0;
+#pragma omp parallel for schedule(static, 1) reduction(+ : touching, unheld) if (!kDirect)
   for (int t = 0; t < ranges; ++t) {
-  Sink<kDirect> sink{nl, sums, segments, segment_sums, owners, t};
-  const auto [b0, b1] = batchesOf(owners, t, batches, kCapsuleBatch);
-  for (std::size_t bt = b0; bt < b1; ++bt) {
-    CapsuleBatch B;
-    const std::size_t k0 = bt * kCapsuleBatch;
-    const int count = static_cast<int>(std::min<std::size_t>(kCapsuleBatch, P - k0));
-    capsuleGeometry(p, nl, k0, count, B);
-    // The slots of the pairs whose cores come within R_i + R_j; the others forget their contacts.
-    for (int q = 0; q < count; ++q) {
-      const std::size_t k = k0 + q;
-      const std::uint32_t i = nl.first_[k], j = nl.second_[k];
-      double* xi = &nl.xi_[3 * k];  // slot 0
-      double* ends = nl.spring(k, 1);  // slots 1 and 2, if held
-      double* off = kOffsets ? &nl.offset_[3 * k] : nullptr;
-      if (B.delta[q] <= 0) {
-        // A pair that touched forgets. Every slot not touching after a step has a zero spring
-        // (below, and the law's), so without birth overlaps nothing else need be cleared. A
-        // birth overlap outlives its slot's touching while the overlap is within it, so with
-        // them a pair that holds one clears it too: its cores have parted. A test on the
-        // centres' distance against the bounding spheres missed rods parting end to end, whose
-        // centres are exactly that far apart: their last overlap stayed, took from the pair's
-        // next contact and kept offsetsHeld() set.
-        if (nl.touching_[k] || (kOffsets && holdsOverlap(off))) {
-          std::fill_n(xi, 3, 0.0);
-          if (ends) std::fill_n(ends, 6, 0.0);
-          if constexpr (kOffsets) std::fill_n(off, 3, 0.0);
-        }
-        nl.touching_[k] = 0;
-        continue;
-      }
-      const Vec3 ci = p.position(i), cj = p.position(j), ai = p.axis(i), aj = p.axis(j);
-      const SegmentPair sc{B.s[q], B.t[q], ci + B.s[q] * ai, cj + B.t[q] * aj};
-      const ContactSlots cs = capsuleSlots(ci, ai, p.half[i], p.radius[i], cj, aj, p.half[j], p.radius[j], sc, B.delta[q]);
-      for (int slot = 0; slot < 3; ++slot) {
-        double* spring = slot == 0 ? xi : ends ? ends + 3 * (slot - 1) : nullptr;
-        if (!(cs.weight[slot] > 0)) {
-          if (spring) std::fill_n(spring, 3, 0.0);
-          if constexpr (kOffsets)
-            if (cs.delta[slot] <= 0) off[slot] = 0;
-          continue;
-        }
-        if (!spring) {  // cannot happen while the list's bound on turning holds (NeighborList::turnBounds)
-          ++unheld;
-          continue;
-        }
-        const int m = B.count++;
-        B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = static_cast<std::uint64_t>(slot);
-        B.spring[m] = static_cast<std::uint64_t>(spring - nl.xi_.data());
-        setLane(B.a, m, cs.a[slot]);
-        setLane(B.b, m, cs.b[slot]);
-        B.w[m] = cs.weight[slot];
-        const double Rs = p.radius[i] + p.radius[j];
-        B.meet[m] = !(norm2(cs.a[slot] - cs.b[slot]) > 1e-24 * Rs * Rs);
-        Vec3 n;
-        if (B.meet[m]) {  // a normal perpendicular to both axes (or to i's axis if they are parallel)
-          n = cross(ai, aj);
-          if (norm2(n) < 1e-20) n = cross(ai, std::abs(p.az[i]) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0});
-          n = (1.0 / norm(n)) * n;
-        }
-        setLane(B.nm, m, n);
-      }
+    Sink<kDirect> sink{nl, sums, segments, segment_sums, owners, t};
+    const auto [b0, b1] = batchesOf(owners, t, batches, kCapsuleBatch);
+    BatchCounts n;
+    for (std::size_t bt = b0; bt < b1; ++bt) {
+      if (offsets && nl.offsetsHeldIn(bt))
+        capsuleBatch<kFriction, kDamping, kDirect, kRecord, true>(p, nl, law, dt, segments, segment_sums, sink, bt, n);
+      else
+        capsuleBatch<kFriction, kDamping, kDirect, kRecord, false>(p, nl, law, dt, segments, segment_sums, sink, bt, n);
     }
-    capsuleLaw<kFriction, kDamping, kRecord, kOffsets>(p, nl, law, segments, dt, B);
-    // The second particle's segment sums are a random line of a large array (32 doubles per
-    // particle): ask for them now, so that they arrive while the slots below are summed (the
-    // load of that line was the kernel's largest stall with recording: 13 % of its samples).
-    // (A particle without planes has segment −1 here and no sums: its first line is asked for.)
-    if constexpr (kRecord)
-      for (int m = 0; m < B.count; ++m) {
-        const double seg = B.side_j[0][m] > 0 ? B.side_j[0][m] : 0.0;
-        __builtin_prefetch(segment_sums + kSegmentSums * B.j[m] + kSegmentStride * static_cast<std::size_t>(seg), 1);
-      }
-    // Each pair's touching slots in slot order: their sum, springs, offsets and records.
-    for (int m = 0; m < B.count;) {
-      const std::size_t k = B.k[m];
-      const std::uint32_t i = static_cast<std::uint32_t>(B.i[m]), j = static_cast<std::uint32_t>(B.j[m]);
-      double* rec = kRecord ? &nl.contacts_[kRecordStride * k] : nullptr;
-      Vec3 F, ti, tj;
-      int active = 0;
-      for (; m < B.count && B.k[m] == k; ++m) {
-        const int slot = B.slot[m];
-        double* xi = &nl.xi_[B.spring[m]];
-        xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
-        if constexpr (kOffsets) nl.offset_[3 * k + slot] = B.offset[m];
-        if (!B.active[m]) {
-          if constexpr (kRecord) std::fill_n(rec + 6 * slot, 6, 0.0);
-          continue;
-        }
-        const Vec3 f = lane(B.f, m);
-        F += f;
-        ti += lane(B.ti, m);
-        tj -= lane(B.tj, m);
-        if constexpr (kRecord) {
-          const Vec3 xc = lane(B.xc, m);
-          double* r = rec + 6 * slot;
-          r[0] = xc.x, r[1] = xc.y, r[2] = xc.z, r[3] = f.x, r[4] = f.y, r[5] = f.z;
-          const double si[3] = {B.side_i[0][m], B.side_i[1][m], B.side_i[2][m]};
-          const double sj[3] = {B.side_j[0][m], B.side_j[1][m], B.side_j[2][m]};
-          sink.putContact(i, j, f, lane(B.ti, m), lane(B.tj, m), si, sj);
-        }
-        active |= 1 << slot;
-      }
-      nl.touching_[k] = static_cast<std::uint8_t>(active);
-      if (active) {
-        sink.put(k, i, j, F, ti, tj);
-        ++touching;
-      }
-    }
-    // The batch's pairs that still hold a birth overlap (NeighborList::offsetsHeld).
-    if constexpr (kOffsets)
-      for (const double* off = &nl.offset_[3 * k0]; off < &nl.offset_[3 * k0] + 3 * count; off += 3)
-        offsets += holdsOverlap(off);
+    touching += n.touching, unheld += n.unheld;
   }
-  }
-  if constexpr (kOffsets) nl.setOffsetsHeld(offsets > 0);
   if (unheld)
     throw std::logic_error(std::to_string(unheld) + " end contacts of nearly parallel rods had no spring in the neighbour list "
                            "(its bound on how far a rod turns between builds failed)");
@@ -475,21 +503,17 @@ void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owner
   }
 }
 
-// Recording serves breakage, whose lists keep the birth overlaps; the overlaps are visited only
-// while a slot holds one (most steps hold none: they are born at breaks and relax).
+// Recording serves breakage, whose lists keep the birth overlaps (the kernel visits them only in
+// the batches that hold one).
 template <bool kF, bool kD, bool kDirect>
 std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                 double* segment_sums, const PairOwners* owners) {
   if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, law, dt, sums, owners);
-  const bool offsets = nl.offsetsHeld();
   if (K.record) {
     if (!nl.hasOffsets()) throw std::logic_error("recording contacts needs a neighbour list with overlap offsets (breakage)");
-    const PlaneSegments* segments = K.segments->data();
-    return offsets ? capsuleKernel<kF, kD, kDirect, true, true>(p, nl, law, dt, sums, segments, segment_sums, owners)
-                   : capsuleKernel<kF, kD, kDirect, true, false>(p, nl, law, dt, sums, segments, segment_sums, owners);
+    return capsuleKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners);
   }
-  return offsets ? capsuleKernel<kF, kD, kDirect, false, true>(p, nl, law, dt, sums, nullptr, nullptr, owners)
-                 : capsuleKernel<kF, kD, kDirect, false, false>(p, nl, law, dt, sums, nullptr, nullptr, owners);
+  return capsuleKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, nullptr, nullptr, owners);
 }
 
 template <bool kDirect>

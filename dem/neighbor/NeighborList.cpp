@@ -352,7 +352,17 @@ void NeighborList::load(ArchiveReader& a, const Particles& p) {
 }
 
 void NeighborList::findOffsetsHeld() {
-  offsets_held_ = std::any_of(offset_.begin(), offset_.end(), [](double d) { return d != 0; });
+  offset_blocks_.assign(offsets_ ? (pairs() + kOffsetBlock - 1) / kOffsetBlock : 0, 0);
+  for (std::size_t k = 0; k < offset_.size(); ++k)
+    if (offset_[k] != 0) offset_blocks_[k / slots_ / kOffsetBlock] = 1;
+}
+
+bool NeighborList::offsetsHeld() const {
+  return std::find(offset_blocks_.begin(), offset_blocks_.end(), std::uint8_t{1}) != offset_blocks_.end();
+}
+
+void NeighborList::setOffsetsHeld(bool held) {
+  offset_blocks_.assign(offsets_ ? (pairs() + kOffsetBlock - 1) / kOffsetBlock : 0, held);
 }
 
 void NeighborList::derive(const Particles& p) {
@@ -386,8 +396,8 @@ void NeighborList::ensureIncidences() {
 }
 
 std::size_t NeighborList::bytes() const {
-  return capacityBytes(first_, second_, xi_, end_slots_, force_, torque_first_, torque_second_, touching_, offset_, contacts_, start_,
-                       incidence_, ends_, ids_);
+  return capacityBytes(first_, second_, xi_, end_slots_, force_, torque_first_, torque_second_, touching_, offset_, offset_blocks_,
+                       contacts_, start_, incidence_, ends_, ids_);
 }
 
 }  // namespace needle::dem

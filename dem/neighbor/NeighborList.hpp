@@ -23,12 +23,18 @@ class NeighborList {
   double skin() const { return skin_; }
   int slots() const { return slots_; }
   bool hasOffsets() const { return offsets_; }
-  // Whether a slot may hold a birth overlap: false only while every offset_ is zero (set by a
-  // build or load from the offsets, by breakage where it gives one, and by the force kernel
-  // that relaxes them). Until a break gives one, the kernels skip the overlaps: an overlap of
-  // zero changes nothing, so the results are the same.
-  bool offsetsHeld() const { return offsets_held_; }
-  void setOffsetsHeld(bool held) { offsets_held_ = offsets_ && held; }
+  // Whether a slot may hold a birth overlap, per block of kOffsetBlock consecutive pairs (the
+  // rod kernel's batch): false only while every offset_ of the block is zero. Set by a build or
+  // load from the offsets, by breakage where it gives one (markOffsetHeld), and by the force
+  // kernel that relaxes them, block by block. The kernel skips the overlaps of the blocks that
+  // hold none: an overlap of zero changes nothing, so the results are the same.
+  static constexpr std::size_t kOffsetBlock = 64;
+  bool offsetsHeld() const;  // in any block
+  bool offsetsHeldIn(std::size_t block) const { return offset_blocks_[block] != 0; }
+  void setBlockOffsetsHeld(std::size_t block, bool held) { offset_blocks_[block] = offsets_ && held; }
+  void markOffsetHeld(std::size_t pair) { setBlockOffsetsHeld(pair / kOffsetBlock, true); }
+  // Every block at once (a test visits all overlaps at every step with it).
+  void setOffsetsHeld(bool held);
   std::size_t pairs() const { return first_.size(); }
   long long builds() const { return builds_; }
   // Changes whenever the pairs do (a build, or a restart's load), and differs between lists:
@@ -55,14 +61,14 @@ class NeighborList {
   std::vector<double> force_, torque_first_, torque_second_;  // PairOwners::stored × 3: this step's results, several threads
   std::vector<std::uint8_t> touching_;                         // pairs: bit s set while slot s touches
   std::vector<double> offset_;                                 // pairs × slots: overlap a contact was born with (hasOffsets)
-  // While recording (breakage), per pair: 3 slots × (point, force on first), valid where
-  // touching_ has the slot's bit.
-  static constexpr std::size_t kRecordStride = 18;
+  // While recording (breakage), per slot a pair holds a spring for: the contact point and the
+  // force on the first particle (6 doubles), laid out as the springs at twice their index, so
+  // most pairs hold one record, not three. Valid where touching_ has the slot's bit.
   std::vector<double> contacts_;
-  // Whether the last force computation recorded the contacts, and pair k's record of a slot:
-  // its point and the force on the first particle.
-  bool recorded() const { return contacts_.size() == kRecordStride * pairs(); }
-  const double* record(std::size_t k, int slot) const { return &contacts_[kRecordStride * k + 6 * slot]; }
+  // Whether the last force computation recorded the contacts, and pair k's record of a slot it
+  // holds: its point and the force on the first particle.
+  bool recorded() const { return contacts_.size() == 2 * xi_.size(); }
+  const double* record(std::size_t k, int slot) const { return &contacts_[2 * static_cast<std::size_t>(spring(k, slot) - xi_.data())]; }
   // For particle k, the pairs it belongs to: incidence_[start_[k] .. start_[k+1]) = 2·pair + (second ? 1 : 0),
   // in pair order. Made on demand (ensureIncidences: several threads, or the contact records of
   // breakage), so a serial run without breakage holds none.
@@ -102,7 +108,7 @@ class NeighborList {
   double skin_;
   int slots_;
   bool offsets_;
-  bool offsets_held_ = false;
+  std::vector<std::uint8_t> offset_blocks_;  // per block of kOffsetBlock pairs: whether it may hold an overlap
   long long builds_ = 0;
   std::uint64_t generation_ = 0;
   std::uint64_t incidence_generation_ = 0;  // the pairs start_ and incidence_ were made for (0: none)
@@ -113,7 +119,7 @@ class NeighborList {
     std::uint8_t touching;
   };
   std::unordered_map<std::uint64_t, Handed> handover_;
-  void findOffsetsHeld();  // offsets_held_ from offset_
+  void findOffsetsHeld();  // offset_blocks_ from offset_
 };
 
 }  // namespace needle::dem

@@ -335,29 +335,37 @@ TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over t
 TEST_CASE("birth overlaps are visited only while a slot holds one, and skipping them changes nothing", "[dem][breakage]") {
   // Rods dropped into the box break on landing, and their daughters' contacts are born with
   // overlaps that relax as they part. The pair kernel visits the overlaps only while one is
-  // held (NeighborList::offsetsHeld): the same run with them visited at every step must give
-  // the same particles bit for bit, and no step may skip a held overlap.
+  // held in its block of pairs (NeighborList::offsetsHeldIn): the same run with them visited at
+  // every step must give the same particles bit for bit, and no step may skip a held overlap.
   nlohmann::json j = boxScene(200, 8.0, 1, 0.04);
   j["effects"].push_back("breakage");
   j["materials"][0]["tensile_strength"] = 1e4;  // Pa: about ten breaks while landing
   Simulation skipping(makeScene(j)), visiting(makeScene(j));
   skipping.setBreakageOn(true);
   visiting.setBreakageOn(true);
-  int held = 0, free = 0;
+  int held = 0, free = 0, partly = 0;  // partly: steps with some blocks of pairs flagged, not all
   for (int s = 0; s < 900; ++s) {
     visiting.neighbors().setOffsetsHeld(true);
     skipping.advance();
     visiting.advance();
     const NeighborList& nl = skipping.neighbors();
-    const bool any = std::any_of(nl.offset_.begin(), nl.offset_.end(), [](double d) { return d != 0; });
+    std::size_t unflagged = 0, flagged_blocks = 0, blocks = (nl.pairs() + NeighborList::kOffsetBlock - 1) / NeighborList::kOffsetBlock;
+    for (std::size_t k = 0; k < nl.pairs(); ++k) {
+      const double* off = &nl.offset_[3 * k];
+      if ((off[0] != 0 || off[1] != 0 || off[2] != 0) && !nl.offsetsHeldIn(k / NeighborList::kOffsetBlock)) ++unflagged;
+    }
+    for (std::size_t b = 0; b < blocks; ++b) flagged_blocks += nl.offsetsHeldIn(b);
     INFO("step " << s);
-    REQUIRE((nl.offsetsHeld() || !any));
+    REQUIRE(unflagged == 0);
     (nl.offsetsHeld() ? held : free) += 1;
+    partly += flagged_blocks > 0 && flagged_blocks < blocks;
   }
   const Particles &a = skipping.particles(), &b = visiting.particles();
-  INFO(a.size() - 200 << " breaks; " << held << " steps holding overlaps, " << free << " without");
+  INFO(a.size() - 200 << " breaks; " << held << " steps holding overlaps (" << partly << " in some blocks only), " << free
+                      << " without");
   REQUIRE(a.size() >= 205);
   CHECK(held > 0);
+  CHECK(partly > 0);
   CHECK(free > 0);
   REQUIRE(a.size() == b.size());
   CHECK(a.x == b.x);
@@ -623,9 +631,22 @@ TEST_CASE("a rod pair holds what its contacts need: end springs only where the r
   for (std::uint32_t e : nl.end_slots_) ends += e != NeighborList::kNoEnds;
   const std::size_t P = nl.pairs(), n = q.size();
   CHECK(nl.bytes() == P * (2 * 4 + 3 * 8 + 4 + 1) + ends * 6 * 8 + n * (6 * 8 + 8));
-  // With breakage named the list keeps a birth overlap per slot.
-  nlohmann::json j = boxScene(200, 10.0, 1, 0.3);
+  // With breakage named the list keeps a birth overlap per slot, and a flag per block of pairs
+  // (whether it holds one); recording, each held slot's contact (6 doubles, as the springs).
+  nlohmann::json j = boxScene(1500, 10.0, 1, 0.3);
   j["effects"].push_back("breakage");
   Simulation breakable(makeScene(j));
-  CHECK(breakable.neighbors().offset_.size() == 3 * breakable.neighbors().pairs());
+  breakable.setBreakageOn(true);
+  omp_set_num_threads(1);
+  breakable.advance();
+  omp_set_num_threads(2);
+  const NeighborList& bl = breakable.neighbors();
+  const std::size_t bP = bl.pairs();
+  REQUIRE(bP > NeighborList::kOffsetBlock);
+  CHECK(bl.offset_.size() == 3 * bP);
+  CHECK(bl.contacts_.size() == 2 * bl.xi_.size());
+  CHECK(bl.bytes() == capacityBytes(bl.first_, bl.second_, bl.xi_, bl.end_slots_, bl.touching_, bl.incidence_, bl.start_, bl.force_,
+                                        bl.torque_first_, bl.torque_second_) +
+                          bP * 3 * 8 + (bP + NeighborList::kOffsetBlock - 1) / NeighborList::kOffsetBlock + bl.xi_.size() * 2 * 8 +
+                          breakable.particles().size() * (6 * 8 + 8));
 }
