@@ -86,33 +86,53 @@ template <bool kFriction, bool kDamping>
   return Fn;
 }
 
-// n: unit normal from the second body to the first; delta > 0: overlap; v: velocity of the
-// first body's contact point relative to the second's; xi: tangential spring (updated).
+// The law of one contact with the material pair's properties, on scalar components in the
+// order of operations of hertzMindlin below (which calls it), so that a loop the compiler
+// vectorises over many contacts (the plane walls' near particles, PlaneContacts) gives the same
+// bits as one contact at a time: the DEM is built without fused multiply-adds. Sliding or
+// sticking is a selection, not a branch. n: unit normal from the second body to the first;
+// delta > 0: overlap; v: velocity of the first body's contact point relative to the second's;
+// e: tangential spring (updated); f: force on the first body. Returns the normal force (with
+// damping).
+template <bool kFriction, bool kDamping>
+[[gnu::always_inline]] inline double hertzMindlinComponents(double Ystar, double Gstar, double mu, double beta, double nx,
+                                                            double ny, double nz, double delta, double vx, double vy,
+                                                            double vz, double Rstar, double mstar, double& ex, double& ey,
+                                                            double& ez, double dt, double& fx, double& fy, double& fz) {
+  constexpr double k56 = 1.8257418583505538;  // 2 sqrt(5/6)
+  const double sqrtRd = std::sqrt(Rstar * delta);
+  const double vn = vx * nx + vy * ny + vz * nz;
+  double Fn = (4.0 / 3.0) * Ystar * sqrtRd * delta;
+  if constexpr (kDamping) Fn += k56 * beta * std::sqrt(2.0 * Ystar * sqrtRd * mstar) * vn;  // −γn vn, γn = −2√(5/6)β√(Sn m*)
+  fx = nx * Fn, fy = ny * Fn, fz = nz * Fn;
+  if constexpr (kFriction) {
+    const double tx = vx - nx * vn, ty = vy - ny * vn, tz = vz - nz * vn;  // tangential velocity
+    ex = ex + tx * dt, ey = ey + ty * dt, ez = ez + tz * dt;
+    const double en = ex * nx + ey * ny + ez * nz;
+    ex = ex - nx * en, ey = ey - ny * en, ez = ez - nz * en;
+    const double kt = 8.0 * Gstar * sqrtRd;
+    double gx = ex * -kt, gy = ey * -kt, gz = ez * -kt;  // the spring force −kt ξ
+    const double Ft2 = gx * gx + gy * gy + gz * gz, cap = mu * std::abs(Fn);
+    const bool slide = Ft2 > cap * cap;  // then the spring is capped at μ|Fn|, and its length with it
+    const double scale = cap / std::sqrt(slide ? Ft2 : 1.0), back = -1.0 / kt;
+    const double cx = gx * scale, cy = gy * scale, cz = gz * scale;
+    ex = slide ? cx * back : ex, ey = slide ? cy * back : ey, ez = slide ? cz * back : ez;
+    if constexpr (kDamping) {
+      const double ct = k56 * beta * std::sqrt(kt * mstar);  // −γt
+      gx = gx + tx * ct, gy = gy + ty * ct, gz = gz + tz * ct;
+    }
+    fx = fx + (slide ? cx : gx), fy = fy + (slide ? cy : gy), fz = fz + (slide ? cz : gz);
+  }
+  return Fn;
+}
+
 template <bool kFriction, bool kDamping>
 inline ContactResult hertzMindlin(const PairProperties& p, const Vec3& n, double delta, const Vec3& v, double Rstar,
                                   double mstar, Vec3& xi, double dt) {
-  constexpr double k56 = 1.8257418583505538;  // 2 sqrt(5/6)
-  const double sqrtRd = std::sqrt(Rstar * delta);
-  const double vn = dot(v, n);
-  double Fn = (4.0 / 3.0) * p.Ystar * sqrtRd * delta;
-  if constexpr (kDamping) Fn += k56 * p.beta * std::sqrt(2.0 * p.Ystar * sqrtRd * mstar) * vn;  // −γn vn, γn = −2√(5/6)β√(Sn m*)
-  Vec3 F = Fn * n;
-  if constexpr (kFriction) {
-    const Vec3 vt = v - vn * n;
-    xi += dt * vt;
-    xi -= dot(xi, n) * n;
-    const double kt = 8.0 * p.Gstar * sqrtRd;
-    Vec3 Ft = -kt * xi;
-    const double Ft2 = norm2(Ft), cap = p.mu * std::abs(Fn);
-    if (Ft2 > cap * cap) {
-      Ft *= cap / std::sqrt(Ft2);
-      xi = (-1.0 / kt) * Ft;
-    } else if constexpr (kDamping) {
-      Ft += k56 * p.beta * std::sqrt(kt * mstar) * vt;  // −γt vt
-    }
-    F += Ft;
-  }
-  return {F, Fn};
+  ContactResult r;
+  r.normal = hertzMindlinComponents<kFriction, kDamping>(p.Ystar, p.Gstar, p.mu, p.beta, n.x, n.y, n.z, delta, v.x, v.y, v.z,
+                                                         Rstar, mstar, xi.x, xi.y, xi.z, dt, r.force.x, r.force.y, r.force.z);
+  return r;
 }
 
 }  // namespace needle::dem

@@ -176,6 +176,11 @@ void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, State& s
       const double* ptr = v.data();
       wall->load(ptr);
     }
+    // The walls' near particles from the loaded state (the checkpoint does not hold them), so the
+    // walls do not scan every particle until the next neighbour build (thousands of steps in a
+    // settled bed). Safe as at a build: no segment end moves more than half a skin from here
+    // before the next build, which the list triggers by the motion since its last one.
+    for (auto& wall : sim.walls()) wall->neighborsRebuilt(sim.particles(), sim.neighbors().skin());
     for (auto& h : sim.hooks()) h->load(a, sim);
     rec.series.load(a);
     rec.phases.load(a);

@@ -46,6 +46,10 @@ class EndHistories {
     }
     return pools_[b][slot_[i]];
   }
+  // For a loop that reads and writes a block's entries in place (PlaneContacts): particle i's
+  // entry is pool(i / kBlock)[slot(i)], valid while no entry of the block is made or freed.
+  const std::uint32_t* slots() const { return slot_.data(); }
+  Entry* pool(std::size_t block) { return pools_[block].data(); }
   // Forgets particle i's history (it touches the wall no more).
   void clear(std::size_t i) {
     if (slot_[i] == kNone) return;

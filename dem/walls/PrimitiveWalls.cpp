@@ -7,6 +7,7 @@
 #include <array>
 
 #include "dem/geometry/SegmentDistance.hpp"
+#include "dem/walls/PlaneContacts.hpp"
 #include "dem/walls/WallContactLaw.hpp"
 
 namespace needle::dem {
@@ -53,7 +54,9 @@ double PlaneWall::gap(const Particles& p, std::size_t i) const {
 }
 
 void PlaneWall::neighborsRebuilt(const Particles& p, double skin) {
-  near_.refresh(p.size(), skin, [&](std::size_t i) { return gap(p, i); });
+  std::vector<double> gaps(p.size());
+  planeGaps(p, point_, normal_, gaps.data());
+  near_.refresh(p.size(), skin, [&](std::size_t i) { return gaps[i]; });
 }
 
 template <bool F, bool D>
@@ -97,17 +100,46 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
     if (!touching) hist_.clear(i);
   };
   const bool near = near_.valid();
+  // The near particles' contacts in a vectorised loop (PlaneContacts), with the law's properties
+  // per particle material against the wall's.
+  const std::size_t materials = mt.size();
+  std::vector<double> props(4 * materials);
+  for (std::size_t a = 0; a < materials; ++a) {
+    const PairProperties& pp = mt.pair(static_cast<int>(a), material_);
+    props[a] = pp.Ystar, props[materials + a] = pp.Gstar, props[2 * materials + a] = pp.mu, props[3 * materials + a] = pp.beta;
+  }
+  const PlaneView view{point_, normal_, motion_.velocity, props.data(), props.data() + materials, props.data() + 2 * materials,
+                       props.data() + 3 * materials};
 #pragma omp parallel for schedule(static) if (runParallelLight(n))
   for (std::size_t b = 0; b < blocks; ++b) {
     WallPartial& q = parts[b];
     std::vector<WallContact>* rec = record ? &recs[b] : nullptr;
     if (near) {  // only the particles that can touch before the next neighbour build
-      for (const std::uint32_t* it = near_.begin(b); it != near_.end(b); ++it) {
-        if (gap(p, *it) >= 0) {
-          hist_.clear(*it);
-          continue;
+      // Each holds an entry while the loop runs (made here if it had none), zeroed where it
+      // does not touch, as forgetting did; the loop reads and writes them in place.
+      const std::uint32_t *first = near_.begin(b), *last = near_.end(b);
+      for (const std::uint32_t* it = first; it != last; ++it) hist_.at(*it);
+      double* entries = reinterpret_cast<double*>(hist_.pool(b));
+      static_assert(sizeof(EndHistories::Entry) == 8 * sizeof(double), "PlaneContacts reads an entry as 8 doubles");
+      PlaneEnds out;
+      for (const std::uint32_t* chunk = first; chunk < last; chunk += PlaneEnds::kChunk) {
+        const int count = static_cast<int>(std::min<std::ptrdiff_t>(PlaneEnds::kChunk, last - chunk));
+        planeContacts<F, D>(p, view, chunk, count, hist_.slots(), entries, dt, out);
+        // The entries, and the forces in the order of one contact at a time: particle by
+        // particle, end 0 first.
+        for (int m = 0; m < count; ++m) {
+          double* entry = entries + 8 * static_cast<std::size_t>(hist_.slots()[chunk[m]]);
+          for (int k = 0; k < 8; ++k) entry[k] = out.entry[k][m];
+          for (int e = 0; e < 2; ++e) {
+            if (!out.active[e][m]) continue;
+            const std::uint32_t i = chunk[m];
+            const Vec3 force = out.force(e, m), t = out.torque(e, m), point = out.contactPoint(e, m);
+            p.fx[i] += force.x, p.fy[i] += force.y, p.fz[i] += force.z;
+            p.tx[i] += t.x, p.ty[i] += t.y, p.tz[i] += t.z;
+            addReaction(q, force, point, point_);
+            if (rec) rec->push_back({i, point, force});
+          }
         }
-        contacts(*it, q, rec);
       }
       continue;
     }

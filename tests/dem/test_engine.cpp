@@ -48,6 +48,42 @@ std::vector<double> state(const Particles& p) {
 }
 }  // namespace
 
+TEST_CASE("plane walls give the same bits from their near particles' vectorised loop as from scanning every particle", "[dem][walls]") {
+  // The near particles' contacts run in one vectorised loop (PlaneContacts); with the near lists
+  // invalidated every step the walls scan every particle, one contact at a time (wallContact).
+  // Spheres and rods (two ends each) thrown at the floor and the side walls, with friction and
+  // damping: the same particles and wall forces, bit for bit, on one thread and on two.
+  for (double aspect : {1.0, 5.0}) {
+    for (int t = 1; t <= 2; ++t) {
+      omp_set_num_threads(t);
+      const long count = aspect == 1.0 ? 1500 : 300;
+      Simulation near(makeScene(boxScene(count, aspect, 1, 0.03))), scan(makeScene(boxScene(count, aspect, 1, 0.03)));
+      std::mt19937_64 rng(7);
+      std::normal_distribution<double> g(0.0, 0.5);
+      for (Simulation* sim : {&near, &scan}) {
+        Particles& q = sim->particles();
+        rng.seed(7);
+        for (std::size_t i = 0; i < q.size(); ++i) q.vx[i] = g(rng), q.vy[i] = g(rng), q.vz[i] = g(rng) - 0.5;
+      }
+      std::size_t contacts = 0;
+      for (int s = 0; s < 400; ++s) {
+        for (auto& w : scan.walls()) w->resize(scan.particles().size());  // invalidates the near list
+        near.advance();
+        scan.advance();
+        contacts += near.wallContacts();
+      }
+      INFO("aspect " << aspect << ", " << t << " thread(s), " << contacts << " wall contact-steps");
+      CHECK(contacts > 2000);
+      CHECK(state(near.particles()) == state(scan.particles()));
+      for (std::size_t w = 0; w < near.walls().size(); ++w) {
+        CHECK(near.walls()[w]->force().x == scan.walls()[w]->force().x);
+        CHECK(near.walls()[w]->force().z == scan.walls()[w]->force().z);
+      }
+    }
+  }
+  omp_set_num_threads(2);
+}
+
 TEST_CASE("the neighbour list holds exactly the pairs within the skin", "[dem][neighbor]") {
   for (double aspect : {1.0, 4.0, 10.0}) {
     Simulation sim(makeScene(boxScene(600, aspect, 1)));
