@@ -50,6 +50,12 @@ class EndHistories {
   // entry is pool(i / kBlock)[slot(i)], valid while no entry of the block is made or freed.
   const std::uint32_t* slots() const { return slot_.data(); }
   Entry* pool(std::size_t block) { return pools_[block].data(); }
+  // Whether particle i's entry holds nothing (zero springs and overlaps; true without one).
+  bool empty(std::size_t i) const {
+    if (slot_[i] == kNone) return true;
+    const Entry& e = pools_[i / kBlock][slot_[i]];
+    return std::all_of(e.xi, e.xi + 6, [](double v) { return v == 0.0; }) && e.offset[0] == 0.0 && e.offset[1] == 0.0;
+  }
   // Forgets particle i's history (it touches the wall no more).
   void clear(std::size_t i) {
     if (slot_[i] == kNone) return;

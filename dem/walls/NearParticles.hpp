@@ -39,6 +39,8 @@ class NearParticles {
   // Particles changed outside a build, or the state was loaded: scan all until the next build.
   void invalidate() { valid_ = false; }
   bool valid() const { return valid_; }
+  // All near particles, in index order (whatever valid() says).
+  const std::vector<std::uint32_t>& all() const { return near_; }
   // Block b's near particles, while valid().
   const std::uint32_t* begin(std::size_t b) const { return near_.data() + block_start_[b]; }
   const std::uint32_t* end(std::size_t b) const { return near_.data() + block_start_[b + 1]; }

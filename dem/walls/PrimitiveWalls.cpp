@@ -57,6 +57,16 @@ void PlaneWall::neighborsRebuilt(const Particles& p, double skin) {
   std::vector<double> gaps(p.size());
   planeGaps(p, point_, normal_, gaps.data());
   near_.refresh(p.size(), skin, [&](std::size_t i) { return gaps[i]; });
+  // The near loop keeps an entry for every near particle (applyT); the particles no longer near
+  // give theirs back (they hold nothing: a particle a skin away does not touch).
+  auto next = near_.all().begin();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (next != near_.all().end() && *next == i) {
+      ++next;
+      continue;
+    }
+    if (hist_.has(i) && hist_.empty(i)) hist_.clear(i);
+  }
 }
 
 template <bool F, bool D>
