@@ -81,10 +81,12 @@ struct Sink {
   }
 };
 
-// The batches of range t (all of them with one thread).
+// The batches of range t (all of them with one thread). A range's start is a whole batch or the
+// end of the pairs (PairOwners::assign clamps it there), so both ends round up: a range that
+// starts at the end holds no batch, not the last one again.
 inline std::pair<std::size_t, std::size_t> batchesOf(const PairOwners* owners, int t, std::size_t batches, std::size_t batch) {
   if (!owners) return {0, batches};
-  return {owners->start[t] / batch, (owners->start[t + 1] + batch - 1) / batch};
+  return {(owners->start[t] + batch - 1) / batch, (owners->start[t + 1] + batch - 1) / batch};
 }
 
 // Sphere pairs go in batches of consecutive pairs: first which of them touch (one distance

@@ -178,9 +178,11 @@ void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, State& s
     }
     // The walls' near particles from the loaded state (the checkpoint does not hold them), so the
     // walls do not scan every particle until the next neighbour build (thousands of steps in a
-    // settled bed). Safe as at a build: no segment end moves more than half a skin from here
-    // before the next build, which the list triggers by the motion since its last one.
-    for (auto& wall : sim.walls()) wall->neighborsRebuilt(sim.particles(), sim.neighbors().skin());
+    // settled bed). Within two skins, not one: the list rebuilds once a segment end has moved
+    // half a skin from where it was at the list's last build, before the checkpoint, so from
+    // here an end may still move up to a whole skin (half a skin back, half beyond), and the
+    // wall up to its allowance, half of what it is refreshed with (NearParticles): one skin.
+    for (auto& wall : sim.walls()) wall->neighborsRebuilt(sim.particles(), 2 * sim.neighbors().skin());
     for (auto& h : sim.hooks()) h->load(a, sim);
     rec.series.load(a);
     rec.phases.load(a);

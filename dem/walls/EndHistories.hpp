@@ -1,6 +1,7 @@
 // The contact history an analytic wall keeps per particle: a tangential spring and a birth
 // overlap at each end of the core segment (end 0 = centre + h·axis, end 1 = centre − h·axis).
-// Sparse: only particles touching the wall hold an entry (64 B); the rest cost a 4-byte index.
+// Sparse: only particles touching the wall hold an entry (64 B), and, for a plane wall, every
+// particle in its near list until the next neighbour build; the rest cost a 4-byte index.
 // Entries live in one pool per block of `kBlock` consecutive particles, so the wall loops,
 // which hand whole blocks to threads, create and free entries without sharing anything.
 #pragma once

@@ -36,7 +36,8 @@ class NearParticles {
     allowance_ -= distance;
     if (allowance_ < 0) valid_ = false;
   }
-  // Particles changed outside a build, or the state was loaded: scan all until the next build.
+  // Particles changed outside a build: scan all until the next build (a loaded state refreshes
+  // the list at once: Runner).
   void invalidate() { valid_ = false; }
   bool valid() const { return valid_; }
   // All near particles, in index order (whatever valid() says).

@@ -1,9 +1,9 @@
 // A plane wall's contacts with the particles near it, in a loop the compiler vectorises: each
-// particle's gap, both core ends' overlaps, birth overlaps and springs read and written in place
-// in the wall's end histories, and the contact law on scalar components in the order of
-// wallContact, so the same bits as one contact at a time (the DEM is built without fused
-// multiply-adds). One contact at a time, the plane walls were 20 % of a settled 2,000-sphere
-// bed's step.
+// particle's gap, both core ends' overlaps, their birth overlaps and springs from the wall's
+// end histories (the new values for the caller to store), and the contact law on scalar
+// components in the order of wallContact, so the same bits as one contact at a time (the DEM
+// is built without fused multiply-adds). One contact at a time, the plane walls were 20 % of a
+// settled 2,000-sphere bed's step.
 #pragma once
 #include <cstdint>
 
