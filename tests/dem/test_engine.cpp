@@ -484,6 +484,25 @@ TEST_CASE("a run stopped and restarted from its checkpoint continues the same tr
   CHECK(ra.doubles("/snapshots/snapshot_000000600/position") == rc.doubles("/snapshots/snapshot_000000600/position"));
 }
 
+TEST_CASE("a run stopped while a lid presses the bed resumes on the same trajectory", "[dem][restart][walls]") {
+  // A lid moving down into a bed of rods: the resumed run makes the walls' near lists from the
+  // loaded state (Runner), and a contact they missed would change the trajectory.
+  nlohmann::json j = boxScene(300, 5.0, 1, 0.02);
+  j["walls"].push_back(plane("lid", {0, 0, 0.0202}, {0, 0, -1}));
+  j["phases"] = {{{"name", "press"}, {"steps", 600}, {"walls", {{"lid", {{"velocity", {0.0, 0.0, -0.5}}}}}}}};
+  j["output"] = {{"series_every", 50}, {"snapshot_every", 600}};
+  const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / "needle-restart-lid", 250);
+  h5::Reader ra(a.dem_h5), rc(c.dem_h5);
+  const auto lid = ra.doubles("/walls/lid/force_z");
+  INFO("lid force at the end " << lid.back() << " N");
+  REQUIRE(std::abs(lid.back()) > 0);  // it pressed
+  for (const char* col : {"/series/kinetic_energy", "/series/n_contacts", "/walls/lid/force_z"}) {
+    INFO(col);
+    CHECK(ra.doubles(col) == rc.doubles(col));
+  }
+  CHECK(ra.doubles("/snapshots/snapshot_000000600/position") == rc.doubles("/snapshots/snapshot_000000600/position"));
+}
+
 TEST_CASE("a run stopped in a breakage phase resumes with breakage on and the same events", "[dem][restart][breakage]") {
   // Rods dropped into the box break on landing; the run stops mid-way through the breakage
   // phase. The phase start (which turns breakage on) is not run again on the resume, so the
