@@ -409,7 +409,7 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
       double* xi = &nl.xi_[B.spring[m]];
       xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
       if constexpr (kOffsets) nl.offset_[3 * k + slot] = B.offset[m];
-      double* rec = kRecord ? &nl.contacts_[2 * B.spring[m]] : nullptr;  // (NeighborList::record)
+      double* rec = kRecord ? nl.recordOf(B.spring[m]) : nullptr;
       if (!B.active[m]) {
         if constexpr (kRecord) std::fill_n(rec, 6, 0.0);
         continue;
@@ -448,7 +448,7 @@ template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
 std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                           const PlaneSegments* segments, double* segment_sums, const PairOwners* owners) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
-  if constexpr (kRecord) nl.contacts_.resize(2 * nl.xi_.size());
+  if constexpr (kRecord) nl.contacts_.resize(nl.recordsSize());
   const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
   // Birth overlaps are born at breaks and relax within a contact's time: most steps hold none,
   // and the steps that do hold them in a few batches (on the agitated bed with breakage, the

@@ -352,9 +352,9 @@ void NeighborList::load(ArchiveReader& a, const Particles& p) {
 }
 
 void NeighborList::findOffsetsHeld() {
-  offset_blocks_.assign(offsets_ ? (pairs() + kOffsetBlock - 1) / kOffsetBlock : 0, 0);
+  setOffsetsHeld(false);
   for (std::size_t k = 0; k < offset_.size(); ++k)
-    if (offset_[k] != 0) offset_blocks_[k / slots_ / kOffsetBlock] = 1;
+    if (offset_[k] != 0) markOffsetHeld(k / slots_);
 }
 
 bool NeighborList::offsetsHeld() const {

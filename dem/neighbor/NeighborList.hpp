@@ -67,8 +67,12 @@ class NeighborList {
   std::vector<double> contacts_;
   // Whether the last force computation recorded the contacts, and pair k's record of a slot it
   // holds: its point and the force on the first particle.
-  bool recorded() const { return contacts_.size() == 2 * xi_.size(); }
+  bool recorded() const { return contacts_.size() == recordsSize(); }
   const double* record(std::size_t k, int slot) const { return &contacts_[2 * static_cast<std::size_t>(spring(k, slot) - xi_.data())]; }
+  // For the kernel that writes them: the size the records take, and the record of the slot
+  // whose spring starts at xi_[spring].
+  std::size_t recordsSize() const { return 2 * xi_.size(); }
+  double* recordOf(std::size_t spring) { return &contacts_[2 * spring]; }
   // For particle k, the pairs it belongs to: incidence_[start_[k] .. start_[k+1]) = 2·pair + (second ? 1 : 0),
   // in pair order. Made on demand (ensureIncidences: several threads, or the contact records of
   // breakage), so a serial run without breakage holds none.

@@ -49,7 +49,6 @@ void planeContacts(const Particles& p, const PlaneView& wall, const std::uint32_
   const double *H = p.half.data(), *R = p.radius.data(), *M = p.mass.data();
   const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data(), *WX = p.wx.data(), *WY = p.wy.data(), *WZ = p.wz.data();
   const PlaneView w = wall;  // a local copy: the loop's stores cannot change it (as LawView)
-  const double nx = w.normal.x, ny = w.normal.y, nz = w.normal.z;
   // Gathered first, in order, into columns the loop reads contiguously: each particle's 64-bit
   // index, its entry (the springs of ends 0 and 1, their birth overlaps) and the law's
   // properties for its material. With 32-bit indices, the entries read through their slots, or
@@ -68,10 +67,7 @@ void planeContacts(const Particles& p, const PlaneView& wall, const std::uint32_
   for (int q = 0; q < count; ++q) {
     const std::size_t i = index[q];
     const double cx = X[i], cy = Y[i], cz = Z[i], ax = AX[i], ay = AY[i], az = AZ[i], h = H[i], r = R[i];
-    // PlaneWall::gap: the capsule reaches the plane.
-    const double dc = (cx - w.point.x) * nx + (cy - w.point.y) * ny + (cz - w.point.z) * nz;
-    const double an = h * std::abs(ax * nx + ay * ny + az * nz);
-    const double reaches = dc - an - r < 0 ? 1.0 : 0.0;
+    const double reaches = capsulePlaneGap(cx, cy, cz, ax, ay, az, h, r, w.point, w.normal) < 0 ? 1.0 : 0.0;
     const double Yp = props[0][q], Gp = props[1][q], mup = props[2][q], bp = props[3][q];
     double e0x = in[0][q], e0y = in[1][q], e0z = in[2][q], e1x = in[3][q], e1y = in[4][q], e1z = in[5][q], off0 = in[6][q],
            off1 = in[7][q];
@@ -107,14 +103,10 @@ void planeContacts(const Particles& p, const PlaneView& wall, const std::uint32_
 void planeGaps(const Particles& p, const Vec3& point, const Vec3& normal, double* gap) {
   const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *AX = p.ax.data(), *AY = p.ay.data(), *AZ = p.az.data();
   const double *H = p.half.data(), *R = p.radius.data();
-  const double px = point.x, py = point.y, pz = point.z, nx = normal.x, ny = normal.y, nz = normal.z;
+  const Vec3 P = point, N = normal;  // local copies: the loop's stores cannot change them
   const std::size_t n = p.size();
 #pragma omp simd
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dc = (X[i] - px) * nx + (Y[i] - py) * ny + (Z[i] - pz) * nz;
-    const double an = H[i] * std::abs(AX[i] * nx + AY[i] * ny + AZ[i] * nz);
-    gap[i] = dc - an - R[i];
-  }
+  for (std::size_t i = 0; i < n; ++i) gap[i] = capsulePlaneGap(X[i], Y[i], Z[i], AX[i], AY[i], AZ[i], H[i], R[i], P, N);
 }
 
 template void planeContacts<true, true>(const Particles&, const PlaneView&, const std::uint32_t*, int, const std::uint32_t*,

@@ -5,12 +5,23 @@
 // is built without fused multiply-adds). One contact at a time, the plane walls were 20 % of a
 // settled 2,000-sphere bed's step.
 #pragma once
+#include <cmath>
 #include <cstdint>
 
 #include "dem/math/Vec3.hpp"
 #include "dem/particles/Particles.hpp"
 
 namespace needle::dem {
+
+// The gap between a capsule (centre c, unit axis a, core half-length h, radius R) and the plane
+// through `point` with unit normal `normal`: negative where they overlap. Inline, for the
+// vectorised loops below and PlaneWall::gap alike.
+[[gnu::always_inline]] inline double capsulePlaneGap(double cx, double cy, double cz, double ax, double ay, double az, double h,
+                                                     double R, const Vec3& point, const Vec3& normal) {
+  const double dc = (cx - point.x) * normal.x + (cy - point.y) * normal.y + (cz - point.z) * normal.z;
+  const double an = h * std::abs(ax * normal.x + ay * normal.y + az * normal.z);
+  return dc - an - R;
+}
 
 // The results for a chunk of near particles, per particle and core end (0: centre + h·axis,
 // 1: centre − h·axis): whether the end pushes, and then the force on the particle, its torque

@@ -48,9 +48,7 @@ PlaneWall::PlaneWall(std::string name, int material, const Vec3& point, const Ve
 }
 
 double PlaneWall::gap(const Particles& p, std::size_t i) const {
-  const double dc = (p.x[i] - point_.x) * normal_.x + (p.y[i] - point_.y) * normal_.y + (p.z[i] - point_.z) * normal_.z;
-  const double an = p.half[i] * std::abs(p.ax[i] * normal_.x + p.ay[i] * normal_.y + p.az[i] * normal_.z);
-  return dc - an - p.radius[i];
+  return capsulePlaneGap(p.x[i], p.y[i], p.z[i], p.ax[i], p.ay[i], p.az[i], p.half[i], p.radius[i], point_, normal_);
 }
 
 void PlaneWall::neighborsRebuilt(const Particles& p, double skin) {
