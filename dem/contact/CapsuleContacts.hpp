@@ -13,6 +13,10 @@ namespace needle::dem {
 
 double parallelBlend(double sin_angle);
 
+// The blend is zero from 6° on: capsuleSlots skips its root where sin² is clearly beyond sin² 6°
+// (the margin covers the rounding of the root, so the result is the same).
+constexpr double kSin6Squared = 0.10452846326765347 * 0.10452846326765347 * (1 + 1e-12);
+
 struct ContactSlots {
   Vec3 a[3], b[3];       // axis points on the first and the second rod
   double delta[3] = {0, 0, 0};  // overlaps (<= 0: apart)
@@ -28,9 +32,6 @@ inline ContactSlots capsuleSlots(const Vec3& ci, const Vec3& ai, double hi, doub
   c.b[0] = sc.p2;
   c.delta[0] = overlap;
   const double b = dot(ai, aj), sin2 = 1 - b * b;
-  // The blend is zero from 6° on: skip its root where sin² is clearly beyond sin² 6° (the
-  // margin covers the rounding of the root, so the result is the same).
-  constexpr double kSin6Squared = 0.10452846326765347 * 0.10452846326765347 * (1 + 1e-12);
   double w = (hi > 0 && hj > 0 && c.delta[0] > 0 && !(sin2 > kSin6Squared)) ? parallelBlend(std::sqrt(std::max(0.0, sin2))) : 0.0;
   double elastic[2] = {0, 0}, sum = 0;
   if (w > 0) {

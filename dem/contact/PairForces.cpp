@@ -215,6 +215,10 @@ constexpr int kCapsuleBatch = 64;
 constexpr int kCapsuleSlots = 3 * kCapsuleBatch + kLanes;
 struct CapsuleBatch {
   double s[kCapsuleBatch], t[kCapsuleBatch], delta[kCapsuleBatch];  // per pair: closest points, overlap
+  double p1[3][kCapsuleBatch], p2[3][kCapsuleBatch];                 // per pair: the closest points themselves
+  // Per pair: whether its slots need capsuleSlots (nearly parallel, or axes that meet); the others
+  // touch at their closest points alone, with weight 1.
+  std::uint64_t blend[kCapsuleBatch];
   // Per contact slot of the batch: pair, particles, slot, where its spring is in xi_; axis points
   // a (on i) and b (on j); weight; normal for axes that meet (used where `meet`).
   int count = 0;
@@ -233,7 +237,9 @@ struct CapsuleBatch {
   }
 };
 
-// The closest points of the cores of pairs [k0, k0 + count).
+// The closest points of the cores of pairs [k0, k0 + count), and which touching pairs need the
+// parallel blend or a chosen normal: the tests of capsuleSlots and capsuleBatch on the same values,
+// so a pair left out here is one for which they would give slot 0 alone, at weight 1.
 __attribute__((noinline)) void capsuleGeometry(const Particles& p, const NeighborList& nl, std::size_t k0, int count,
                                                CapsuleBatch& B) {
   const std::uint32_t* F = nl.first_.data() + k0;
@@ -241,10 +247,18 @@ __attribute__((noinline)) void capsuleGeometry(const Particles& p, const Neighbo
 #pragma GCC ivdep
   for (int q = 0; q < count; ++q) {
     const std::size_t i = F[q], j = S[q];
-    const Vec3 ci = p.position(i), cj = p.position(j);
-    const SegmentPair sc = closestPoints(ci, p.axis(i), p.half[i], cj, p.axis(j), p.half[j]);
+    const Vec3 ci = p.position(i), cj = p.position(j), ai = p.axis(i), aj = p.axis(j);
+    const double hi = p.half[i], hj = p.half[j], Rs = p.radius[i] + p.radius[j];
+    const SegmentPair sc = closestPoints(ci, ai, hi, cj, aj, hj);
     B.s[q] = sc.s, B.t[q] = sc.t;
-    B.delta[q] = p.radius[i] + p.radius[j] - norm(sc.p1 - sc.p2);
+    setLane(B.p1, q, sc.p1);
+    setLane(B.p2, q, sc.p2);
+    const double gap2 = norm2(sc.p1 - sc.p2), delta = Rs - std::sqrt(gap2);
+    B.delta[q] = delta;
+    const double b = dot(ai, aj), sin2 = 1 - b * b;
+    // Spelt as selects of 64-bit values: with bools GCC 12 does not vectorise the loop.
+    const std::uint64_t parallel = hi > 0 ? (hj > 0 ? (delta > 0 ? (sin2 > kSin6Squared ? 0 : 1) : 0) : 0) : 0;
+    B.blend[q] = gap2 > 1e-24 * Rs * Rs ? parallel : 1;
   }
 }
 
@@ -339,6 +353,19 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
     const std::uint32_t i = nl.first_[k], j = nl.second_[k];
     double* xi = &nl.xi_[3 * k];  // slot 0
     double* ends = nl.spring(k, 1);  // slots 1 and 2, if held
+    if (!kOffsets && !ends && !B.blend[q]) {
+      // Most pairs: apart, or touching at their closest points alone, with no end springs.
+      // Without a branch on which (a coin toss in a packed bed): the slot is written either way
+      // and kept only if the pair touches; a pair apart forgets its spring (zero already unless
+      // it touched). On the settled AR 10 bed this loop's perf samples fell by 16 %.
+      const bool touches = B.delta[q] > 0;
+      const int m = B.count;
+      B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = 0, B.spring[m] = 3 * k, B.meet[m] = 0, B.w[m] = 1.0;
+      for (int c = 0; c < 3; ++c) B.a[c][m] = B.p1[c][q], B.b[c][m] = B.p2[c][q], B.nm[c][m] = 0.0, xi[c] = touches ? xi[c] : 0.0;
+      nl.touching_[k] = touches ? nl.touching_[k] : 0;
+      B.count += touches;
+      continue;
+    }
     double* off = kOffsets ? &nl.offset_[3 * k] : nullptr;
     if (B.delta[q] <= 0) {
       // A pair that touched forgets. Every slot not touching after a step has a zero spring
