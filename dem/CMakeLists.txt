@@ -11,6 +11,7 @@ add_library(needle_dem STATIC
   scene/Insertion.cpp
   sim/BodyForces.cpp
   sim/Simulation.cpp
+  sim/VelocityVerlet.cpp
   sim/Runner.cpp
   output/ColumnTable.cpp
   output/Frames.cpp
@@ -32,7 +33,7 @@ set(batched_loop_options -fvect-cost-model=unlimited)
 if(NEEDLE_NATIVE)
   list(APPEND batched_loop_options -march=native)
 endif()
-set_source_files_properties(contact/PairForces.cpp neighbor/NeighborList.cpp breakage/InternalLoads.cpp walls/PlaneContacts.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(contact/PairForces.cpp neighbor/NeighborList.cpp breakage/InternalLoads.cpp walls/PlaneContacts.cpp sim/VelocityVerlet.cpp PROPERTIES COMPILE_OPTIONS
                             "${batched_loop_options}")
 
 add_executable(needle-dem app/main.cpp)

@@ -60,6 +60,11 @@ void Particles::setOrientation(std::size_t i, const Quat& q0) {
   az[i] = a.z;
 }
 
+void Particles::turn(std::size_t i, double dt) {
+  setOrientation(i, rotateBy(orientation(i), dt * omega(i)));
+  updateOmega(i);
+}
+
 void Particles::setOmega(std::size_t i, const Vec3& w) {
   const Vec3 a = axis(i);
   const double It = 1.0 / inv_transverse[i], Ia = 1.0 / inv_axial[i];

@@ -62,6 +62,11 @@ struct Particles {
   void setVelocity(std::size_t i, const Vec3& v) { vx[i] = v.x; vy[i] = v.y; vz[i] = v.z; }
   // Sets ω and the matching angular momentum L = I ω.
   void setOmega(std::size_t i, const Vec3& w);
+  // Turns particle i by dt ω (rotateBy) and takes ω = I⁻¹ L in the turned frame: a rod's turn
+  // one particle at a time (firstHalfStep turns most rods in its vectorised loop). Out of line, in
+  // a file built without the host's vector width, where GCC 12 would fuse the quaternion product
+  // into vfmaddsub despite -ffp-contract=off (dem/CMakeLists.txt).
+  void turn(std::size_t i, double dt);
   // ω = I⁻¹ L with I = I_t 1 + (I_a − I_t) a aᵀ for the axisymmetric body.
   void updateOmega(std::size_t i) {
     const double ia = inv_axial[i], it = inv_transverse[i];

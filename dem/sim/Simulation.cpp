@@ -9,6 +9,7 @@
 #include "common/errors/InputError.hpp"
 #include "dem/breakage/Breakage.hpp"
 #include "dem/scene/Insertion.hpp"
+#include "dem/sim/VelocityVerlet.hpp"
 #include "dem/walls/MeshWall.hpp"
 #include "dem/walls/PrimitiveWalls.hpp"
 
@@ -26,17 +27,6 @@ std::unique_ptr<Wall> makeWall(const WallSpec& w) {
   for (Triangle& t : tris)
     for (Vec3& v : t) v = w.scale * v + w.offset;
   return std::make_unique<MeshWall>(w.name, w.material_index, std::move(tris), w.axis_point, w.axis);
-}
-
-// Half a step's kick of velocity Verlet: v += h F/m, L += h τ.
-inline void kick(Particles& p, std::size_t i, double h) {
-  const double im = 1.0 / p.mass[i];
-  p.vx[i] += h * im * p.fx[i];
-  p.vy[i] += h * im * p.fy[i];
-  p.vz[i] += h * im * p.fz[i];
-  p.Lx[i] += h * p.tx[i];
-  p.Ly[i] += h * p.ty[i];
-  p.Lz[i] += h * p.tz[i];
 }
 
 }  // namespace
@@ -140,31 +130,14 @@ void Simulation::computeForces() {
 
 void Simulation::firstHalf() {
   const std::size_t n = p_.size();
-  const double dt = dt_, h = 0.5 * dt;  // locals: a store to a column could alias the member
-  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
-    for (std::size_t i = first; i < last; ++i) {
-      kick(p_, i, h);
-      p_.x[i] += dt * p_.vx[i];
-      p_.y[i] += dt * p_.vy[i];
-      p_.z[i] += dt * p_.vz[i];
-      p_.updateOmega(i);  // ω at the half step, with the orientation at the start of the step
-      if (p_.half[i] > 0) {
-        p_.setOrientation(i, rotateBy(p_.orientation(i), dt * p_.omega(i)));
-        p_.updateOmega(i);  // the same L seen by the turned body
-      }
-    }
-  });
+  const double dt = dt_;  // a local: the lambda must not read the member through `this` per range
+  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { firstHalfStep(p_, first, last, dt); });
 }
 
 void Simulation::secondHalf() {
   const std::size_t n = p_.size();
-  const double h = 0.5 * dt_;
-  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
-    for (std::size_t i = first; i < last; ++i) {
-      kick(p_, i, h);
-      p_.updateOmega(i);
-    }
-  });
+  const double dt = dt_;
+  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { secondHalfStep(p_, first, last, dt); });
 }
 
 void Simulation::advance() {

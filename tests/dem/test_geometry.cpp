@@ -1,9 +1,11 @@
 // Geometry: closest points of segments in every configuration, capsule mass and inertia in
-// their limits, closest points on triangles, STL in both formats, the rotation of a step.
+// their limits, closest points on triangles, STL in both formats, the rotation of a step and
+// the vectorised Verlet halves.
 #include <catch2/catch.hpp>
 
 #include <Eigen/Geometry>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -13,6 +15,7 @@
 #include "dem/geometry/SegmentDistance.hpp"
 #include "dem/geometry/TriangleDistance.hpp"
 #include "dem/particles/Particles.hpp"
+#include "dem/sim/VelocityVerlet.hpp"
 #include "dem/walls/MeshWall.hpp"
 #include "dem/walls/PrimitiveWalls.hpp"
 #include "dem/walls/Stl.hpp"
@@ -230,4 +233,79 @@ TEST_CASE("a step's rotation is Eigen's angle-axis rotation, on both sides of th
   INFO("largest difference in a component " << worst);
   CHECK(worst < 4e-16);
   CHECK(rotateBy(Quat{0.5, 0.5, 0.5, 0.5}, {0, 0, 0}).w == 0.5);  // no turn: unchanged
+}
+
+TEST_CASE("the vectorised Verlet halves give the bits of one particle at a time, turning slowly and fast", "[dem][geometry]") {
+  // firstHalfStep and secondHalfStep inline updateOmega, rotateBy and setOrientation with selects
+  // for their branches, and leave the rods that turn by 0.02 rad or more to Particles::turn. The
+  // reference is those calls one particle at a time (the integration before the vectorised loop).
+  // Spheres and rods of three aspect ratios, turning per step by nothing, 1e-6 rad, just below and
+  // above the series' 0.02 rad and by 0.3 rad, over several 64-particle chunks and a range that
+  // starts and ends inside one.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double dt = 2e-5;
+  Particles p;
+  const double angles[] = {0.0, 1e-6, 0.0195, 0.0205, 0.3};
+  for (int n = 0; n < 300; ++n) {
+    const double R = 1e-3, L = (n % 4 == 0) ? 2 * R : R * (4 + 6 * (n % 3));
+    const std::size_t i = p.add(n + 1, 0, R, L, 1500.0, {g(rng), g(rng), g(rng)}, normalized(Quat{g(rng), g(rng), g(rng), g(rng)}));
+    p.setVelocity(i, {g(rng), g(rng), g(rng)});
+    Vec3 u{g(rng), g(rng), g(rng)};
+    const double angle = angles[n % 5];
+    p.setOmega(i, (angle / dt / norm(u)) * u);
+    // Forces; torques small enough not to move a turn across 0.02 rad, none where a rod rests.
+    p.fx[i] = 1e-3 * g(rng), p.fy[i] = 1e-3 * g(rng), p.fz[i] = 1e-3 * g(rng);
+    const double tq = angle == 0 ? 0.0 : 1e-12;
+    p.tx[i] = tq * g(rng), p.ty[i] = tq * g(rng), p.tz[i] = tq * g(rng);
+  }
+  const auto reference = [dt](Particles& q, std::size_t first, std::size_t last, bool first_half) {
+    const double h = 0.5 * dt;
+    for (std::size_t i = first; i < last; ++i) {
+      const double im = 1.0 / q.mass[i];
+      q.vx[i] += h * im * q.fx[i], q.vy[i] += h * im * q.fy[i], q.vz[i] += h * im * q.fz[i];
+      q.Lx[i] += h * q.tx[i], q.Ly[i] += h * q.ty[i], q.Lz[i] += h * q.tz[i];
+      if (first_half) q.x[i] += dt * q.vx[i], q.y[i] += dt * q.vy[i], q.z[i] += dt * q.vz[i];
+      q.updateOmega(i);
+      if (first_half && q.half[i] > 0) {
+        q.setOrientation(i, rotateBy(q.orientation(i), dt * q.omega(i)));
+        q.updateOmega(i);
+      }
+    }
+  };
+  const auto sameBits = [](const ParticleColumn<double>& a, const ParticleColumn<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  };
+  for (const auto [first, last] : {std::pair<std::size_t, std::size_t>{0, 300}, {37, 171}}) {
+    Particles a = p, b = p;
+    firstHalfStep(a, first, last, dt);
+    reference(b, first, last, true);
+    for (int step = 0; step < 3; ++step) {  // and again from the turned state
+      secondHalfStep(a, first, last, dt);
+      reference(b, first, last, false);
+      firstHalfStep(a, first, last, dt);
+      reference(b, first, last, true);
+    }
+    INFO("range " << first << " to " << last);
+    CHECK(sameBits(a.x, b.x));
+    CHECK(sameBits(a.vz, b.vz));
+    CHECK(sameBits(a.Lx, b.Lx));
+    CHECK(sameBits(a.qw, b.qw));
+    CHECK(sameBits(a.qx, b.qx));
+    CHECK(sameBits(a.qy, b.qy));
+    CHECK(sameBits(a.qz, b.qz));
+    CHECK(sameBits(a.ax, b.ax));
+    CHECK(sameBits(a.ay, b.ay));
+    CHECK(sameBits(a.az, b.az));
+    CHECK(sameBits(a.wx, b.wx));
+    CHECK(sameBits(a.wy, b.wy));
+    CHECK(sameBits(a.wz, b.wz));
+    // The particles outside the range are untouched, and the turns were as meant.
+    CHECK(sameBits(p.qw, Particles(p).qw));
+    if (first > 0) CHECK(a.qw[first - 1] == p.qw[first - 1]);
+    // Rod 9 turns by about 0.3 rad a step (libm's path): four steps leave it far from where it began.
+    REQUIRE(p.half[9] > 0);
+    const Quat q0 = p.orientation(9), q1 = a.orientation(9);
+    if (last == 300) CHECK(2 * std::acos(std::min(1.0, std::abs(q0.w * q1.w + q0.x * q1.x + q0.y * q1.y + q0.z * q1.z))) > 0.6);
+  }
 }

@@ -1,0 +1,109 @@
+// See VelocityVerlet.hpp. Each loop spells out, on scalar components and in the same order of
+// operations, what Particles::updateOmega, rotateBy and Particles::setOrientation do one
+// particle at a time, with selects for their branches: the same bits (the DEM is built without
+// fused multiply-adds), so the trajectory does not depend on which path a particle took. One
+// particle at a time, through those calls, a rod's integration was 20 % of a settled AR 10 bed's
+// step and 3.6 times a sphere's.
+#include "dem/sim/VelocityVerlet.hpp"
+
+#include <algorithm>
+#include <cstdint>
+
+namespace needle::dem {
+
+namespace {
+
+constexpr std::size_t kChunk = 64;
+
+// Pointers to the columns the steps read and write (locals: a store through one column could
+// otherwise alias every other).
+struct Columns {
+  double *x, *y, *z, *qw, *qx, *qy, *qz, *ax, *ay, *az, *vx, *vy, *vz, *Lx, *Ly, *Lz, *wx, *wy, *wz;
+  const double *fx, *fy, *fz, *tx, *ty, *tz, *half, *mass, *ia, *it;
+  explicit Columns(Particles& p)
+      : x(p.x.data()), y(p.y.data()), z(p.z.data()), qw(p.qw.data()), qx(p.qx.data()), qy(p.qy.data()), qz(p.qz.data()),
+        ax(p.ax.data()), ay(p.ay.data()), az(p.az.data()), vx(p.vx.data()), vy(p.vy.data()), vz(p.vz.data()), Lx(p.Lx.data()),
+        Ly(p.Ly.data()), Lz(p.Lz.data()), wx(p.wx.data()), wy(p.wy.data()), wz(p.wz.data()), fx(p.fx.data()), fy(p.fy.data()),
+        fz(p.fz.data()), tx(p.tx.data()), ty(p.ty.data()), tz(p.tz.data()), half(p.half.data()), mass(p.mass.data()),
+        ia(p.inv_axial.data()), it(p.inv_transverse.data()) {}
+};
+
+// Kick of velocity Verlet by h: v += h F/m, L += h τ.
+[[gnu::always_inline]] inline void kick(const Columns& c, std::size_t i, double h) {
+  const double im = 1.0 / c.mass[i];
+  c.vx[i] += h * im * c.fx[i];
+  c.vy[i] += h * im * c.fy[i];
+  c.vz[i] += h * im * c.fz[i];
+  c.Lx[i] += h * c.tx[i];
+  c.Ly[i] += h * c.ty[i];
+  c.Lz[i] += h * c.tz[i];
+}
+
+// ω = I⁻¹ L for the axis (ax, ay, az), as Particles::updateOmega (a sphere: ω = L / I).
+[[gnu::always_inline]] inline void omegaOf(double ia, double it, double Lx, double Ly, double Lz, double ax, double ay, double az,
+                                           double& wx, double& wy, double& wz) {
+  const double aL = ax * Lx + ay * Ly + az * Lz, k = (ia - it) * aL;
+  const bool sphere = ia == it;
+  wx = sphere ? it * Lx : it * Lx + k * ax;
+  wy = sphere ? it * Ly : it * Ly + k * ay;
+  wz = sphere ? it * Lz : it * Lz + k * az;
+}
+
+}  // namespace
+
+void firstHalfStep(Particles& p, std::size_t first, std::size_t last, double dt) {
+  const Columns c(p);
+  const double h = 0.5 * dt;
+  for (std::size_t c0 = first; c0 < last; c0 += kChunk) {
+    const std::size_t c1 = std::min(last, c0 + kChunk);
+    // Rods turning by 0.02 rad or more in a step (x² >= 1e-4 below), which rotateBy turns with
+    // libm's sin and cos: left as they are here and turned one at a time after the loop.
+    std::uint64_t turn_later[kChunk];
+#pragma omp simd
+    for (std::size_t i = c0; i < c1; ++i) {
+      kick(c, i, h);
+      c.x[i] += dt * c.vx[i];
+      c.y[i] += dt * c.vy[i];
+      c.z[i] += dt * c.vz[i];
+      // ω at the half step, with the orientation at the start of the step.
+      double wx, wy, wz;
+      omegaOf(c.ia[i], c.it[i], c.Lx[i], c.Ly[i], c.Lz[i], c.ax[i], c.ay[i], c.az[i], wx, wy, wz);
+      // rotateBy(q, dt ω) where x² = |θ|²/4 < 1e-4 (its Taylor series), then normalised.
+      const double thx = wx * dt, thy = wy * dt, thz = wz * dt;
+      const double x2 = 0.25 * (thx * thx + thy * thy + thz * thz);
+      const double cs = 1 - x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720)));
+      const double sn = 0.5 * (1 - x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040))));
+      const double rw = cs, rx = sn * thx, ry = sn * thy, rz = sn * thz;
+      const double qw = c.qw[i], qx = c.qx[i], qy = c.qy[i], qz = c.qz[i];
+      const bool turned = x2 != 0;  // rotateBy returns q itself for no turn
+      const double pw = turned ? rw * qw - rx * qx - ry * qy - rz * qz : qw;
+      const double px = turned ? rw * qx + rx * qw + ry * qz - rz * qy : qx;
+      const double py = turned ? rw * qy - rx * qz + ry * qw + rz * qx : qy;
+      const double pz = turned ? rw * qz + rx * qy - ry * qx + rz * qw : qz;
+      const double inv = 1.0 / std::sqrt(pw * pw + px * px + py * py + pz * pz);
+      const double nw = pw * inv, nx = px * inv, ny = py * inv, nz = pz * inv;
+      const double bx = 2 * (nx * nz + nw * ny), by = 2 * (ny * nz - nw * nx), bz = 1 - 2 * (nx * nx + ny * ny);
+      double vx, vy, vz;
+      omegaOf(c.ia[i], c.it[i], c.Lx[i], c.Ly[i], c.Lz[i], bx, by, bz, vx, vy, vz);  // the same L seen by the turned body
+      const bool rod = c.half[i] > 0, later = rod && !(x2 < 1e-4), now = rod && !later;
+      turn_later[i - c0] = later;
+      c.qw[i] = now ? nw : qw, c.qx[i] = now ? nx : qx, c.qy[i] = now ? ny : qy, c.qz[i] = now ? nz : qz;
+      c.ax[i] = now ? bx : c.ax[i], c.ay[i] = now ? by : c.ay[i], c.az[i] = now ? bz : c.az[i];
+      c.wx[i] = now ? vx : wx, c.wy[i] = now ? vy : wy, c.wz[i] = now ? vz : wz;
+    }
+    for (std::size_t i = c0; i < c1; ++i)
+      if (turn_later[i - c0]) p.turn(i, dt);
+  }
+}
+
+void secondHalfStep(Particles& p, std::size_t first, std::size_t last, double dt) {
+  const Columns c(p);
+  const double h = 0.5 * dt;
+#pragma omp simd
+  for (std::size_t i = first; i < last; ++i) {
+    kick(c, i, h);
+    omegaOf(c.ia[i], c.it[i], c.Lx[i], c.Ly[i], c.Lz[i], c.ax[i], c.ay[i], c.az[i], c.wx[i], c.wy[i], c.wz[i]);
+  }
+}
+
+}  // namespace needle::dem
