@@ -341,9 +341,9 @@ struct BatchCounts {
 // there, and an overlap of zero changes nothing, so the results are the same.
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord, bool kOffsets>
 void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt, const PlaneSegments* segments,
-                  double* segment_sums, Sink<kDirect>& sink, std::size_t bt, BatchCounts& n) {
+                  double* segment_sums, Sink<kDirect>& sink, std::size_t bt, CapsuleBatch& B, BatchCounts& n) {
   const std::size_t P = nl.pairs();
-  CapsuleBatch B;
+  B.count = 0;
   const std::size_t k0 = bt * kCapsuleBatch;
   const int count = static_cast<int>(std::min<std::size_t>(kCapsuleBatch, P - k0));
   capsuleGeometry(p, nl, k0, count, B);
@@ -356,14 +356,19 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
     if (!kOffsets && !ends && !B.blend[q]) {
       // Most pairs: apart, or touching at their closest points alone, with no end springs.
       // Without a branch on which (a coin toss in a packed bed): the slot is written either way
-      // and kept only if the pair touches; a pair apart forgets its spring (zero already unless
-      // it touched). On the settled AR 10 bed this loop's perf samples fell by 16 %.
+      // and kept only if the pair touches (its normal is not written: see capsuleKernel); a pair
+      // that parts forgets its spring. On the settled AR 10 bed this loop's perf samples fell by
+      // 16 % against the path below; clearing springs only where a pair parts (a branch that is
+      // predicted), the pair phase took 2.09-2.14 s against 2.17-2.27 s (alternating runs).
       const bool touches = B.delta[q] > 0;
       const int m = B.count;
       B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = 0, B.spring[m] = 3 * k, B.meet[m] = 0, B.w[m] = 1.0;
-      for (int c = 0; c < 3; ++c) B.a[c][m] = B.p1[c][q], B.b[c][m] = B.p2[c][q], B.nm[c][m] = 0.0, xi[c] = touches ? xi[c] : 0.0;
-      nl.touching_[k] = touches ? nl.touching_[k] : 0;
+      for (int c = 0; c < 3; ++c) B.a[c][m] = B.p1[c][q], B.b[c][m] = B.p2[c][q];
       B.count += touches;
+      if (nl.touching_[k] & !touches) {  // rare (pairs parting this step): a predicted branch
+        std::fill_n(xi, 3, 0.0);
+        nl.touching_[k] = 0;
+      }
       continue;
     }
     double* off = kOffsets ? &nl.offset_[3 * k] : nullptr;
@@ -489,11 +494,15 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
     Sink<kDirect> sink{nl, sums, segments, segment_sums, owners, t};
     const auto [b0, b1] = batchesOf(owners, t, batches, kCapsuleBatch);
     BatchCounts n;
+    // One batch's work space for the range. Its normals are zeroed once: the law reads them only
+    // where axes meet, and the slots that touch at their closest points alone do not write them.
+    CapsuleBatch B;
+    for (auto& c : B.nm) std::fill_n(c, kCapsuleSlots, 0.0);
     for (std::size_t bt = b0; bt < b1; ++bt) {
       if (offsets && nl.offsetsHeldIn(bt))
-        capsuleBatch<kFriction, kDamping, kDirect, kRecord, true>(p, nl, law, dt, segments, segment_sums, sink, bt, n);
+        capsuleBatch<kFriction, kDamping, kDirect, kRecord, true>(p, nl, law, dt, segments, segment_sums, sink, bt, B, n);
       else
-        capsuleBatch<kFriction, kDamping, kDirect, kRecord, false>(p, nl, law, dt, segments, segment_sums, sink, bt, n);
+        capsuleBatch<kFriction, kDamping, kDirect, kRecord, false>(p, nl, law, dt, segments, segment_sums, sink, bt, B, n);
     }
     touching += n.touching, unheld += n.unheld;
   }
