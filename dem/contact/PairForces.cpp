@@ -4,6 +4,10 @@
 
 #include <omp.h>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -336,6 +340,48 @@ struct BatchCounts {
   std::size_t unheld = 0;    // end contacts without a spring (an error)
 };
 
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__)
+// The slots of 8 pairs from q0 that all touch at their closest points alone or are apart (no
+// blend, no end springs), appended in pair order with AVX-512's compress: what capsuleBatch's
+// loop does for such a pair, 8 at a time. Returns false, having done nothing, if one of them
+// needs that loop. Compressed in registers and stored whole: a compressing store to memory is
+// slow on AMD's cores, and the lanes beyond the new slots are written over by the next ones (the
+// batch has room for 8 past its last slot).
+inline bool appendSimpleGroup(NeighborList& nl, std::size_t k0, int q0, CapsuleBatch& B) {
+  const __m512i blend = _mm512_loadu_si512(&B.blend[q0]);
+  if (_mm512_test_epi64_mask(blend, blend)) return false;
+  const std::size_t k = k0 + static_cast<std::size_t>(q0);
+  if (!nl.end_slots_.empty()) {
+    const __m256i ends = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&nl.end_slots_[k]));
+    if (_mm256_cmpneq_epu32_mask(ends, _mm256_set1_epi32(static_cast<int>(NeighborList::kNoEnds)))) return false;
+  }
+  const __mmask8 touches = _mm512_cmp_pd_mask(_mm512_loadu_pd(&B.delta[q0]), _mm512_setzero_pd(), _CMP_GT_OQ);
+  const int m = B.count;
+  const __m512i kv = _mm512_add_epi64(_mm512_set1_epi64(static_cast<long long>(k)), _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0));
+  const auto put = [&](std::uint64_t* to, __m512i v) { _mm512_storeu_si512(to + m, _mm512_maskz_compress_epi64(touches, v)); };
+  put(B.k, kv);
+  put(B.spring, _mm512_add_epi64(kv, _mm512_add_epi64(kv, kv)));  // 3k: slot 0's spring
+  put(B.i, _mm512_maskz_cvtepu32_epi64(0xff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&nl.first_[k]))));
+  put(B.j, _mm512_maskz_cvtepu32_epi64(0xff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&nl.second_[k]))));
+  _mm512_storeu_si512(B.slot + m, _mm512_setzero_si512());
+  _mm512_storeu_si512(B.meet + m, _mm512_setzero_si512());
+  _mm512_storeu_pd(B.w + m, _mm512_set1_pd(1.0));
+  for (int c = 0; c < 3; ++c) {
+    _mm512_storeu_pd(B.a[c] + m, _mm512_maskz_compress_pd(touches, _mm512_loadu_pd(&B.p1[c][q0])));
+    _mm512_storeu_pd(B.b[c] + m, _mm512_maskz_compress_pd(touches, _mm512_loadu_pd(&B.p2[c][q0])));
+  }
+  B.count += __builtin_popcount(touches);
+  // Pairs parting this step forget their springs (rare).
+  const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&nl.touching_[k]));
+  for (unsigned parting = _mm_test_epi8_mask(held, held) & 0xffu & ~static_cast<unsigned>(touches); parting; parting &= parting - 1) {
+    const std::size_t kp = k + static_cast<std::size_t>(__builtin_ctz(parting));
+    std::fill_n(&nl.xi_[3 * kp], 3, 0.0);
+    nl.touching_[kp] = 0;
+  }
+  return true;
+}
+#endif
+
 // Batch bt of a rod kernel. kOffsets: the batch may hold a birth overlap (NeighborList::
 // offsetsHeldIn); the others run without reading or writing the overlaps, which are all zero
 // there, and an overlap of zero changes nothing, so the results are the same.
@@ -349,6 +395,12 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
   capsuleGeometry(p, nl, k0, count, B);
   // The slots of the pairs whose cores come within R_i + R_j; the others forget their contacts.
   for (int q = 0; q < count; ++q) {
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__)
+    if (!kOffsets && q % 8 == 0 && q + 8 <= count && appendSimpleGroup(nl, k0, q, B)) {
+      q += 7;
+      continue;
+    }
+#endif
     const std::size_t k = k0 + q;
     const std::uint32_t i = nl.first_[k], j = nl.second_[k];
     double* xi = &nl.xi_[3 * k];  // slot 0
