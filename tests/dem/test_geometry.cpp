@@ -276,7 +276,7 @@ TEST_CASE("the vectorised Verlet halves give the bits of one particle at a time,
   const auto sameBits = [](const ParticleColumn<double>& a, const ParticleColumn<double>& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
   };
-  for (const auto [first, last] : {std::pair<std::size_t, std::size_t>{0, 300}, {37, 171}}) {
+  for (const auto& [first, last] : {std::pair<std::size_t, std::size_t>{0, 300}, {37, 171}}) {
     Particles a = p, b = p;
     firstHalfStep(a, first, last, dt);
     reference(b, first, last, true);
