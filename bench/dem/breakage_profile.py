@@ -48,7 +48,8 @@ def group(symbol):
         return "breakage"
     if "NeighborList::" in symbol:
         return "neighbour"
-    if any(f in symbol for f in ("Simulation::firstHalf", "Simulation::secondHalf", "Particles::setOrientation")):
+    if any(f in symbol for f in ("Simulation::firstHalf", "Simulation::secondHalf", "Particles::setOrientation",
+                                 "firstHalfStep", "secondHalfStep", "Particles::turn")):
         return "integration"
     return "rest"
 
