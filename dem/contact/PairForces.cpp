@@ -126,7 +126,47 @@ struct SphereBatch {
   double f[3][kSphereBatch + kLanes], ti[3][kSphereBatch + kLanes], tj[3][kSphereBatch + kLanes];
   double xi[3][kSphereBatch + kLanes];  // the new tangential springs (friction), stored back by the caller
   void copyEntry(int from, int to) { k[to] = k[from], i[to] = i[from], j[to] = j[from]; }
+  std::uint64_t touches[kSphereBatch];  // per pair of the batch: whether it touches (sphereTouches)
 };
+
+// Which of pairs [k0, k0 + count) touch, in a loop the compiler vectorises: the loads of several
+// pairs go out together. One pair at a time, each pair's test waited on its loads and a branch
+// that a packed bed mispredicts, and at 32,000 spheres those loads come from beyond the cache.
+__attribute__((noinline)) void sphereTouches(const Particles& p, const NeighborList& nl, std::size_t k0, int count,
+                                             SphereBatch& B) {
+  const std::uint32_t* F = nl.first_.data() + k0;
+  const std::uint32_t* S = nl.second_.data() + k0;
+  const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data();
+#pragma GCC ivdep
+  for (int q = 0; q < count; ++q) {
+    const std::size_t i = F[q], j = S[q];
+    const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
+    const double r2 = dx * dx + dy * dy + dz * dz, Rs = R[i] + R[j];
+    B.touches[q] = r2 < Rs * Rs ? 1 : 0;  // a select of 64-bit values: with a bool GCC 12 keeps it scalar
+  }
+}
+
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__)
+// The touching pairs among 8 from q0, appended in pair order with AVX-512's compress (in
+// registers, stored whole: the batch has room for 8 past its last entry), and the touching
+// flags set; pairs parting this step forget their springs.
+inline void appendTouchingGroup(NeighborList& nl, std::size_t k0, int q0, SphereBatch& B) {
+  const std::size_t k = k0 + static_cast<std::size_t>(q0);
+  const __m512i t = _mm512_loadu_si512(&B.touches[q0]);
+  const __mmask8 touches = _mm512_test_epi64_mask(t, t);
+  const int m = B.count;
+  const __m512i kv = _mm512_add_epi64(_mm512_set1_epi64(static_cast<long long>(k)), _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0));
+  const auto put = [&](std::uint64_t* to, __m512i v) { _mm512_storeu_si512(to + m, _mm512_maskz_compress_epi64(touches, v)); };
+  put(B.k, kv);
+  put(B.i, _mm512_maskz_cvtepu32_epi64(0xff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&nl.first_[k]))));
+  put(B.j, _mm512_maskz_cvtepu32_epi64(0xff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&nl.second_[k]))));
+  B.count += __builtin_popcount(touches);
+  const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&nl.touching_[k]));
+  for (unsigned parting = _mm_test_epi8_mask(held, held) & 0xffu & ~static_cast<unsigned>(touches); parting; parting &= parting - 1)
+    std::fill_n(&nl.xi_[3 * (k + static_cast<std::size_t>(__builtin_ctz(parting)))], 3, 0.0);
+  _mm_storel_epi64(reinterpret_cast<__m128i*>(&nl.touching_[k]), _mm_maskz_set1_epi8(touches, 1));
+}
+#endif
 
 // The contact law for every pair of the batch, on scalar components (OpenMP simd lanes cannot
 // hold structs). One function for both sinks, so one thread and several compute identical
@@ -183,12 +223,17 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, dou
   const auto [b0, b1] = batchesOf(owners, t, batches, kSphereBatch);
   for (std::size_t b = b0; b < b1; ++b) {
     SphereBatch B;
-    for (std::size_t k = b * kSphereBatch; k < std::min(P, (b + 1) * kSphereBatch); ++k) {
-      const std::uint32_t i = nl.first_[k], j = nl.second_[k];
-      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
-      const double r2 = dx * dx + dy * dy + dz * dz, Rs = p.radius[i] + p.radius[j];
-      if (r2 < Rs * Rs) {
-        B.k[B.count] = k, B.i[B.count] = i, B.j[B.count] = j;
+    const std::size_t k0 = b * kSphereBatch;
+    const int count = static_cast<int>(std::min<std::size_t>(kSphereBatch, P - k0));
+    sphereTouches(p, nl, k0, count, B);
+    int q = 0;
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__)
+    for (; q + 8 <= count; q += 8) appendTouchingGroup(nl, k0, q, B);
+#endif
+    for (; q < count; ++q) {
+      const std::size_t k = k0 + static_cast<std::size_t>(q);
+      if (B.touches[q]) {
+        B.k[B.count] = k, B.i[B.count] = nl.first_[k], B.j[B.count] = nl.second_[k];
         ++B.count;
         nl.touching_[k] = 1;
       } else if (nl.touching_[k]) {
