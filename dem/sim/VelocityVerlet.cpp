@@ -56,6 +56,21 @@ void firstHalfStep(Particles& p, std::size_t first, std::size_t last, double dt)
   const double h = 0.5 * dt;
   for (std::size_t c0 = first; c0 < last; c0 += kChunk) {
     const std::size_t c1 = std::min(last, c0 + kChunk);
+    // A chunk of spheres only does not turn: its orientations are neither read nor written (a
+    // settled 32,000-sphere bed's integration is bound by the memory it moves).
+    bool rods = false;
+    for (std::size_t i = c0; i < c1; ++i) rods |= c.half[i] > 0;
+    if (!rods) {
+#pragma omp simd
+      for (std::size_t i = c0; i < c1; ++i) {
+        kick(c, i, h);
+        c.x[i] += dt * c.vx[i];
+        c.y[i] += dt * c.vy[i];
+        c.z[i] += dt * c.vz[i];
+        omegaOf(c.ia[i], c.it[i], c.Lx[i], c.Ly[i], c.Lz[i], c.ax[i], c.ay[i], c.az[i], c.wx[i], c.wy[i], c.wz[i]);
+      }
+      continue;
+    }
     // Rods turning by 0.02 rad or more in a step (x² >= 1e-4 below), which rotateBy turns with
     // libm's sin and cos: left as they are here and turned one at a time after the loop.
     std::uint64_t turn_later[kChunk];

@@ -241,14 +241,15 @@ TEST_CASE("the vectorised Verlet halves give the bits of one particle at a time,
   // reference is those calls one particle at a time (the integration before the vectorised loop).
   // Spheres and rods of three aspect ratios, turning per step by nothing, 1e-6 rad, just below and
   // above the series' 0.02 rad and by 0.3 rad, over several 64-particle chunks and a range that
-  // starts and ends inside one.
+  // starts and ends inside one; the last 100 are spheres, so that some chunks hold no rod (the
+  // loop that does not turn).
   std::mt19937_64 rng(11);
   std::normal_distribution<double> g(0.0, 1.0);
   const double dt = 2e-5;
   Particles p;
   const double angles[] = {0.0, 1e-6, 0.0195, 0.0205, 0.3};
-  for (int n = 0; n < 300; ++n) {
-    const double R = 1e-3, L = (n % 4 == 0) ? 2 * R : R * (4 + 6 * (n % 3));
+  for (int n = 0; n < 400; ++n) {
+    const double R = 1e-3, L = (n % 4 == 0 || n >= 300) ? 2 * R : R * (4 + 6 * (n % 3));
     const std::size_t i = p.add(n + 1, 0, R, L, 1500.0, {g(rng), g(rng), g(rng)}, normalized(Quat{g(rng), g(rng), g(rng), g(rng)}));
     p.setVelocity(i, {g(rng), g(rng), g(rng)});
     Vec3 u{g(rng), g(rng), g(rng)};
@@ -276,7 +277,7 @@ TEST_CASE("the vectorised Verlet halves give the bits of one particle at a time,
   const auto sameBits = [](const ParticleColumn<double>& a, const ParticleColumn<double>& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
   };
-  for (const auto& [first, last] : {std::pair<std::size_t, std::size_t>{0, 300}, {37, 171}}) {
+  for (const auto& [first, last] : {std::pair<std::size_t, std::size_t>{0, 400}, {37, 171}, {290, 400}}) {
     Particles a = p, b = p;
     firstHalfStep(a, first, last, dt);
     reference(b, first, last, true);
@@ -306,6 +307,6 @@ TEST_CASE("the vectorised Verlet halves give the bits of one particle at a time,
     // Rod 9 turns by about 0.3 rad a step (libm's path): four steps leave it far from where it began.
     REQUIRE(p.half[9] > 0);
     const Quat q0 = p.orientation(9), q1 = a.orientation(9);
-    if (last == 300) CHECK(2 * std::acos(std::min(1.0, std::abs(q0.w * q1.w + q0.x * q1.x + q0.y * q1.y + q0.z * q1.z))) > 0.6);
+    if (first == 0) CHECK(2 * std::acos(std::min(1.0, std::abs(q0.w * q1.w + q0.x * q1.x + q0.y * q1.y + q0.z * q1.z))) > 0.6);
   }
 }
