@@ -39,6 +39,14 @@ struct Columns {
   c.Lz[i] += h * c.tz[i];
 }
 
+// The kick by h and the drift by dt of the first half.
+[[gnu::always_inline]] inline void kickAndDrift(const Columns& c, std::size_t i, double h, double dt) {
+  kick(c, i, h);
+  c.x[i] += dt * c.vx[i];
+  c.y[i] += dt * c.vy[i];
+  c.z[i] += dt * c.vz[i];
+}
+
 // ω = I⁻¹ L for the axis (ax, ay, az), as Particles::updateOmega (a sphere: ω = L / I).
 [[gnu::always_inline]] inline void omegaOf(double ia, double it, double Lx, double Ly, double Lz, double ax, double ay, double az,
                                            double& wx, double& wy, double& wz) {
@@ -63,10 +71,7 @@ void firstHalfStep(Particles& p, std::size_t first, std::size_t last, double dt)
     if (!rods) {
 #pragma omp simd
       for (std::size_t i = c0; i < c1; ++i) {
-        kick(c, i, h);
-        c.x[i] += dt * c.vx[i];
-        c.y[i] += dt * c.vy[i];
-        c.z[i] += dt * c.vz[i];
+        kickAndDrift(c, i, h, dt);
         omegaOf(c.ia[i], c.it[i], c.Lx[i], c.Ly[i], c.Lz[i], c.ax[i], c.ay[i], c.az[i], c.wx[i], c.wy[i], c.wz[i]);
       }
       continue;
@@ -76,10 +81,7 @@ void firstHalfStep(Particles& p, std::size_t first, std::size_t last, double dt)
     std::uint64_t turn_later[kChunk];
 #pragma omp simd
     for (std::size_t i = c0; i < c1; ++i) {
-      kick(c, i, h);
-      c.x[i] += dt * c.vx[i];
-      c.y[i] += dt * c.vy[i];
-      c.z[i] += dt * c.vz[i];
+      kickAndDrift(c, i, h, dt);
       // ω at the half step, with the orientation at the start of the step.
       double wx, wy, wz;
       omegaOf(c.ia[i], c.it[i], c.Lx[i], c.Ly[i], c.Lz[i], c.ax[i], c.ay[i], c.az[i], wx, wy, wz);

@@ -287,22 +287,17 @@ TEST_CASE("the vectorised Verlet halves give the bits of one particle at a time,
       firstHalfStep(a, first, last, dt);
       reference(b, first, last, true);
     }
-    INFO("range " << first << " to " << last);
-    CHECK(sameBits(a.x, b.x));
-    CHECK(sameBits(a.vz, b.vz));
-    CHECK(sameBits(a.Lx, b.Lx));
-    CHECK(sameBits(a.qw, b.qw));
-    CHECK(sameBits(a.qx, b.qx));
-    CHECK(sameBits(a.qy, b.qy));
-    CHECK(sameBits(a.qz, b.qz));
-    CHECK(sameBits(a.ax, b.ax));
-    CHECK(sameBits(a.ay, b.ay));
-    CHECK(sameBits(a.az, b.az));
-    CHECK(sameBits(a.wx, b.wx));
-    CHECK(sameBits(a.wy, b.wy));
-    CHECK(sameBits(a.wz, b.wz));
+    using Column = ParticleColumn<double> Particles::*;
+    const std::pair<const char*, Column> written[] = {
+        {"x", &Particles::x},   {"y", &Particles::y},   {"z", &Particles::z},   {"vx", &Particles::vx}, {"vy", &Particles::vy},
+        {"vz", &Particles::vz}, {"Lx", &Particles::Lx}, {"Ly", &Particles::Ly}, {"Lz", &Particles::Lz}, {"qw", &Particles::qw},
+        {"qx", &Particles::qx}, {"qy", &Particles::qy}, {"qz", &Particles::qz}, {"ax", &Particles::ax}, {"ay", &Particles::ay},
+        {"az", &Particles::az}, {"wx", &Particles::wx}, {"wy", &Particles::wy}, {"wz", &Particles::wz}};
+    for (const auto& [name, column] : written) {
+      INFO("range " << first << " to " << last << ", column " << name);
+      CHECK(sameBits(a.*column, b.*column));
+    }
     // The particles outside the range are untouched, and the turns were as meant.
-    CHECK(sameBits(p.qw, Particles(p).qw));
     if (first > 0) CHECK(a.qw[first - 1] == p.qw[first - 1]);
     // Rod 9 turns by about 0.3 rad a step (libm's path): four steps leave it far from where it began.
     REQUIRE(p.half[9] > 0);
