@@ -37,13 +37,23 @@ def run_rss(cmd, cwd=None, env=None):
         return int(out.read().split()[-1]) * 1024  # GNU time reports KiB
 
 
-def liggghts(workdir, n, procs, nsettle, ntimed):
+def pinned(cmd, cpu):
+    """cmd pinned to `cpu` with taskset (None: as it is). Serial runs of both codes are pinned to
+    the same CPU: on 2026-12-17 this VM's two vCPUs ran the same single-thread run 1.4x apart
+    (1.42 s on CPU 0, 1.02 s on CPU 1, each alone), so an unpinned serial run's speed depended on
+    where the scheduler put it, and so did the ratio."""
+    return cmd if cpu is None else ["taskset", "-c", str(cpu)] + list(cmd)
+
+
+def liggghts(workdir, n, procs, nsettle, ntimed, cpu=None):
     tag = f"N{n}_np{procs}"
     cmd = ["liggghts", "-in", "in.bench", "-var", "data", f"runs/init_N{n}.data", "-var", "out", f"runs/{tag}",
            "-var", "nsettle", str(nsettle), "-var", "ntimed", str(ntimed), "-var", "nrep", "1",
            "-log", f"log.{tag}", "-screen", "none"]
     if procs > 1:
         cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(procs)] + cmd
+    else:
+        cmd = pinned(cmd, cpu)
     rss = run_rss(cmd, cwd=workdir)
     log = open(os.path.join(workdir, f"log.{tag}")).read()
     loops = [float(x) for x in re.findall(r"Loop time of ([0-9.eE+-]+) on", log)]
@@ -99,8 +109,10 @@ def needle_scene(shared_runs, n, out, nsettle, ntimed, aspect=None):
     }
 
 
-def needle(build, scene_file, out, threads):
+def needle(build, scene_file, out, threads, cpu=None):
     cmd = [os.path.join(build, "dem", "needle-dem"), "run", scene_file, "--out", out, "--threads", str(threads), "--no-frames", "-q"]
+    if threads == 1:
+        cmd = pinned(cmd, cpu)
     rss = run_rss(cmd, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
     with h5py.File(os.path.join(out, "dem.h5")) as f:
         ph = f["phases"]
@@ -126,7 +138,13 @@ def main():
     ap.add_argument("--needle-rounds", type=int, default=3,
                     help="runs of the AR 1 and AR 10 beds, alternating: the host's speed drifts between two runs")
     ap.add_argument("--out", default="bench/results/dem-vs-liggghts.md")
+    ap.add_argument("--cpu", type=int, default=max(os.sched_getaffinity(0)),
+                    help="CPU for every one-thread and one-process run of both codes (taskset); -1: not pinned. "
+                         "Default: the highest-numbered CPU this script may use")
     args = ap.parse_args()
+    cpu = None if args.cpu < 0 else args.cpu
+    if cpu is not None and not shutil.which("taskset"):
+        sys.exit("liggghts_compare.py: taskset not found (Debian package util-linux), or pass --cpu -1")
     src = os.path.join(args.shared, "bench", "liggghts")
     work = tempfile.mkdtemp(prefix="needle-liggghts-")
     for f in ("in.bench", "gen_init.py"):
@@ -140,8 +158,8 @@ def main():
         scene_file = os.path.join(work, f"scene_N{n}.json")
         json.dump(scene, open(scene_file, "w"), indent=1)
         for p in [int(x) for x in args.threads.split(",")]:
-            lig = liggghts(work, n, p, args.nsettle, args.ntimed)
-            ours = needle(args.build, scene_file, os.path.join(work, f"needle_N{n}_t{p}"), p)
+            lig = liggghts(work, n, p, args.nsettle, args.ntimed, cpu)
+            ours = needle(args.build, scene_file, os.path.join(work, f"needle_N{n}_t{p}"), p, cpu)
             rate = lambda r: n * args.ntimed / r["timed_s"] / p
             rows.append((n, p, lig, ours, rate(lig), rate(ours)))
             print(f"N {n} x{p}: LIGGGHTS {rate(lig):.3e}, needle-dem {rate(ours):.3e} p-steps/s/core, ratio {rate(ours)/rate(lig):.2f}; "
@@ -159,17 +177,18 @@ def main():
         for k in range(args.needle_rounds):
             row = []
             for aspect in (1, 10):
-                r = needle(args.build, scene_files[aspect], os.path.join(work, f"needles_AR{aspect}_{k}"), 1)
+                r = needle(args.build, scene_files[aspect], os.path.join(work, f"needles_AR{aspect}_{k}"), 1, cpu)
                 row.append((aspect, r, n * args.ntimed / r["timed_s"]))
                 print(f"round {k + 1}, AR {aspect}: {n * args.ntimed / r['timed_s']:.3e} p-steps/s, Z {r['Z']:.2f}", flush=True)
             needle_rows.append(row)
-    cpu = open("/proc/cpuinfo").read()
-    model = re.search(r"model name\s*:\s*(.*)", cpu).group(1)
+    model = re.search(r"model name\s*:\s*(.*)", open("/proc/cpuinfo").read()).group(1)
+    pin = f"--cpu {args.cpu}" if cpu is not None else "--cpu -1"
     with open(args.out, "w") as f:
         ns = args.ns if args.ns else "''"
         f.write("# needle-dem against LIGGGHTS 3.8 on the shared sphere bed\n\n" if rows else "# needle-dem: the cost of AR 10 needles against spheres\n\n")
         f.write(f"Produced by `/usr/bin/python3 bench/dem/liggghts_compare.py --ns {ns} --threads {args.threads} --needles {args.needles} "
-                f"--needle-rounds {args.needle_rounds}` on {time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores ({model}).")
+                f"--needle-rounds {args.needle_rounds} {pin}` on {time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores ({model})."
+                + (f" Every one-thread and one-process run of both codes was pinned to CPU {cpu} (taskset)." if cpu is not None else ""))
         if rows:
             f.write(f" Both codes ran in the same invocation, one after the other, on identical initial states (the shared CSVs), "
                     f"{args.nsettle} settling steps and {args.ntimed} timed steps (one repeat). The host varies by up to 30 % between "
