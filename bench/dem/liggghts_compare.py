@@ -8,7 +8,8 @@ Then the same bed made of AR 10 needles, alternating with the bed as spheres ove
 
 Needs the Debian packages liggghts, python3-h5py and time. Usage (from the repository root, built):
   /usr/bin/python3 bench/dem/liggghts_compare.py --build build --shared ../shared [--ns 2000,8000,32000] [--threads 1,2]
-      [--needles 2000] [--needle-rounds 3] [--out bench/results/dem-vs-liggghts.md]
+      [--needles 2000] [--needle-rounds 3] [--cpu N] [--out bench/results/dem-vs-liggghts.md]
+One-thread and one-process runs of both codes are pinned to one CPU (--cpu; -1: not pinned).
 """
 import argparse
 import json
