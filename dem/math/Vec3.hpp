@@ -45,6 +45,13 @@ inline Vec3 rotate(const Quat& q, const Vec3& v) {
   const Vec3 t = 2.0 * cross(u, v);
   return v + q.w * t + cross(u, t);
 }
+// The series of rotateBy below, for x² = |θ|²/4 < kTurnSeriesBound (|θ| < 0.02 rad): c = cos x,
+// s = sin(x)/|θ| = (sin x / x) / 2. Also inlined by the vectorised first half (VelocityVerlet.cpp).
+inline constexpr double kTurnSeriesBound = 1e-4;
+[[gnu::always_inline]] inline void smallTurn(double x2, double& c, double& s) {
+  c = 1 - x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720)));
+  s = 0.5 * (1 - x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040))));
+}
 // Rotation by the angle |θ| about θ/|θ| (exact exponential map), applied on the left:
 // q' = (cos(|θ|/2), sin(|θ|/2) θ/|θ|) q. A time step turns a particle by far less than 0.02 rad,
 // where the Taylor series of cos x and sin x / x in x = |θ|/2, to x⁶, are exact to double
@@ -55,9 +62,8 @@ inline Quat rotateBy(const Quat& q, const Vec3& theta) {
   const double x2 = 0.25 * dot(theta, theta);
   if (x2 == 0) return q;
   double c, s;  // cos x, and sin(x)/|θ| = (sin x / x) / 2
-  if (x2 < 1e-4) {
-    c = 1 - x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720)));
-    s = 0.5 * (1 - x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040))));
+  if (x2 < kTurnSeriesBound) {
+    smallTurn(x2, c, s);
   } else {
     const double a = norm(theta);
     c = std::cos(0.5 * a);

@@ -22,6 +22,18 @@ struct CapsuleMass {
 // its flat face, parallel-axis theorem).
 CapsuleMass capsuleMass(double radius, double length, double density);
 
+// ω = I⁻¹ L with I = I_t 1 + (I_a − I_t) a aᵀ for the axisymmetric body of axis a and inverse
+// inertias ia (about the axis) and it (across it); a sphere: ω = L / I. On components, with a
+// select for the sphere, so that vectorised loops (VelocityVerlet.cpp) inline it.
+[[gnu::always_inline]] inline void omegaOf(double ia, double it, double Lx, double Ly, double Lz, double ax, double ay, double az,
+                                           double& wx, double& wy, double& wz) {
+  const double aL = ax * Lx + ay * Ly + az * Lz, k = (ia - it) * aL;
+  const bool sphere = ia == it;
+  wx = sphere ? it * Lx : it * Lx + k * ax;
+  wy = sphere ? it * Ly : it * Ly + k * ay;
+  wz = sphere ? it * Lz : it * Lz + k * az;
+}
+
 struct Particles {
   // Each column its own allocation, at its own page offset (StaggeredColumns.hpp).
   ParticleColumn<double> x, y, z;          // centre, m
@@ -67,19 +79,9 @@ struct Particles {
   // a file built without the host's vector width, where GCC 12 would fuse the quaternion product
   // into vfmaddsub despite -ffp-contract=off (dem/CMakeLists.txt).
   void turn(std::size_t i, double dt);
-  // ω = I⁻¹ L with I = I_t 1 + (I_a − I_t) a aᵀ for the axisymmetric body.
+  // ω = I⁻¹ L for particle i (omegaOf).
   void updateOmega(std::size_t i) {
-    const double ia = inv_axial[i], it = inv_transverse[i];
-    if (ia == it) {  // a sphere
-      wx[i] = it * Lx[i];
-      wy[i] = it * Ly[i];
-      wz[i] = it * Lz[i];
-      return;
-    }
-    const double aL = ax[i] * Lx[i] + ay[i] * Ly[i] + az[i] * Lz[i], c = (ia - it) * aL;
-    wx[i] = it * Lx[i] + c * ax[i];
-    wy[i] = it * Ly[i] + c * ay[i];
-    wz[i] = it * Lz[i] + c * az[i];
+    omegaOf(inv_axial[i], inv_transverse[i], Lx[i], Ly[i], Lz[i], ax[i], ay[i], az[i], wx[i], wy[i], wz[i]);
   }
   double kineticEnergy(std::size_t i) const;
   double aspectRatio(std::size_t i) const { return length[i] / (2 * radius[i]); }

@@ -2,7 +2,7 @@
 // operations, what Particles::updateOmega, rotateBy and Particles::setOrientation do one
 // particle at a time, with selects for their branches: the same bits (the DEM is built without
 // fused multiply-adds), so the trajectory does not depend on which path a particle took. One
-// particle at a time, through those calls, a rod's integration was 20 % of a settled AR 10 bed's
+// particle at a time, through those calls, a rod's integration was 14 % of a settled AR 10 bed's
 // step and 3.6 times a sphere's.
 #include "dem/sim/VelocityVerlet.hpp"
 
@@ -47,16 +47,6 @@ struct Columns {
   c.z[i] += dt * c.vz[i];
 }
 
-// ω = I⁻¹ L for the axis (ax, ay, az), as Particles::updateOmega (a sphere: ω = L / I).
-[[gnu::always_inline]] inline void omegaOf(double ia, double it, double Lx, double Ly, double Lz, double ax, double ay, double az,
-                                           double& wx, double& wy, double& wz) {
-  const double aL = ax * Lx + ay * Ly + az * Lz, k = (ia - it) * aL;
-  const bool sphere = ia == it;
-  wx = sphere ? it * Lx : it * Lx + k * ax;
-  wy = sphere ? it * Ly : it * Ly + k * ay;
-  wz = sphere ? it * Lz : it * Lz + k * az;
-}
-
 }  // namespace
 
 void firstHalfStep(Particles& p, std::size_t first, std::size_t last, double dt) {
@@ -76,7 +66,7 @@ void firstHalfStep(Particles& p, std::size_t first, std::size_t last, double dt)
       }
       continue;
     }
-    // Rods turning by 0.02 rad or more in a step (x² >= 1e-4 below), which rotateBy turns with
+    // Rods turning by 0.02 rad or more in a step (x² >= kTurnSeriesBound), which rotateBy turns with
     // libm's sin and cos: left as they are here and turned one at a time after the loop.
     std::uint64_t turn_later[kChunk];
 #pragma omp simd
@@ -85,27 +75,22 @@ void firstHalfStep(Particles& p, std::size_t first, std::size_t last, double dt)
       // ω at the half step, with the orientation at the start of the step.
       double wx, wy, wz;
       omegaOf(c.ia[i], c.it[i], c.Lx[i], c.Ly[i], c.Lz[i], c.ax[i], c.ay[i], c.az[i], wx, wy, wz);
-      // rotateBy(q, dt ω) where x² = |θ|²/4 < 1e-4 (its Taylor series), then normalised.
-      const double thx = wx * dt, thy = wy * dt, thz = wz * dt;
-      const double x2 = 0.25 * (thx * thx + thy * thy + thz * thz);
-      const double cs = 1 - x2 * (1.0 / 2 - x2 * (1.0 / 24 - x2 * (1.0 / 720)));
-      const double sn = 0.5 * (1 - x2 * (1.0 / 6 - x2 * (1.0 / 120 - x2 * (1.0 / 5040))));
-      const double rw = cs, rx = sn * thx, ry = sn * thy, rz = sn * thz;
-      const double qw = c.qw[i], qx = c.qx[i], qy = c.qy[i], qz = c.qz[i];
+      // rotateBy(q, dt ω) where x² = |θ|²/4 is below the series' bound, then setOrientation's
+      // normalisation and axis.
+      const Vec3 theta{wx * dt, wy * dt, wz * dt};
+      const double x2 = 0.25 * dot(theta, theta);
+      double cs, sn;
+      smallTurn(x2, cs, sn);
+      const Quat q{c.qw[i], c.qx[i], c.qy[i], c.qz[i]}, t = Quat{cs, sn * theta.x, sn * theta.y, sn * theta.z} * q;
       const bool turned = x2 != 0;  // rotateBy returns q itself for no turn
-      const double pw = turned ? rw * qw - rx * qx - ry * qy - rz * qz : qw;
-      const double px = turned ? rw * qx + rx * qw + ry * qz - rz * qy : qx;
-      const double py = turned ? rw * qy - rx * qz + ry * qw + rz * qx : qy;
-      const double pz = turned ? rw * qz + rx * qy - ry * qx + rz * qw : qz;
-      const double inv = 1.0 / std::sqrt(pw * pw + px * px + py * py + pz * pz);
-      const double nw = pw * inv, nx = px * inv, ny = py * inv, nz = pz * inv;
-      const double bx = 2 * (nx * nz + nw * ny), by = 2 * (ny * nz - nw * nx), bz = 1 - 2 * (nx * nx + ny * ny);
+      const Quat n = normalized({turned ? t.w : q.w, turned ? t.x : q.x, turned ? t.y : q.y, turned ? t.z : q.z});
+      const Vec3 b = axisOf(n);
       double vx, vy, vz;
-      omegaOf(c.ia[i], c.it[i], c.Lx[i], c.Ly[i], c.Lz[i], bx, by, bz, vx, vy, vz);  // the same L seen by the turned body
-      const bool rod = c.half[i] > 0, later = rod && !(x2 < 1e-4), now = rod && !later;
+      omegaOf(c.ia[i], c.it[i], c.Lx[i], c.Ly[i], c.Lz[i], b.x, b.y, b.z, vx, vy, vz);  // the same L seen by the turned body
+      const bool rod = c.half[i] > 0, later = rod && !(x2 < kTurnSeriesBound), now = rod && !later;
       turn_later[i - c0] = later;
-      c.qw[i] = now ? nw : qw, c.qx[i] = now ? nx : qx, c.qy[i] = now ? ny : qy, c.qz[i] = now ? nz : qz;
-      c.ax[i] = now ? bx : c.ax[i], c.ay[i] = now ? by : c.ay[i], c.az[i] = now ? bz : c.az[i];
+      c.qw[i] = now ? n.w : q.w, c.qx[i] = now ? n.x : q.x, c.qy[i] = now ? n.y : q.y, c.qz[i] = now ? n.z : q.z;
+      c.ax[i] = now ? b.x : c.ax[i], c.ay[i] = now ? b.y : c.ay[i], c.az[i] = now ? b.z : c.az[i];
       c.wx[i] = now ? vx : wx, c.wy[i] = now ? vy : wy, c.wz[i] = now ? vz : wz;
     }
     for (std::size_t i = c0; i < c1; ++i)
