@@ -4,7 +4,10 @@
 
 #include <omp.h>
 
-#if defined(__AVX512F__)
+// AVX-512 with what the appending of touching pairs below uses (compress: F; 8-lane masks and
+// byte tests: VL, BW; 64-bit lanes: DQ). Without it, those pairs go one at a time.
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__)
+#define NEEDLE_AVX512_APPEND 1
 #include <immintrin.h>
 #endif
 
@@ -146,24 +149,42 @@ __attribute__((noinline)) void sphereTouches(const Particles& p, const NeighborL
   }
 }
 
-#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__)
-// The touching pairs among 8 from q0, appended in pair order with AVX-512's compress (in
-// registers, stored whole: the batch has room for 8 past its last entry), and the touching
-// flags set; pairs parting this step forget their springs.
+#ifdef NEEDLE_AVX512_APPEND
+// Appending the touching pairs among 8 consecutive ones, in pair order, with AVX-512's compress:
+// compressed in registers and stored whole (a compressing store to memory is slow on AMD's
+// cores); the lanes beyond the new entries are written over by the next ones, and the batches
+// have room for 8 past their last entry.
+inline void appendLanes(std::uint64_t* to, __mmask8 keep, __m512i v) { _mm512_storeu_si512(to, _mm512_maskz_compress_epi64(keep, v)); }
+inline void appendLanes(double* to, __mmask8 keep, __m512d v) { _mm512_storeu_pd(to, _mm512_maskz_compress_pd(keep, v)); }
+// Pairs k .. k + 7: their indices, and their first and second particles, as 64-bit lanes.
+inline __m512i pairsFrom(std::size_t k) {
+  return _mm512_add_epi64(_mm512_set1_epi64(static_cast<long long>(k)), _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0));
+}
+inline __m512i particlesOf(const std::vector<std::uint32_t>& side, std::size_t k) {
+  return _mm512_maskz_cvtepu32_epi64(0xff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&side[k])));
+}
+// The pairs among k .. k + 7 that touched and, by `touches`, do not now forget their springs
+// (rare: pairs parting this step).
+inline void forgetParting(NeighborList& nl, std::size_t k, __mmask8 touches) {
+  const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&nl.touching_[k]));
+  for (unsigned parting = _mm_test_epi8_mask(held, held) & 0xffu & ~static_cast<unsigned>(touches); parting; parting &= parting - 1) {
+    const std::size_t kp = k + static_cast<std::size_t>(__builtin_ctz(parting));
+    std::fill_n(&nl.xi_[3 * kp], 3, 0.0);
+    nl.touching_[kp] = 0;
+  }
+}
+
+// The touching sphere pairs among 8 from q0 appended, and their touching flags set.
 inline void appendTouchingGroup(NeighborList& nl, std::size_t k0, int q0, SphereBatch& B) {
   const std::size_t k = k0 + static_cast<std::size_t>(q0);
   const __m512i t = _mm512_loadu_si512(&B.touches[q0]);
   const __mmask8 touches = _mm512_test_epi64_mask(t, t);
   const int m = B.count;
-  const __m512i kv = _mm512_add_epi64(_mm512_set1_epi64(static_cast<long long>(k)), _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0));
-  const auto put = [&](std::uint64_t* to, __m512i v) { _mm512_storeu_si512(to + m, _mm512_maskz_compress_epi64(touches, v)); };
-  put(B.k, kv);
-  put(B.i, _mm512_maskz_cvtepu32_epi64(0xff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&nl.first_[k]))));
-  put(B.j, _mm512_maskz_cvtepu32_epi64(0xff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&nl.second_[k]))));
+  appendLanes(B.k + m, touches, pairsFrom(k));
+  appendLanes(B.i + m, touches, particlesOf(nl.first_, k));
+  appendLanes(B.j + m, touches, particlesOf(nl.second_, k));
   B.count += __builtin_popcount(touches);
-  const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&nl.touching_[k]));
-  for (unsigned parting = _mm_test_epi8_mask(held, held) & 0xffu & ~static_cast<unsigned>(touches); parting; parting &= parting - 1)
-    std::fill_n(&nl.xi_[3 * (k + static_cast<std::size_t>(__builtin_ctz(parting)))], 3, 0.0);
+  forgetParting(nl, k, touches);
   _mm_storel_epi64(reinterpret_cast<__m128i*>(&nl.touching_[k]), _mm_maskz_set1_epi8(touches, 1));
 }
 #endif
@@ -227,7 +248,7 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, dou
     const int count = static_cast<int>(std::min<std::size_t>(kSphereBatch, P - k0));
     sphereTouches(p, nl, k0, count, B);
     int q = 0;
-#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__)
+#ifdef NEEDLE_AVX512_APPEND
     for (; q + 8 <= count; q += 8) appendTouchingGroup(nl, k0, q, B);
 #endif
     for (; q < count; ++q) {
@@ -385,13 +406,10 @@ struct BatchCounts {
   std::size_t unheld = 0;    // end contacts without a spring (an error)
 };
 
-#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__)
+#ifdef NEEDLE_AVX512_APPEND
 // The slots of 8 pairs from q0 that all touch at their closest points alone or are apart (no
-// blend, no end springs), appended in pair order with AVX-512's compress: what capsuleBatch's
-// loop does for such a pair, 8 at a time. Returns false, having done nothing, if one of them
-// needs that loop. Compressed in registers and stored whole: a compressing store to memory is
-// slow on AMD's cores, and the lanes beyond the new slots are written over by the next ones (the
-// batch has room for 8 past its last slot).
+// blend, no end springs), appended (appendLanes): what capsuleBatch's loop does for such a pair,
+// 8 at a time. Returns false, having done nothing, if one of them needs that loop.
 inline bool appendSimpleGroup(NeighborList& nl, std::size_t k0, int q0, CapsuleBatch& B) {
   const __m512i blend = _mm512_loadu_si512(&B.blend[q0]);
   if (_mm512_test_epi64_mask(blend, blend)) return false;
@@ -402,27 +420,20 @@ inline bool appendSimpleGroup(NeighborList& nl, std::size_t k0, int q0, CapsuleB
   }
   const __mmask8 touches = _mm512_cmp_pd_mask(_mm512_loadu_pd(&B.delta[q0]), _mm512_setzero_pd(), _CMP_GT_OQ);
   const int m = B.count;
-  const __m512i kv = _mm512_add_epi64(_mm512_set1_epi64(static_cast<long long>(k)), _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0));
-  const auto put = [&](std::uint64_t* to, __m512i v) { _mm512_storeu_si512(to + m, _mm512_maskz_compress_epi64(touches, v)); };
-  put(B.k, kv);
-  put(B.spring, _mm512_add_epi64(kv, _mm512_add_epi64(kv, kv)));  // 3k: slot 0's spring
-  put(B.i, _mm512_maskz_cvtepu32_epi64(0xff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&nl.first_[k]))));
-  put(B.j, _mm512_maskz_cvtepu32_epi64(0xff, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&nl.second_[k]))));
+  const __m512i kv = pairsFrom(k);
+  appendLanes(B.k + m, touches, kv);
+  appendLanes(B.spring + m, touches, _mm512_add_epi64(kv, _mm512_add_epi64(kv, kv)));  // 3k: slot 0's spring
+  appendLanes(B.i + m, touches, particlesOf(nl.first_, k));
+  appendLanes(B.j + m, touches, particlesOf(nl.second_, k));
   _mm512_storeu_si512(B.slot + m, _mm512_setzero_si512());
   _mm512_storeu_si512(B.meet + m, _mm512_setzero_si512());
   _mm512_storeu_pd(B.w + m, _mm512_set1_pd(1.0));
   for (int c = 0; c < 3; ++c) {
-    _mm512_storeu_pd(B.a[c] + m, _mm512_maskz_compress_pd(touches, _mm512_loadu_pd(&B.p1[c][q0])));
-    _mm512_storeu_pd(B.b[c] + m, _mm512_maskz_compress_pd(touches, _mm512_loadu_pd(&B.p2[c][q0])));
+    appendLanes(B.a[c] + m, touches, _mm512_loadu_pd(&B.p1[c][q0]));
+    appendLanes(B.b[c] + m, touches, _mm512_loadu_pd(&B.p2[c][q0]));
   }
   B.count += __builtin_popcount(touches);
-  // Pairs parting this step forget their springs (rare).
-  const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&nl.touching_[k]));
-  for (unsigned parting = _mm_test_epi8_mask(held, held) & 0xffu & ~static_cast<unsigned>(touches); parting; parting &= parting - 1) {
-    const std::size_t kp = k + static_cast<std::size_t>(__builtin_ctz(parting));
-    std::fill_n(&nl.xi_[3 * kp], 3, 0.0);
-    nl.touching_[kp] = 0;
-  }
+  forgetParting(nl, k, touches);
   return true;
 }
 #endif
@@ -440,7 +451,7 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
   capsuleGeometry(p, nl, k0, count, B);
   // The slots of the pairs whose cores come within R_i + R_j; the others forget their contacts.
   for (int q = 0; q < count; ++q) {
-#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__)
+#ifdef NEEDLE_AVX512_APPEND
     if (!kOffsets && q % 8 == 0 && q + 8 <= count && appendSimpleGroup(nl, k0, q, B)) {
       q += 7;
       continue;
