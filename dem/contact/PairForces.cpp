@@ -240,6 +240,7 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, dou
   const int ranges = owners ? owners->ranges() : 1;
 #pragma omp parallel for schedule(static, 1) reduction(+ : touching) if (!kDirect)
   for (int t = 0; t < ranges; ++t) {
+  const ThreadShares::Clock clock(owners ? owners->shares : nullptr, t);
   Sink<kDirect> sink{nl, sums, nullptr, nullptr, owners, t};
   const auto [b0, b1] = batchesOf(owners, t, batches, kSphereBatch);
   for (std::size_t b = b0; b < b1; ++b) {
@@ -599,6 +600,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
   std::size_t touching = 0, unheld = 0;
 #pragma omp parallel for schedule(static, 1) reduction(+ : touching, unheld) if (!kDirect)
   for (int t = 0; t < ranges; ++t) {
+    const ThreadShares::Clock clock(owners ? owners->shares : nullptr, t);
     Sink<kDirect> sink{nl, sums, segments, segment_sums, owners, t};
     const auto [b0, b1] = batchesOf(owners, t, batches, kCapsuleBatch);
     BatchCounts n;
@@ -722,6 +724,10 @@ void PairKernel::addContact(const Particles& p, std::uint32_t i, const Vec3& poi
   (*segments)[i].addAt(&segment_sums_[kSegmentSums * i], p.position(i), p.axis(i), point, force);
 }
 
+// Calls between looks at the threads' shares (ThreadShares), so that the ranges follow the
+// threads' speeds while the neighbour list is kept (a settled bed keeps it for thousands of steps).
+constexpr int kRetuneCalls = 200;
+
 std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const {
   const std::size_t n = p.size();
   std::size_t touching;
@@ -750,14 +756,22 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
   } else {
     static_assert(kSphereBatch == kCapsuleBatch, "one range layout for both kernels");
     const int threads = omp_get_max_threads();
-    if (owners_.generation != nl.generation() || owners_.ranges() != threads || owners_.owner.size() != n) {
-      p.ranges.balance(pairWork(nl, n), threads);
-      owners_.assign(nl, n, kSphereBatch, threads, p.ranges);  // the same until the list is rebuilt
-      const std::size_t S3 = 3 * owners_.stored;  // results kept for addLate() (fresh: no spare capacity)
-      nl.force_ = std::vector<double>(S3);
-      nl.torque_first_ = std::vector<double>(S3);
-      nl.torque_second_ = std::vector<double>(S3);
+    const bool fresh = owners_.generation != nl.generation() || owners_.ranges() != threads || owners_.owner.size() != n;
+    if (fresh || ++owners_.calls >= kRetuneCalls) {
+      owners_.calls = 0;
+      const bool moved = shares_.update(p.ranges.rangeWork(), threads);
+      if (fresh || moved) {
+        p.ranges.balance(pairWork(nl, n), threads, shares_.shares());
+        owners_.assign(nl, n, kSphereBatch, threads, p.ranges);  // the same until the list is rebuilt or the shares move
+        // Results kept for addLate(). Resized, not made afresh: remade every few hundred steps,
+        // fresh blocks this large come from mmap and cost their page faults each time.
+        const std::size_t S3 = 3 * owners_.stored;
+        nl.force_.resize(S3);
+        nl.torque_first_.resize(S3);
+        nl.torque_second_.resize(S3);
+      }
     }
+    owners_.shares = &shares_;
     touching = runFlags<false>(*this, p, nl, law, dt, out, segment_sums, &owners_);
     addLate(p, nl, owners_, out, measure ? segments->data() : nullptr, segment_sums);
   }

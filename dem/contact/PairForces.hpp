@@ -12,6 +12,7 @@
 #include "dem/math/Capacity.hpp"
 #include "dem/neighbor/NeighborList.hpp"
 #include "dem/particles/ThreadRanges.hpp"
+#include "dem/particles/ThreadShares.hpp"
 
 namespace needle::dem {
 
@@ -31,6 +32,8 @@ struct PairOwners {
   std::vector<std::uint32_t> place;  // per pair: where it keeps its results (kNone: both sides owned)
   std::size_t stored = 0;            // pairs that keep their results
   std::uint64_t generation = 0;      // the neighbour list's pairs they were assigned for (0: none)
+  int calls = 0;                     // since they were assigned
+  ThreadShares* shares = nullptr;    // where the kernels time their ranges (the next rebuild's shares)
   static constexpr std::uint32_t kNone = 0xffffffffu;
   int ranges() const { return static_cast<int>(start.size()) - 1; }
   void assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads, const ThreadRanges& ranges);
@@ -71,6 +74,7 @@ struct PairKernel {
   mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque
   mutable AlignedVector<double> segment_sums_;  // particles × kSegmentSums (recording only)
   mutable PairOwners owners_;           // several threads: who adds which pair
+  mutable ThreadShares shares_;         // several threads: how much of the work each takes
   mutable LawColumns law_;              // the material pairs' constants, refreshed each apply (a few entries)
 };
 

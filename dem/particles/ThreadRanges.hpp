@@ -17,21 +17,30 @@ namespace needle::dem {
 
 class ThreadRanges {
  public:
-  // Ranges of about equal summed work (one value per particle, ≥ 0) for `threads` threads.
-  void balance(const std::vector<double>& work, int threads) {
-    const std::size_t n = work.size();
+  // Ranges of summed work (one value per particle, ≥ 0) in proportion to `share` (one per
+  // thread, summing to 1: ThreadShares), or equal for `threads` threads when it is empty.
+  void balance(const std::vector<double>& work, int threads, const std::vector<double>& share = {}) {
+    const std::size_t n = work.size(), T = static_cast<std::size_t>(threads);
+    const bool shared = share.size() == T;
     double total = 0;
     for (double w : work) total += w;
-    begin_.assign(static_cast<std::size_t>(threads) + 1, n);
+    begin_.assign(T + 1, n);
     begin_[0] = 0;
-    double sum = 0;
+    range_work_.assign(T, 0.0);
+    double sum = 0, before = 0;
     std::size_t i = 0;
-    for (int t = 1; t < threads; ++t) {
-      const double target = total * t / threads;
+    for (std::size_t t = 1; t < T; ++t) {
+      before += shared ? share[t - 1] : 1.0 / threads;
+      const double target = total * (shared ? before : static_cast<double>(t) / threads);
+      const double at = sum;
       while (i < n && sum + 0.5 * work[i] < target) sum += work[i++];
       begin_[t] = i;
+      range_work_[t - 1] = sum - at;
     }
+    if (T > 0) range_work_[T - 1] = total - sum;
   }
+  // The summed work of each range of the last balance.
+  const std::vector<double>& rangeWork() const { return range_work_; }
   // Thread t's particles [first, last) of n: the balanced ranges while they were made for n
   // particles and this many threads, else an even split.
   std::pair<std::size_t, std::size_t> of(int t, int threads, std::size_t n) const {
@@ -43,6 +52,7 @@ class ThreadRanges {
 
  private:
   std::vector<std::size_t> begin_;
+  std::vector<double> range_work_;
 };
 
 // body(first, last) over every thread's range, on the threads of a parallel region when

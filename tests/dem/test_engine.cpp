@@ -18,6 +18,7 @@
 #include "dem/contact/CapsuleContacts.hpp"
 #include "dem/walls/EndHistories.hpp"
 #include "dem/output/Frames.hpp"
+#include "dem/particles/ThreadShares.hpp"
 #include "dem/sim/Runner.hpp"
 #include "support/RunCommand.hpp"
 
@@ -265,6 +266,61 @@ TEST_CASE("thread ranges split the particles into contiguous ranges of equal wor
   r.balance(work, 2);
   CHECK(r.of(1, 3, 9000) == std::pair<std::size_t, std::size_t>{3000, 6000});
   CHECK(r.of(1, 2, 9000) == std::pair<std::size_t, std::size_t>{4500, 9000});
+}
+
+TEST_CASE("thread ranges follow the threads' shares, and the shares follow the threads' speeds", "[dem][threads]") {
+  std::vector<double> work(9000, 2.0);
+  // Ranges in proportion to given shares.
+  ThreadRanges r;
+  r.balance(work, 3, {0.5, 0.3, 0.2});
+  CHECK(r.of(0, 3, 9000) == std::pair<std::size_t, std::size_t>{0, 4500});
+  CHECK(r.of(1, 3, 9000) == std::pair<std::size_t, std::size_t>{4500, 7200});
+  CHECK(r.of(2, 3, 9000) == std::pair<std::size_t, std::size_t>{7200, 9000});
+  CHECK(r.rangeWork() == std::vector<double>{9000, 5400, 3600});
+  // Thread 1 takes 1.4 times as long per unit of work as thread 0. Each update moves the shares
+  // half way to those of the speeds measured, so they approach 1.4 : 1 geometrically; the ranges
+  // are remade only when the shares moved by more than 1 % of an even share.
+  ThreadShares s;
+  CHECK(s.update({}, 2));  // new: even shares
+  CHECK(s.shares() == std::vector<double>{0.5, 0.5});
+  r.balance(work, 2, s.shares());
+  int remade = 0;
+  double made = 0.5;
+  for (int call = 0; call < 20; ++call) {
+    for (int t = 0; t < 2; ++t) {
+      // What Clock adds for thread t's range: its work at the thread's speed.
+      const double seconds = r.rangeWork()[t] * (t == 0 ? 1.0 : 1.4) * 1e-6;
+      s.add(t, seconds);
+    }
+    if (s.update(r.rangeWork(), 2)) {
+      ++remade;
+      made = s.shares()[0];
+      r.balance(work, 2, s.shares());
+    }
+  }
+  const double fast = 1.4 / 2.4;
+  CHECK(s.shares()[0] == Approx(fast).epsilon(0.01));
+  CHECK(s.shares()[0] + s.shares()[1] == Approx(1.0).epsilon(1e-12));
+  CHECK(remade >= 3);
+  CHECK(remade < 20);  // not remade once settled
+  const auto [first, last] = r.of(0, 2, 9000);
+  CHECK(first == 0);
+  CHECK(static_cast<double>(last) == Approx(9000 * made).margin(1.0));
+  CHECK(made == Approx(fast).epsilon(0.01));
+  // A thread far slower does not get all the work: shares stay within half and one and a half of an even share.
+  ThreadShares q;
+  q.update({}, 2);
+  for (int call = 0; call < 20; ++call) {
+    q.add(0, 1e-3);
+    q.add(1, 1.0);
+    q.update({1.0, 1.0}, 2);
+  }
+  CHECK(q.shares()[1] == Approx(0.25).epsilon(1e-9));
+  CHECK(q.shares()[0] == Approx(0.75).epsilon(1e-9));
+  // Without time for a thread (it ran no range) the shares stay as they were.
+  q.add(0, 1e-3);
+  CHECK_FALSE(q.update({1.0, 1.0}, 2));
+  CHECK(q.shares()[1] == Approx(0.25).epsilon(1e-9));
 }
 
 TEST_CASE("the particle columns start at different offsets within a page", "[dem]") {
