@@ -286,10 +286,14 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
   auto outputs = [&](bool force) {
     const auto t0 = Clock::now();
     const long s = sim.step();
+    const bool frames = o.frames && os.frames_every > 0 && (force || s % os.frames_every == 0);
+    const bool snapshot = os.snapshot_every > 0 && (force || s % os.snapshot_every == 0);
+    const bool histogram = os.histogram_every > 0 && (force || s % os.histogram_every == 0);
+    if (force || s % os.series_every == 0 || frames || snapshot || histogram) sim.finishStep();
     if (force || s % os.series_every == 0) sampleSeries();
-    if (os.histogram_every > 0 && (force || s % os.histogram_every == 0))
+    if (histogram)
       for (auto& h : sim.hooks()) h->sample(sim);
-    if (o.frames && os.frames_every > 0 && (force || s % os.frames_every == 0)) {
+    if (frames) {
       char name[64];
       std::snprintf(name, sizeof name, "frames/frame_%09ld.vtp", s);
       if (rec.frames.empty() || rec.frames.back().file != name) {
@@ -297,7 +301,7 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
         rec.frames.push_back({sim.time(), name});
       }
     }
-    if (os.snapshot_every > 0 && (force || s % os.snapshot_every == 0)) {
+    if (snapshot) {
       char name[64];
       std::snprintf(name, sizeof name, "snapshots/snapshot_%09ld.h5", s);
       if (rec.snapshot_file.empty() || rec.snapshot_file.back() != name) {
@@ -316,6 +320,10 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
   auto last_progress = wall_start;
   const long step_at_start = sim.step();
   if (!o.restart) outputs(true);
+  // Between the steps that nothing reads (most), a step's closing half kick is done with the
+  // next step's first half (Simulation::deferClosingKick); each read below finishes the step
+  // first. A settled bed's integration is bound by the memory it moves.
+  sim.deferClosingKick(true);
   while (st.phase < scene.phases.size()) {
     const PhaseSpec& ph = scene.phases[st.phase];
     if (!st.phase_begun) {
@@ -362,12 +370,14 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
         spdlog::warn("phase \"{}\" reached its max_time {} s before its condition", ph.name, *ph.max_time);
       }
       if (s_phase % ph.check_every == 0 && (!ph.min_time || t_phase >= *ph.min_time)) {
+        if (ph.kinetic_energy_below) sim.finishStep();
         if (ph.kinetic_energy_below && sim.kineticEnergy() < *ph.kinetic_energy_below) done = true;
         if (ph.lid_force_reaches && lid && norm(lid->force()) >= *ph.lid_force_reaches) done = true;
         if (ph.revolutions && st.revolutions >= *ph.revolutions) done = true;
       }
       const auto now = Clock::now();
       if (std::chrono::duration<double>(now - last_progress).count() >= os.progress_seconds) {
+        sim.finishStep();  // (it may print the kinetic energy)
         last_progress = now;
         const double elapsed = std::chrono::duration<double>(now - wall_start).count();
         const double rate = (sim.step() - step_at_start) / elapsed;
@@ -384,6 +394,7 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
       }
       const bool checkpoint_due = os.checkpoint_every > 0 && sim.step() % os.checkpoint_every == 0;
       const bool stop = g_stop.load() != 0 || (o.stop_after_steps && sim.step() - step_at_start >= *o.stop_after_steps);
+      if (done || checkpoint_due || stop) sim.finishStep();
       if (done) {
         if (sim.step() % os.series_every != 0) sampleSeries();  // every phase ends on a series row
         const double wall_now = std::chrono::duration<double>(Clock::now() - wall_start).count();
@@ -413,6 +424,8 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
       if (done) break;
     }
   }
+  sim.finishStep();
+  sim.deferClosingKick(false);
   outputs(true);
 
   // dem.h5, written only now that the run is complete.

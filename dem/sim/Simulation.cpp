@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <numbers>
+#include <stdexcept>
 
 #include "common/errors/InputError.hpp"
 #include "dem/breakage/Breakage.hpp"
@@ -140,9 +141,25 @@ void Simulation::secondHalf() {
   forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { secondHalfStep(p_, first, last, dt); });
 }
 
+void Simulation::finishStep() {
+  if (!closing_due_) return;
+  const auto t0 = Clock::now();
+  secondHalf();
+  closing_due_ = false;
+  timings_.integrate += since(t0);
+}
+
 void Simulation::advance() {
   auto t0 = Clock::now();
-  firstHalf();
+  if (closing_due_) {  // the last step's closing kick, and this step's first half, in one pass
+    const std::size_t n = p_.size();
+    const double dt = dt_;
+    forEachRange(p_.ranges, n, runParallelLight(n),
+                 [&](std::size_t first, std::size_t last) { closeAndOpenStep(p_, first, last, dt); });
+    closing_due_ = false;
+  } else {
+    firstHalf();
+  }
   for (auto& w : walls_) w->advance(dt_);
   time_ += dt_;  // the forces below belong to the new time
   ++step_;
@@ -151,12 +168,17 @@ void Simulation::advance() {
   t0 = Clock::now();
   for (auto& hk : hooks_) hk->afterForces(*this);
   timings_.breakage += since(t0);
+  if (defer_closing_) {
+    closing_due_ = true;
+    return;
+  }
   t0 = Clock::now();
   secondHalf();
   timings_.integrate += since(t0);
 }
 
 double Simulation::kineticEnergy() const {
+  if (closing_due_) throw std::logic_error("kinetic energy read before the step's closing half kick (Simulation::finishStep)");
   double e = 0;
   for (std::size_t i = 0; i < p_.size(); ++i) e += p_.kineticEnergy(i);
   return e;

@@ -83,7 +83,20 @@ class Simulation {
   // (Re)computes the forces at the current state, as at the start of a run.
   void computeForces();
   void advance();  // one time step
+  // With `on`, advance() leaves a step's closing half kick to the next step, which does it
+  // together with its own first half in one pass over the particles (closeAndOpenStep: the same
+  // bits); until finishStep() the velocities, angular momenta and angular velocities are those
+  // of the half step. For a driver that reads the state only between some steps (Runner), which
+  // calls finishStep() before each read. Off by default.
+  void deferClosingKick(bool on) {
+    finishStep();
+    defer_closing_ = on;
+  }
+  // The closing half kick of the last step, if it is still to do.
+  void finishStep();
+  bool stepFinished() const { return !closing_due_; }
 
+  // Of the finished step (a logic error while its closing kick is due).
   double kineticEnergy() const;
   std::size_t pairContacts() const { return pair_contacts_; }
   std::size_t wallContacts() const { return wall_contacts_; }
@@ -114,6 +127,7 @@ class Simulation {
   long step_ = 0;
   std::size_t pair_contacts_ = 0, wall_contacts_ = 0;
   bool record_walls_ = false, breakage_on_ = false;
+  bool defer_closing_ = false, closing_due_ = false;
   std::vector<WallContact> wall_record_;
   Timings timings_;
 };

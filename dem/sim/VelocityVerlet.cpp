@@ -108,4 +108,12 @@ void secondHalfStep(Particles& p, std::size_t first, std::size_t last, double dt
   }
 }
 
+void closeAndOpenStep(Particles& p, std::size_t first, std::size_t last, double dt) {
+  for (std::size_t c0 = first; c0 < last; c0 += kChunk) {
+    const std::size_t c1 = std::min(last, c0 + kChunk);
+    secondHalfStep(p, c0, c1, dt);
+    firstHalfStep(p, c0, c1, dt);
+  }
+}
+
 }  // namespace needle::dem

@@ -239,6 +239,42 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
   }
 }
 
+TEST_CASE("a step's closing half kick done with the next step's first half gives the same bits", "[dem]") {
+  // Simulation::deferClosingKick (the Runner's mode): closeAndOpenStep in one pass against the
+  // two halves in their own passes, spheres and AR 6 rods in motion (they collide and turn), on
+  // one thread and on two. Also: the kinetic energy may not be read mid-step.
+  for (const auto& [aspect, count] : {std::pair{1.0, 4500}, std::pair{6.0, 1500}}) {
+    for (int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      std::vector<double> results[2];
+      double energy[2] = {};
+      for (int deferred = 0; deferred < 2; ++deferred) {
+        Simulation sim(makeScene(boxScene(count, aspect, 1, 0.3)));
+        std::mt19937_64 rng(11);
+        std::normal_distribution<double> g(0.0, 1.0);
+        Particles& q = sim.particles();
+        for (std::size_t i = 0; i < q.size(); ++i) q.vx[i] = g(rng), q.vy[i] = g(rng), q.vz[i] = g(rng), q.Lx[i] = 0;
+        sim.deferClosingKick(deferred == 1);
+        for (int s = 0; s < 300; ++s) {
+          sim.advance();
+          CHECK(sim.stepFinished() == (deferred == 0));
+          if (deferred) CHECK_THROWS_AS(sim.kineticEnergy(), std::logic_error);
+          if (s % 100 == 99) sim.finishStep();  // a read between steps, as the Runner's outputs
+        }
+        sim.finishStep();
+        CHECK(sim.stepFinished());
+        energy[deferred] = sim.kineticEnergy();
+        results[deferred] = state(sim.particles());
+      }
+      INFO("aspect ratio " << aspect << ", threads " << threads);
+      CHECK(energy[0] > 0);
+      CHECK(energy[0] == energy[1]);
+      CHECK(results[0] == results[1]);
+    }
+  }
+  omp_set_num_threads(2);
+}
+
 TEST_CASE("thread ranges split the particles into contiguous ranges of equal work", "[dem][threads]") {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0.0, 10.0);
