@@ -33,7 +33,7 @@ struct PairOwners {
   std::size_t stored = 0;            // pairs that keep their results
   std::uint64_t generation = 0;      // the neighbour list's pairs they were assigned for (0: none)
   int calls = 0;                     // since they were assigned
-  ThreadShares* shares = nullptr;    // where the kernels time their ranges (the next rebuild's shares)
+  ThreadShares* shares = nullptr;    // where the kernels time their ranges (for the next balance)
   static constexpr std::uint32_t kNone = 0xffffffffu;
   int ranges() const { return static_cast<int>(start.size()) - 1; }
   void assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads, const ThreadRanges& ranges);

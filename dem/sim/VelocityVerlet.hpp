@@ -16,8 +16,7 @@ void secondHalfStep(Particles& p, std::size_t first, std::size_t last, double dt
 
 // The second half of one step and the first half of the next, a chunk of particles at a time:
 // the same operations per particle as the two calls above one after the other (each particle's
-// update is its own), with a chunk's columns still in cache for the second (a settled bed's
-// integration is bound by the memory it moves).
+// update is its own), with a chunk's columns still in cache for the second.
 void closeAndOpenStep(Particles& p, std::size_t first, std::size_t last, double dt);
 
 }  // namespace needle::dem
