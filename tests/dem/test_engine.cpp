@@ -567,7 +567,9 @@ TEST_CASE("a run stopped and restarted from its checkpoint continues the same tr
   nlohmann::json j = boxScene(300, 5.0, 600);
   j["phases"] = {{{"name", "fall"}, {"steps", 300}}, {{"name", "more"}, {"steps", 300}}};
   j["output"] = {{"series_every", 50}, {"snapshot_every", 200}};
-  const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / "needle-restart", 250);  // mid-phase
+  // Stopped mid-phase at a step with no output due: the step's closing half kick, which the
+  // Runner leaves to the next step (Simulation::deferClosingKick), is done before the checkpoint.
+  const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / "needle-restart", 263);
   h5::Reader ra(a.dem_h5), rc(c.dem_h5);
   for (const char* col : {"/series/time", "/series/kinetic_energy", "/series/n_contacts"}) {
     INFO(col);
