@@ -5,7 +5,8 @@
 // particles, and breakage its dynamic schedule.) Fetching lines from the other core cost more
 // than the loops' own work on this 2-core VM: integrating 8,000 spheres took the second thread
 // 3.8x as long as the first while the first still read every position for the neighbour-list
-// check. Which thread takes which particle never changes a result, only where work is done.
+// check. Each range's share of the work follows its thread's measured speed (ThreadShares).
+// Which thread takes which particle never changes a result, only where work is done.
 #pragma once
 #include <omp.h>
 
