@@ -23,17 +23,16 @@ class ThreadRanges {
   void balance(const std::vector<double>& work, int threads, const std::vector<double>& share = {}) {
     const std::size_t n = work.size(), T = static_cast<std::size_t>(threads);
     const bool shared = share.size() == T;
-    double total = 0;
+    double total = 0, before = 0;  // the shares of the ranges before the next boundary
     for (double w : work) total += w;
     begin_.assign(T + 1, n);
     begin_[0] = 0;
     range_work_.assign(T, 0.0);
-    double sum = 0, before = 0;
+    double sum = 0;
     std::size_t i = 0;
     for (std::size_t t = 1; t < T; ++t) {
       before += shared ? share[t - 1] : 1.0 / threads;
-      const double target = total * (shared ? before : static_cast<double>(t) / threads);
-      const double at = sum;
+      const double target = total * before, at = sum;
       while (i < n && sum + 0.5 * work[i] < target) sum += work[i++];
       begin_[t] = i;
       range_work_[t - 1] = sum - at;

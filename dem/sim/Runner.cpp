@@ -286,11 +286,12 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
   auto outputs = [&](bool force) {
     const auto t0 = Clock::now();
     const long s = sim.step();
+    const bool series = force || s % os.series_every == 0;
     const bool frames = o.frames && os.frames_every > 0 && (force || s % os.frames_every == 0);
     const bool snapshot = os.snapshot_every > 0 && (force || s % os.snapshot_every == 0);
     const bool histogram = os.histogram_every > 0 && (force || s % os.histogram_every == 0);
-    if (force || s % os.series_every == 0 || frames || snapshot || histogram) sim.finishStep();
-    if (force || s % os.series_every == 0) sampleSeries();
+    if (series || frames || snapshot || histogram) sim.finishStep();
+    if (series) sampleSeries();
     if (histogram)
       for (auto& h : sim.hooks()) h->sample(sim);
     if (frames) {
@@ -370,8 +371,10 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
         spdlog::warn("phase \"{}\" reached its max_time {} s before its condition", ph.name, *ph.max_time);
       }
       if (s_phase % ph.check_every == 0 && (!ph.min_time || t_phase >= *ph.min_time)) {
-        if (ph.kinetic_energy_below) sim.finishStep();
-        if (ph.kinetic_energy_below && sim.kineticEnergy() < *ph.kinetic_energy_below) done = true;
+        if (ph.kinetic_energy_below) {
+          sim.finishStep();
+          if (sim.kineticEnergy() < *ph.kinetic_energy_below) done = true;
+        }
         if (ph.lid_force_reaches && lid && norm(lid->force()) >= *ph.lid_force_reaches) done = true;
         if (ph.revolutions && st.revolutions >= *ph.revolutions) done = true;
       }

@@ -129,37 +129,25 @@ void Simulation::computeForces() {
   timings_.walls += since(t0);
 }
 
-void Simulation::firstHalf() {
+void Simulation::integrate(void (*halves)(Particles&, std::size_t, std::size_t, double)) {
   const std::size_t n = p_.size();
   const double dt = dt_;  // a local: the lambda must not read the member through `this` per range
-  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { firstHalfStep(p_, first, last, dt); });
-}
-
-void Simulation::secondHalf() {
-  const std::size_t n = p_.size();
-  const double dt = dt_;
-  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { secondHalfStep(p_, first, last, dt); });
+  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { halves(p_, first, last, dt); });
 }
 
 void Simulation::finishStep() {
   if (!closing_due_) return;
   const auto t0 = Clock::now();
-  secondHalf();
+  integrate(secondHalfStep);
   closing_due_ = false;
   timings_.integrate += since(t0);
 }
 
 void Simulation::advance() {
   auto t0 = Clock::now();
-  if (closing_due_) {  // the last step's closing kick, and this step's first half, in one pass
-    const std::size_t n = p_.size();
-    const double dt = dt_;
-    forEachRange(p_.ranges, n, runParallelLight(n),
-                 [&](std::size_t first, std::size_t last) { closeAndOpenStep(p_, first, last, dt); });
-    closing_due_ = false;
-  } else {
-    firstHalf();
-  }
+  // The last step's closing kick, if it is due, and this step's first half, in one pass.
+  integrate(closing_due_ ? closeAndOpenStep : firstHalfStep);
+  closing_due_ = false;
   for (auto& w : walls_) w->advance(dt_);
   time_ += dt_;  // the forces below belong to the new time
   ++step_;
@@ -173,7 +161,7 @@ void Simulation::advance() {
     return;
   }
   t0 = Clock::now();
-  secondHalf();
+  integrate(secondHalfStep);
   timings_.integrate += since(t0);
 }
 

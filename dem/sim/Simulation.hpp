@@ -113,8 +113,8 @@ class Simulation {
   const std::vector<WallContact>& wallContactRecord() const { return wall_record_; }
 
  private:
-  void firstHalf();
-  void secondHalf();
+  // One of VelocityVerlet's passes over every particle, on the threads' ranges.
+  void integrate(void (*halves)(Particles&, std::size_t, std::size_t, double));
   void buildNeighbors();  // and tells the walls
   Scene scene_;
   Particles p_;
