@@ -6,6 +6,7 @@ add_library(needle_dem STATIC
   walls/PrimitiveWalls.cpp
   walls/PlaneContacts.cpp
   walls/MeshWall.cpp
+  walls/WallPass.cpp
   walls/Stl.cpp
   scene/Scene.cpp
   scene/Insertion.cpp

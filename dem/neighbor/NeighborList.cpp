@@ -109,8 +109,7 @@ std::vector<double> NeighborList::turnBounds(const Particles& p) const {
 }
 
 bool NeighborList::needsRebuild(const Particles& p) const {
-  if (ends_.size() != 6 * p.size()) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
+  if (!builtFor(p)) return true;
   const std::size_t n = p.size();
   // On the threads of the particle loops (ThreadRanges), so that each reads the positions its own
   // core has just written (read on one thread, they were fetched into that core, and the other
@@ -119,28 +118,27 @@ bool NeighborList::needsRebuild(const Particles& p) const {
 #pragma omp parallel reduction(|| : moved) if (runParallelLight(n))
   {
     const auto [first, last] = p.ranges.of(omp_get_thread_num(), omp_get_num_threads(), n);
-    for (std::size_t i = first; i < last; ++i) {
-      const double h = p.half[i];
-      const double* r = &ends_[6 * i];
-      if (h == 0) {  // a sphere: both ends are the centre
-        const double dx = p.x[i] - r[0], dy = p.y[i] - r[1], dz = p.z[i] - r[2];
-        if (dx * dx + dy * dy + dz * dz > limit2) {
-          moved = true;
-          break;
-        }
-        continue;
-      }
-      const double e[6] = {p.x[i] + h * p.ax[i], p.y[i] + h * p.ay[i], p.z[i] + h * p.az[i],
-                           p.x[i] - h * p.ax[i], p.y[i] - h * p.ay[i], p.z[i] - h * p.az[i]};
-      const double d1 = (e[0] - r[0]) * (e[0] - r[0]) + (e[1] - r[1]) * (e[1] - r[1]) + (e[2] - r[2]) * (e[2] - r[2]);
-      const double d2 = (e[3] - r[3]) * (e[3] - r[3]) + (e[4] - r[4]) * (e[4] - r[4]) + (e[5] - r[5]) * (e[5] - r[5]);
-      if (d1 > limit2 || d2 > limit2) {
-        moved = true;
-        break;
-      }
-    }
+    moved = movedHalfSkin(p, first, last);
   }
   return moved;
+}
+
+// Both ends of every particle, spheres too (their ends are both the centre, at the build as now:
+// the same test), in a loop without branches that the compiler vectorises.
+bool NeighborList::movedHalfSkin(const Particles& p, std::size_t first, std::size_t last) const {
+  const double limit2 = 0.25 * skin_ * skin_;
+  const double *x = p.x.data(), *y = p.y.data(), *z = p.z.data(), *ax = p.ax.data(), *ay = p.ay.data(), *az = p.az.data();
+  const double *half = p.half.data(), *r = ends_.data();
+  unsigned moved = 0;
+#pragma omp simd reduction(| : moved)
+  for (std::size_t i = first; i < last; ++i) {
+    const double h = half[i];
+    const double* e = r + 6 * i;
+    const double d0 = x[i] + h * ax[i] - e[0], d1 = y[i] + h * ay[i] - e[1], d2 = z[i] + h * az[i] - e[2];
+    const double d3 = x[i] - h * ax[i] - e[3], d4 = y[i] - h * ay[i] - e[4], d5 = z[i] - h * az[i] - e[5];
+    moved |= static_cast<unsigned>(d0 * d0 + d1 * d1 + d2 * d2 > limit2) | static_cast<unsigned>(d3 * d3 + d4 * d4 + d5 * d5 > limit2);
+  }
+  return moved != 0;
 }
 
 void NeighborList::build(const Particles& p) {

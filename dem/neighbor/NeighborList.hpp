@@ -42,6 +42,11 @@ class NeighborList {
   std::uint64_t generation() const { return generation_; }
 
   bool needsRebuild(const Particles& p) const;
+  // The list was built for these particles (as many as at the build); if so, whether any of
+  // particles first … last − 1 has moved a segment end by more than half the skin since: the
+  // part of needsRebuild a thread can do for its own range while it integrates.
+  bool builtFor(const Particles& p) const { return ends_.size() == 6 * p.size(); }
+  bool movedHalfSkin(const Particles& p, std::size_t first, std::size_t last) const;
   void build(const Particles& p);
   // Brute force over all pairs (the test oracle for build()).
   std::vector<std::pair<long long, long long>> bruteForcePairs(const Particles& p) const;

@@ -1,5 +1,4 @@
 // See BodyForces.hpp.
-#include "dem/sim/Parallel.hpp"
 #include "dem/sim/BodyForces.hpp"
 
 namespace needle::dem {
@@ -10,15 +9,12 @@ class Gravity final : public BodyForce {
  public:
   explicit Gravity(const Vec3& g) : g_(g) {}
   const char* name() const override { return "gravity"; }
-  void apply(Particles& p) const override {
-    const std::size_t n = p.size();
-    forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
-      for (std::size_t i = first; i < last; ++i) {
-        p.fx[i] += p.mass[i] * g_.x;
-        p.fy[i] += p.mass[i] * g_.y;
-        p.fz[i] += p.mass[i] * g_.z;
-      }
-    });
+  void apply(Particles& p, std::size_t first, std::size_t last) const override {
+    for (std::size_t i = first; i < last; ++i) {
+      p.fx[i] += p.mass[i] * g_.x;
+      p.fy[i] += p.mass[i] * g_.y;
+      p.fz[i] += p.mass[i] * g_.z;
+    }
   }
 
  private:
@@ -30,18 +26,15 @@ class ViscousDamping final : public BodyForce {
  public:
   explicit ViscousDamping(double c) : c_(c) {}
   const char* name() const override { return "viscous_damping"; }
-  void apply(Particles& p) const override {
-    const std::size_t n = p.size();
-    forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
-      for (std::size_t i = first; i < last; ++i) {
-        p.fx[i] -= c_ * p.mass[i] * p.vx[i];
-        p.fy[i] -= c_ * p.mass[i] * p.vy[i];
-        p.fz[i] -= c_ * p.mass[i] * p.vz[i];
-        p.tx[i] -= c_ * p.Lx[i];
-        p.ty[i] -= c_ * p.Ly[i];
-        p.tz[i] -= c_ * p.Lz[i];
-      }
-    });
+  void apply(Particles& p, std::size_t first, std::size_t last) const override {
+    for (std::size_t i = first; i < last; ++i) {
+      p.fx[i] -= c_ * p.mass[i] * p.vx[i];
+      p.fy[i] -= c_ * p.mass[i] * p.vy[i];
+      p.fz[i] -= c_ * p.mass[i] * p.vz[i];
+      p.tx[i] -= c_ * p.Lx[i];
+      p.ty[i] -= c_ * p.Ly[i];
+      p.tz[i] -= c_ * p.Lz[i];
+    }
   }
 
  private:

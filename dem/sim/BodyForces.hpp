@@ -1,6 +1,8 @@
 // Per-particle body forces a scene can name (registry rows in BodyForces.cpp): gravity and a
-// background viscous drag for settling. Built only when named; each is one loop per step.
+// background viscous drag for settling. Built only when named; each is one loop per step over each
+// thread's range, in the pass that clears the forces (Simulation::computeForces).
 #pragma once
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,7 +16,8 @@ class BodyForce {
  public:
   virtual ~BodyForce() = default;
   virtual const char* name() const = 0;
-  virtual void apply(Particles& p) const = 0;
+  // Adds the force (and torque) to particles first … last − 1.
+  virtual void apply(Particles& p, std::size_t first, std::size_t last) const = 0;
 };
 
 // The body forces the scene names, in registry order.

@@ -4,6 +4,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <numbers>
 #include <stdexcept>
 
@@ -13,6 +14,7 @@
 #include "dem/sim/VelocityVerlet.hpp"
 #include "dem/walls/MeshWall.hpp"
 #include "dem/walls/PrimitiveWalls.hpp"
+#include "dem/walls/WallPass.hpp"
 
 namespace needle::dem {
 
@@ -107,32 +109,53 @@ void Simulation::buildNeighbors() {
 }
 
 void Simulation::computeForces() {
+  const auto t0 = Clock::now();
+  const bool rebuild = nl_.needsRebuild(p_);
+  timings_.neighbor += since(t0);
+  computeForces(rebuild);
+}
+
+void Simulation::computeForces(bool rebuild) {
   auto t0 = Clock::now();
-  if (nl_.needsRebuild(p_)) buildNeighbors();
+  if (rebuild) buildNeighbors();
   timings_.neighbor += since(t0);
   const std::size_t n = p_.size();
   t0 = Clock::now();
+  // The forces cleared and the body forces added in one pass (one parallel region, not one per
+  // body force).
   forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
     for (std::size_t i = first; i < last; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+    for (const auto& b : body_) b->apply(p_, first, last);
   });
-  for (const auto& b : body_) b->apply(p_);
   timings_.body += since(t0);
   t0 = Clock::now();
   pair_contacts_ = kernel_.apply(p_, nl_, scene_.materials, dt_);
   timings_.pair += since(t0);
   t0 = Clock::now();
-  wall_contacts_ = 0;
   wall_record_.clear();
-  for (auto& w : walls_) wall_contacts_ += w->apply(p_, scene_.materials, flags(), dt_, record_walls_ ? &wall_record_ : nullptr);
+  wall_contacts_ = applyWalls(walls_, p_, scene_.materials, flags(), dt_, record_walls_ ? &wall_record_ : nullptr);
   if (kernel_.record)  // breakage's sums by plane segment hold every contact
     for (const WallContact& c : wall_record_) kernel_.addContact(p_, c.particle, c.point, c.force);
   timings_.walls += since(t0);
 }
 
-void Simulation::integrate(void (*halves)(Particles&, std::size_t, std::size_t, double)) {
+bool Simulation::integrate(void (*halves)(Particles&, std::size_t, std::size_t, double), bool check_moves) {
   const std::size_t n = p_.size();
   const double dt = dt_;  // a local: the lambda must not read the member through `this` per range
-  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { halves(p_, first, last, dt); });
+  // In chunks, so that the check reads positions and axes just written, from the first-level
+  // cache (after a whole range of 4,000 particles, it took as long as the check on its own).
+  constexpr std::size_t kChunk = 256;
+  std::atomic<bool> moved{false};
+  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
+    bool m = !check_moves;  // once one has moved, the rest need not be checked
+    for (std::size_t c0 = first; c0 < last; c0 += kChunk) {
+      const std::size_t c1 = std::min(last, c0 + kChunk);
+      halves(p_, c0, c1, dt);
+      if (!m) m = nl_.movedHalfSkin(p_, c0, c1);
+    }
+    if (check_moves && m) moved.store(true, std::memory_order_relaxed);
+  });
+  return moved.load(std::memory_order_relaxed);
 }
 
 void Simulation::finishStep() {
@@ -145,14 +168,16 @@ void Simulation::finishStep() {
 
 void Simulation::advance() {
   auto t0 = Clock::now();
-  // The last step's closing kick, if it is due, and this step's first half, in one pass.
-  integrate(closing_due_ ? closeAndOpenStep : firstHalfStep);
+  // The last step's closing kick, if it is due, and this step's first half, in one pass, which
+  // also checks the moves for the neighbour list (its time counts as integration).
+  const bool built = nl_.builtFor(p_);
+  const bool moved = integrate(closing_due_ ? closeAndOpenStep : firstHalfStep, built);
   closing_due_ = false;
   for (auto& w : walls_) w->advance(dt_);
   time_ += dt_;  // the forces below belong to the new time
   ++step_;
   timings_.integrate += since(t0);
-  computeForces();
+  computeForces(!built || moved);
   t0 = Clock::now();
   for (auto& hk : hooks_) hk->afterForces(*this);
   timings_.breakage += since(t0);

@@ -113,8 +113,13 @@ class Simulation {
   const std::vector<WallContact>& wallContactRecord() const { return wall_record_; }
 
  private:
-  // One of VelocityVerlet's passes over every particle, on the threads' ranges.
-  void integrate(void (*halves)(Particles&, std::size_t, std::size_t, double));
+  // One of VelocityVerlet's passes over every particle, on the threads' ranges. With
+  // `check_moves` each thread then checks its own range for the neighbour list
+  // (NeighborList::movedHalfSkin), in the same parallel region: returns whether any particle
+  // has moved half a skin since the list's build.
+  bool integrate(void (*halves)(Particles&, std::size_t, std::size_t, double), bool check_moves = false);
+  // The forces at the current state, with the neighbour list rebuilt first where `rebuild`.
+  void computeForces(bool rebuild);
   void buildNeighbors();  // and tells the walls
   Scene scene_;
   Particles p_;

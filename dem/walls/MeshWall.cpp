@@ -1,5 +1,4 @@
 // See MeshWall.hpp.
-#include "dem/sim/Parallel.hpp"
 #include "dem/walls/MeshWall.hpp"
 
 #include <algorithm>
@@ -156,103 +155,103 @@ struct Candidate {
 };
 }  // namespace
 
-template <bool F, bool D>
-std::size_t MeshWall::applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record) {
-  if (cell_ == 0) neighborsRebuilt(p, 0);  // bins only (no neighbour build has happened yet)
-  const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
-  std::vector<WallPartial> parts(blocks, WallPartial{});
-  std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
-  const bool near = near_.valid();
-#pragma omp parallel for schedule(static) if (runParallel(n))
-  for (std::size_t b = 0; b < blocks; ++b) {
-    std::vector<std::uint32_t> seen;
-    std::vector<Candidate> cand;
-    // Only the particles that can touch before the next neighbour build, or all of them; the
-    // others' histories are empty already (they were more than a skin away at the build).
-    const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
-    const std::uint32_t* it = near ? near_.begin(b) : nullptr;
-    const std::uint32_t* last = near ? near_.end(b) : nullptr;
-    for (std::size_t m = i0; near ? it != last : m < i1; ++m) {
-      const std::size_t i = near ? *it++ : m;
-      const double R = p.radius[i], h = p.half[i], R2 = R * R * (1 + 1e-12);
-      const Vec3 c = toBody(p.position(i)), a = dirToBody(p.axis(i));
-      const Vec3 e0 = c + h * a, e1 = c - h * a;
-      seen.clear();
-      cand.clear();
-      forEachTriangleNear(e0, e1, R, [&](std::uint32_t k) {
-        if (std::find(seen.begin(), seen.end(), k) != seen.end()) return;
-        seen.push_back(k);
-        const Triangle& t = tris_[k];
-        const int ends = h > 0 ? 2 : 1;
-        for (int s = 0; s < ends; ++s) {
-          const Vec3 end = s == 0 ? e0 : e1;
-          const TrianglePoint q = closestOnTriangle(end, t[0], t[1], t[2]);
-          // The root only where it can come out below R (the margin covers its rounding).
-          const double d2 = norm2(end - q.point);
-          if (!(d2 < R2)) continue;
-          const double delta = R - std::sqrt(d2);
-          if (delta > 0) cand.push_back({end, q.point, delta, static_cast<std::int32_t>(k), s, q.interior});
-        }
-        if (h > 0)
-          for (int ed = 0; ed < 3; ++ed) {
-            const EdgeSegment g = edgeSegment(t, ed);
-            if (g.half <= 0) continue;
-            const SegmentPair sp = closestPoints(c, a, h, g.mid, g.dir, g.half);
-            if (std::abs(sp.s) >= h) continue;  // an end: covered by the face test
-            const double d2 = norm2(sp.p1 - sp.p2);
-            if (!(d2 < R2)) continue;
-            const double delta = R - std::sqrt(d2);
-            if (delta > 0) cand.push_back({sp.p1, sp.p2, delta, static_cast<std::int32_t>(k), 2 + ed, false});
-          }
-      });
-      // Face contacts always count; an edge or vertex contact counts only when no deeper
-      // contact lies within one radius of it on the particle (else it is the seam between
-      // two triangles of one surface, or the same edge seen from both of its triangles).
-      std::sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) { return x.delta > y.delta; });
-      Candidate accepted[kMaxContacts];
-      History next[kMaxContacts];
-      int used = 0;
-      const History* old = &history_[i * kMaxContacts];
-      auto& q = parts[b];
-      const PairProperties& pp = mt.pair(p.material[i], material_);
-      for (const Candidate& k : cand) {
-        if (used == kMaxContacts) break;
-        bool duplicate = false;
-        for (int u = 0; u < used && !duplicate; ++u)
-          duplicate = (!k.interior || accepted[u].triangle == k.triangle) && norm2(k.axis_point - accepted[u].axis_point) < R * R;
-        if (duplicate) continue;
-        History hist{k.triangle, k.slot, {}};
-        for (int o = 0; o < kMaxContacts; ++o)
-          if (old[o].triangle == k.triangle && old[o].slot == k.slot) hist.xi = old[o].xi;
-        const Vec3 A = toLab(k.axis_point), Q = toLab(k.mesh_point);
-        Vec3 normal = A - Q;
-        const double dist = norm(normal);
-        if (dist > 1e-12 * R) {
-          normal = (1.0 / dist) * normal;
-        } else {  // the axis touches the surface: use the face normal, towards the particle centre
-          const Triangle& t = tris_[k.triangle];
-          normal = dirToLab(cross(t[1] - t[0], t[2] - t[0]));
-          normal = (1.0 / norm(normal)) * normal;
-          if (dot(normal, p.position(i) - Q) < 0) normal = -normal;
-        }
-        const Vec3 wall_velocity = omega_ * cross(axis_, Q - reference_) + velocity_;
-        Vec3 point;
-        const Vec3 force = wallContact<F, D>(p, i, A, normal, k.delta, wall_velocity, pp, hist.xi, dt, point);
-        addReaction(q, force, point, reference_);
-        if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
-        accepted[used] = k;
-        next[used++] = hist;
-      }
-      for (int u = used; u < kMaxContacts; ++u) next[u] = History{};
-      std::copy(next, next + kMaxContacts, &history_[i * kMaxContacts]);
-    }
-  }
-  return finishWall(parts, recs, record, force_, torque_);
+void MeshWall::prepare() {
+  if (cell_ == 0) neighborsRebuilt(*pass_.p, 0);  // bins only (no neighbour build has happened yet)
 }
 
-std::size_t MeshWall::apply(Particles& p, const MaterialTable& mt, ContactFlags f, double dt, std::vector<WallContact>* record) {
-  if (f.friction) return f.damping ? applyT<true, true>(p, mt, dt, record) : applyT<true, false>(p, mt, dt, record);
-  return f.damping ? applyT<false, true>(p, mt, dt, record) : applyT<false, false>(p, mt, dt, record);
+void MeshWall::block(std::size_t b) {
+  withFlags(pass_.flags, [&](auto F, auto D) { blockT<F, D>(b); });
+}
+
+template <bool F, bool D>
+void MeshWall::blockT(std::size_t b) {
+  Particles& p = *pass_.p;
+  const MaterialTable& mt = *pass_.mt;
+  const double dt = pass_.dt;
+  const std::size_t n = p.size();
+  const bool near = near_.valid();
+  std::vector<WallContact>* rec = sums_.record(b);
+  std::vector<std::uint32_t> seen;
+  std::vector<Candidate> cand;
+  // Only the particles that can touch before the next neighbour build, or all of them; the
+  // others' histories are empty already (they were more than a skin away at the build).
+  const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
+  const std::uint32_t* it = near ? near_.begin(b) : nullptr;
+  const std::uint32_t* last = near ? near_.end(b) : nullptr;
+  for (std::size_t m = i0; near ? it != last : m < i1; ++m) {
+    const std::size_t i = near ? *it++ : m;
+    const double R = p.radius[i], h = p.half[i], R2 = R * R * (1 + 1e-12);
+    const Vec3 c = toBody(p.position(i)), a = dirToBody(p.axis(i));
+    const Vec3 e0 = c + h * a, e1 = c - h * a;
+    seen.clear();
+    cand.clear();
+    forEachTriangleNear(e0, e1, R, [&](std::uint32_t k) {
+      if (std::find(seen.begin(), seen.end(), k) != seen.end()) return;
+      seen.push_back(k);
+      const Triangle& t = tris_[k];
+      const int ends = h > 0 ? 2 : 1;
+      for (int s = 0; s < ends; ++s) {
+        const Vec3 end = s == 0 ? e0 : e1;
+        const TrianglePoint q = closestOnTriangle(end, t[0], t[1], t[2]);
+        // The root only where it can come out below R (the margin covers its rounding).
+        const double d2 = norm2(end - q.point);
+        if (!(d2 < R2)) continue;
+        const double delta = R - std::sqrt(d2);
+        if (delta > 0) cand.push_back({end, q.point, delta, static_cast<std::int32_t>(k), s, q.interior});
+      }
+      if (h > 0)
+        for (int ed = 0; ed < 3; ++ed) {
+          const EdgeSegment g = edgeSegment(t, ed);
+          if (g.half <= 0) continue;
+          const SegmentPair sp = closestPoints(c, a, h, g.mid, g.dir, g.half);
+          if (std::abs(sp.s) >= h) continue;  // an end: covered by the face test
+          const double d2 = norm2(sp.p1 - sp.p2);
+          if (!(d2 < R2)) continue;
+          const double delta = R - std::sqrt(d2);
+          if (delta > 0) cand.push_back({sp.p1, sp.p2, delta, static_cast<std::int32_t>(k), 2 + ed, false});
+        }
+    });
+    // Face contacts always count; an edge or vertex contact counts only when no deeper
+    // contact lies within one radius of it on the particle (else it is the seam between
+    // two triangles of one surface, or the same edge seen from both of its triangles).
+    std::sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) { return x.delta > y.delta; });
+    Candidate accepted[kMaxContacts];
+    History next[kMaxContacts];
+    int used = 0;
+    const History* old = &history_[i * kMaxContacts];
+    auto& q = sums_.parts[b];
+    const PairProperties& pp = mt.pair(p.material[i], material_);
+    for (const Candidate& k : cand) {
+      if (used == kMaxContacts) break;
+      bool duplicate = false;
+      for (int u = 0; u < used && !duplicate; ++u)
+        duplicate = (!k.interior || accepted[u].triangle == k.triangle) && norm2(k.axis_point - accepted[u].axis_point) < R * R;
+      if (duplicate) continue;
+      History hist{k.triangle, k.slot, {}};
+      for (int o = 0; o < kMaxContacts; ++o)
+        if (old[o].triangle == k.triangle && old[o].slot == k.slot) hist.xi = old[o].xi;
+      const Vec3 A = toLab(k.axis_point), Q = toLab(k.mesh_point);
+      Vec3 normal = A - Q;
+      const double dist = norm(normal);
+      if (dist > 1e-12 * R) {
+        normal = (1.0 / dist) * normal;
+      } else {  // the axis touches the surface: use the face normal, towards the particle centre
+        const Triangle& t = tris_[k.triangle];
+        normal = dirToLab(cross(t[1] - t[0], t[2] - t[0]));
+        normal = (1.0 / norm(normal)) * normal;
+        if (dot(normal, p.position(i) - Q) < 0) normal = -normal;
+      }
+      const Vec3 wall_velocity = omega_ * cross(axis_, Q - reference_) + velocity_;
+      Vec3 point;
+      const Vec3 force = wallContact<F, D>(p, i, A, normal, k.delta, wall_velocity, pp, hist.xi, dt, point);
+      addReaction(q, force, point, reference_);
+      if (rec) rec->push_back({static_cast<std::uint32_t>(i), point, force});
+      accepted[used] = k;
+      next[used++] = hist;
+    }
+    for (int u = used; u < kMaxContacts; ++u) next[u] = History{};
+    std::copy(next, next + kMaxContacts, &history_[i * kMaxContacts]);
+  }
 }
 
 void MeshWall::advance(double dt) {

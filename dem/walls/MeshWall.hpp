@@ -19,8 +19,8 @@ class MeshWall final : public Wall {
  public:
   // axis_point/axis: the rotation axis (used once setRotation is called).
   MeshWall(std::string name, int material, std::vector<Triangle> triangles, const Vec3& axis_point, const Vec3& axis);
-  std::size_t apply(Particles& p, const MaterialTable& mt, ContactFlags flags, double dt,
-                    std::vector<WallContact>* record) override;
+  void block(std::size_t b) override;
+  bool costly() const override { return true; }
   void advance(double dt) override;
   void resize(std::size_t particles) override;
   void neighborsRebuilt(const Particles& p, double skin) override;
@@ -44,8 +44,9 @@ class MeshWall final : public Wall {
   };
 
  private:
+  void prepare() override;
   template <bool F, bool D>
-  std::size_t applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record);
+  void blockT(std::size_t b);
   void buildBins(double reach);
   double gapBound(const Particles& p, std::size_t i, double within) const;
   template <class Visit>

@@ -7,9 +7,11 @@
 // next build, unless the wall itself has travelled half a skin: then the wall scans every
 // particle again until the next build.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
+#include "dem/math/Capacity.hpp"
 #include "dem/walls/BlockReduction.hpp"
 
 namespace needle::dem {

@@ -1,5 +1,4 @@
 // See PrimitiveWalls.hpp.
-#include "dem/sim/Parallel.hpp"
 #include "dem/walls/PrimitiveWalls.hpp"
 #include "dem/walls/BlockReduction.hpp"
 
@@ -67,11 +66,28 @@ void PlaneWall::neighborsRebuilt(const Particles& p, double skin) {
   }
 }
 
+// The law's properties per particle material against the wall's, as columns for the vectorised
+// loop (PlaneContacts).
+void PlaneWall::prepare() {
+  const MaterialTable& mt = *pass_.mt;
+  const std::size_t materials = mt.size();
+  props_.resize(4 * materials);
+  for (std::size_t a = 0; a < materials; ++a) {
+    const PairProperties& pp = mt.pair(static_cast<int>(a), material_);
+    props_[a] = pp.Ystar, props_[materials + a] = pp.Gstar, props_[2 * materials + a] = pp.mu, props_[3 * materials + a] = pp.beta;
+  }
+}
+
+void PlaneWall::block(std::size_t b) {
+  withFlags(pass_.flags, [&](auto F, auto D) { blockT<F, D>(b); });
+}
+
 template <bool F, bool D>
-std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record) {
-  const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
-  std::vector<WallPartial> parts(blocks, WallPartial{});
-  std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
+void PlaneWall::blockT(std::size_t b) {
+  Particles& p = *pass_.p;
+  const MaterialTable& mt = *pass_.mt;
+  const double dt = pass_.dt;
+  const std::size_t n = p.size();
   // The contacts of particle i, whose gap is negative; a particle that does not touch forgets
   // its history.
   auto contacts = [&](std::size_t i, WallPartial& q, std::vector<WallContact>* rec) {
@@ -107,70 +123,52 @@ std::size_t PlaneWall::applyT(Particles& p, const MaterialTable& mt, double dt, 
     }
     if (!touching) hist_.clear(i);
   };
-  const bool near = near_.valid();
-  // The near particles' contacts in a vectorised loop (PlaneContacts), with the law's properties
-  // per particle material against the wall's.
   const std::size_t materials = mt.size();
-  std::vector<double> props(4 * materials);
-  for (std::size_t a = 0; a < materials; ++a) {
-    const PairProperties& pp = mt.pair(static_cast<int>(a), material_);
-    props[a] = pp.Ystar, props[materials + a] = pp.Gstar, props[2 * materials + a] = pp.mu, props[3 * materials + a] = pp.beta;
-  }
-  const PlaneView view{point_, normal_, motion_.velocity, props.data(), props.data() + materials, props.data() + 2 * materials,
-                       props.data() + 3 * materials};
-#pragma omp parallel for schedule(static) if (runParallelLight(n))
-  for (std::size_t b = 0; b < blocks; ++b) {
-    WallPartial& q = parts[b];
-    std::vector<WallContact>* rec = record ? &recs[b] : nullptr;
-    if (near) {  // only the particles that can touch before the next neighbour build
-      // Each holds an entry while the loop runs (made here if it had none), zeroed where it
-      // does not touch, as forgetting did; the loop reads and writes them in place.
-      const std::uint32_t *first = near_.begin(b), *last = near_.end(b);
-      for (const std::uint32_t* it = first; it != last; ++it) hist_.at(*it);
-      double* entries = reinterpret_cast<double*>(hist_.pool(b));
-      static_assert(sizeof(EndHistories::Entry) == 8 * sizeof(double), "PlaneContacts reads an entry as 8 doubles");
-      PlaneEnds out;
-      for (const std::uint32_t* chunk = first; chunk < last; chunk += PlaneEnds::kChunk) {
-        const int count = static_cast<int>(std::min<std::ptrdiff_t>(PlaneEnds::kChunk, last - chunk));
-        planeContacts<F, D>(p, view, chunk, count, hist_.slots(), entries, dt, out);
-        // The entries, and the forces in the order of one contact at a time: particle by
-        // particle, end 0 first.
-        for (int m = 0; m < count; ++m) {
-          double* entry = entries + 8 * static_cast<std::size_t>(hist_.slots()[chunk[m]]);
-          for (int k = 0; k < 8; ++k) entry[k] = out.entry[k][m];
-          for (int e = 0; e < 2; ++e) {
-            if (!out.active[e][m]) continue;
-            const std::uint32_t i = chunk[m];
-            const Vec3 force = out.force(e, m), t = out.torque(e, m), point = out.contactPoint(e, m);
-            p.fx[i] += force.x, p.fy[i] += force.y, p.fz[i] += force.z;
-            p.tx[i] += t.x, p.ty[i] += t.y, p.tz[i] += t.z;
-            addReaction(q, force, point, point_);
-            if (rec) rec->push_back({i, point, force});
-          }
+  const PlaneView view{point_, normal_, motion_.velocity, props_.data(), props_.data() + materials,
+                       props_.data() + 2 * materials, props_.data() + 3 * materials};
+  WallPartial& q = sums_.parts[b];
+  std::vector<WallContact>* rec = sums_.record(b);
+  if (near_.valid()) {  // only the particles that can touch before the next neighbour build
+    // Each holds an entry while the loop runs (made here if it had none), zeroed where it
+    // does not touch, as forgetting did; the loop reads and writes them in place.
+    const std::uint32_t *first = near_.begin(b), *last = near_.end(b);
+    for (const std::uint32_t* it = first; it != last; ++it) hist_.at(*it);
+    double* entries = reinterpret_cast<double*>(hist_.pool(b));
+    static_assert(sizeof(EndHistories::Entry) == 8 * sizeof(double), "PlaneContacts reads an entry as 8 doubles");
+    PlaneEnds out;
+    for (const std::uint32_t* chunk = first; chunk < last; chunk += PlaneEnds::kChunk) {
+      const int count = static_cast<int>(std::min<std::ptrdiff_t>(PlaneEnds::kChunk, last - chunk));
+      planeContacts<F, D>(p, view, chunk, count, hist_.slots(), entries, dt, out);
+      // The entries, and the forces in the order of one contact at a time: particle by
+      // particle, end 0 first.
+      for (int m = 0; m < count; ++m) {
+        double* entry = entries + 8 * static_cast<std::size_t>(hist_.slots()[chunk[m]]);
+        for (int k = 0; k < 8; ++k) entry[k] = out.entry[k][m];
+        for (int e = 0; e < 2; ++e) {
+          if (!out.active[e][m]) continue;
+          const std::uint32_t i = chunk[m];
+          const Vec3 force = out.force(e, m), t = out.torque(e, m), point = out.contactPoint(e, m);
+          p.fx[i] += force.x, p.fy[i] += force.y, p.fz[i] += force.z;
+          p.tx[i] += t.x, p.ty[i] += t.y, p.tz[i] += t.z;
+          addReaction(q, force, point, point_);
+          if (rec) rec->push_back({i, point, force});
         }
       }
+    }
+    return;
+  }
+  // Every particle: first the gap of each in the block (a loop the compiler vectorises), then
+  // the few that touch, or touched last step and must forget their history.
+  const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
+  double gaps[kReductionBlock];
+  for (std::size_t i = i0; i < i1; ++i) gaps[i - i0] = gap(p, i);
+  for (std::size_t i = i0; i < i1; ++i) {
+    if (gaps[i - i0] >= 0) {
+      hist_.clear(i);
       continue;
     }
-    // Every particle: first the gap of each in the block (a loop the compiler vectorises), then
-    // the few that touch, or touched last step and must forget their history.
-    const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
-    double gaps[kReductionBlock];
-    for (std::size_t i = i0; i < i1; ++i) gaps[i - i0] = gap(p, i);
-    for (std::size_t i = i0; i < i1; ++i) {
-      if (gaps[i - i0] >= 0) {
-        hist_.clear(i);
-        continue;
-      }
-      contacts(i, q, rec);
-    }
+    contacts(i, q, rec);
   }
-  return finishWall(parts, recs, record, force_, torque_);
-}
-
-std::size_t PlaneWall::apply(Particles& p, const MaterialTable& mt, ContactFlags f, double dt,
-                             std::vector<WallContact>* record) {
-  if (f.friction) return f.damping ? applyT<true, true>(p, mt, dt, record) : applyT<true, false>(p, mt, dt, record);
-  return f.damping ? applyT<false, true>(p, mt, dt, record) : applyT<false, false>(p, mt, dt, record);
 }
 
 void PlaneWall::advance(double dt) {
@@ -227,92 +225,88 @@ void CylinderWall::neighborsRebuilt(const Particles& p, double skin) {
   near_.refresh(p.size(), skin, [&](std::size_t i) { return gapBound(p, i); });
 }
 
-template <bool F, bool D>
-std::size_t CylinderWall::applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record) {
-  const std::size_t n = p.size(), blocks = (n + kReductionBlock - 1) / kReductionBlock;
-  std::vector<WallPartial> parts(blocks, WallPartial{});
-  std::vector<std::vector<WallContact>> recs(record ? blocks : 0);
-  const bool near = near_.valid();
-#pragma omp parallel for schedule(static) if (runParallelLight(n))
-  for (std::size_t b = 0; b < blocks; ++b) {
-    WallPartial& q = parts[b];
-    // Only the particles that can touch before the next neighbour build, or all of them.
-    const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
-    const std::uint32_t* it = near ? near_.begin(b) : nullptr;
-    const std::uint32_t* last = near ? near_.end(b) : nullptr;
-    for (std::size_t m = i0; near ? it != last : m < i1; ++m) {
-      const std::size_t i = near ? *it++ : m;
-      if (gapBound(p, i) >= 0) {
-        hist_.clear(i);
-        continue;
-      }
-      const PairProperties& pp = mt.pair(p.material[i], material_);
-      const Vec3 c = p.position(i), a = p.axis(i);
-      EndHistories::Entry& H = hist_.at(i);
-      if (!inside_) {
-        // Outside (a shaft, a roller): one contact where the core comes closest to the axis
-        // line; a long stand-in segment for the line keeps the closest-point code robust.
-        Vec3* xi = reinterpret_cast<Vec3*>(H.xi);
-        std::fill_n(H.xi + 3, 3, 0.0);
-        const SegmentPair sp = closestPoints(c, a, p.half[i], point_ + dot(c - point_, axis_) * axis_, axis_, 1e6 * radius_);
-        const Vec3 rho = sp.p1 - sp.p2;
-        const double r = norm(rho);
-        double delta = p.radius[i] + radius_ - r;
-        double& off = H.offset[0];
-        if (delta <= 0 || r <= 0) {
-          hist_.clear(i);  // no contact: nothing to remember
-          continue;
-        }
-        if (!pushingOverlap(delta, off)) {
-          *xi = Vec3{};
-          continue;
-        }
-        Vec3 point;
-        const Vec3 force = wallContact<F, D>(p, i, sp.p1, (1.0 / r) * rho, delta, motion_.velocity, pp, *xi, dt, point);
-        addReaction(q, force, point, point_);
-        if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
-        continue;
-      }
-      const int ends = p.half[i] > 0 ? 2 : 1;
-      bool touching = false;
-      for (int e = 0; e < 2; ++e) {
-        Vec3* xi = reinterpret_cast<Vec3*>(H.xi + 3 * e);
-        if (e >= ends) {
-          *xi = Vec3{};
-          continue;
-        }
-        const Vec3 end = c + (e == 0 ? p.half[i] : -p.half[i]) * a;
-        const Vec3 rel = end - point_;
-        const Vec3 rho = rel - dot(rel, axis_) * axis_;
-        const double r = norm(rho);
-        double delta = p.radius[i] + r - radius_;
-        double& off = H.offset[e];
-        if (delta <= 0 || r <= 0) {
-          *xi = Vec3{};
-          off = 0;
-          continue;
-        }
-        touching = true;
-        if (!pushingOverlap(delta, off)) {
-          *xi = Vec3{};
-          continue;
-        }
-        const Vec3 normal = (-1.0 / r) * rho;  // from the wall towards the axis
-        Vec3 point;
-        const Vec3 force = wallContact<F, D>(p, i, end, normal, delta, motion_.velocity, pp, *xi, dt, point);
-        addReaction(q, force, point, point_);
-        if (record) recs[b].push_back({static_cast<std::uint32_t>(i), point, force});
-      }
-      if (!touching) hist_.clear(i);
-    }
-  }
-  return finishWall(parts, recs, record, force_, torque_);
+void CylinderWall::block(std::size_t b) {
+  withFlags(pass_.flags, [&](auto F, auto D) { blockT<F, D>(b); });
 }
 
-std::size_t CylinderWall::apply(Particles& p, const MaterialTable& mt, ContactFlags f, double dt,
-                                std::vector<WallContact>* record) {
-  if (f.friction) return f.damping ? applyT<true, true>(p, mt, dt, record) : applyT<true, false>(p, mt, dt, record);
-  return f.damping ? applyT<false, true>(p, mt, dt, record) : applyT<false, false>(p, mt, dt, record);
+template <bool F, bool D>
+void CylinderWall::blockT(std::size_t b) {
+  Particles& p = *pass_.p;
+  const MaterialTable& mt = *pass_.mt;
+  const double dt = pass_.dt;
+  const std::size_t n = p.size();
+  const bool near = near_.valid();
+  WallPartial& q = sums_.parts[b];
+  std::vector<WallContact>* rec = sums_.record(b);
+  // Only the particles that can touch before the next neighbour build, or all of them.
+  const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
+  const std::uint32_t* it = near ? near_.begin(b) : nullptr;
+  const std::uint32_t* last = near ? near_.end(b) : nullptr;
+  for (std::size_t m = i0; near ? it != last : m < i1; ++m) {
+    const std::size_t i = near ? *it++ : m;
+    if (gapBound(p, i) >= 0) {
+      hist_.clear(i);
+      continue;
+    }
+    const PairProperties& pp = mt.pair(p.material[i], material_);
+    const Vec3 c = p.position(i), a = p.axis(i);
+    EndHistories::Entry& H = hist_.at(i);
+    if (!inside_) {
+      // Outside (a shaft, a roller): one contact where the core comes closest to the axis
+      // line; a long stand-in segment for the line keeps the closest-point code robust.
+      Vec3* xi = reinterpret_cast<Vec3*>(H.xi);
+      std::fill_n(H.xi + 3, 3, 0.0);
+      const SegmentPair sp = closestPoints(c, a, p.half[i], point_ + dot(c - point_, axis_) * axis_, axis_, 1e6 * radius_);
+      const Vec3 rho = sp.p1 - sp.p2;
+      const double r = norm(rho);
+      double delta = p.radius[i] + radius_ - r;
+      double& off = H.offset[0];
+      if (delta <= 0 || r <= 0) {
+        hist_.clear(i);  // no contact: nothing to remember
+        continue;
+      }
+      if (!pushingOverlap(delta, off)) {
+        *xi = Vec3{};
+        continue;
+      }
+      Vec3 point;
+      const Vec3 force = wallContact<F, D>(p, i, sp.p1, (1.0 / r) * rho, delta, motion_.velocity, pp, *xi, dt, point);
+      addReaction(q, force, point, point_);
+      if (rec) rec->push_back({static_cast<std::uint32_t>(i), point, force});
+      continue;
+    }
+    const int ends = p.half[i] > 0 ? 2 : 1;
+    bool touching = false;
+    for (int e = 0; e < 2; ++e) {
+      Vec3* xi = reinterpret_cast<Vec3*>(H.xi + 3 * e);
+      if (e >= ends) {
+        *xi = Vec3{};
+        continue;
+      }
+      const Vec3 end = c + (e == 0 ? p.half[i] : -p.half[i]) * a;
+      const Vec3 rel = end - point_;
+      const Vec3 rho = rel - dot(rel, axis_) * axis_;
+      const double r = norm(rho);
+      double delta = p.radius[i] + r - radius_;
+      double& off = H.offset[e];
+      if (delta <= 0 || r <= 0) {
+        *xi = Vec3{};
+        off = 0;
+        continue;
+      }
+      touching = true;
+      if (!pushingOverlap(delta, off)) {
+        *xi = Vec3{};
+        continue;
+      }
+      const Vec3 normal = (-1.0 / r) * rho;  // from the wall towards the axis
+      Vec3 point;
+      const Vec3 force = wallContact<F, D>(p, i, end, normal, delta, motion_.velocity, pp, *xi, dt, point);
+      addReaction(q, force, point, point_);
+      if (rec) rec->push_back({static_cast<std::uint32_t>(i), point, force});
+    }
+    if (!touching) hist_.clear(i);
+  }
 }
 
 void CylinderWall::splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) {

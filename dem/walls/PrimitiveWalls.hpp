@@ -12,8 +12,7 @@ class PlaneWall final : public Wall {
  public:
   // normal: unit, pointing into the region the particles occupy.
   PlaneWall(std::string name, int material, const Vec3& point, const Vec3& normal);
-  std::size_t apply(Particles& p, const MaterialTable& mt, ContactFlags flags, double dt,
-                    std::vector<WallContact>* record) override;
+  void block(std::size_t b) override;
   void advance(double dt) override;
   void resize(std::size_t particles) override {
     hist_.resize(particles);
@@ -38,10 +37,12 @@ class PlaneWall final : public Wall {
   double overlap(const Particles& p, std::size_t i, int end) const;
 
  private:
+  void prepare() override;
   template <bool F, bool D>
-  std::size_t applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record);
+  void blockT(std::size_t b);
   double gap(const Particles& p, std::size_t i) const;  // of the capsule, negative if it overlaps
   Vec3 point_, normal_;
+  std::vector<double> props_;  // the law's Y*, G*, μ, β per particle material against the wall's
   LinearMotion motion_;
   EndHistories hist_;
   NearParticles near_;
@@ -53,8 +54,7 @@ class PlaneWall final : public Wall {
 class CylinderWall final : public Wall {
  public:
   CylinderWall(std::string name, int material, const Vec3& axis_point, const Vec3& axis, double radius, bool inside);
-  std::size_t apply(Particles& p, const MaterialTable& mt, ContactFlags flags, double dt,
-                    std::vector<WallContact>* record) override;
+  void block(std::size_t b) override;
   void advance(double dt) override;
   void setVelocity(const Vec3& v) override { motion_ = {v, {}, false, 0, 0}; }
   void setServo(double target_force, double max_speed, const Vec3& direction) override {
@@ -74,7 +74,7 @@ class CylinderWall final : public Wall {
 
  private:
   template <bool F, bool D>
-  std::size_t applyT(Particles& p, const MaterialTable& mt, double dt, std::vector<WallContact>* record);
+  void blockT(std::size_t b);
   Vec3 point_, axis_;
   double radius_;
   bool inside_;

@@ -1,26 +1,23 @@
 // Boundaries: the interface every wall effect implements (plane, cylinder interior, triangle
 // mesh), their prescribed motions, and the reaction force and torque each one measures.
-// One virtual call per wall per step; the loop over particles inside is plain.
+// A few virtual calls per wall and block of particles per step; the loop over particles inside is
+// plain.
 #pragma once
 #include <algorithm>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "dem/contact/Materials.hpp"
 #include "dem/math/Vec3.hpp"
 #include "dem/particles/Particles.hpp"
+#include "dem/walls/BlockReduction.hpp"
 
 namespace needle::dem {
 
 struct ContactFlags {
   bool friction = true, damping = true;
-};
-
-// A contact a wall reports for breakage (internal loads): where on which particle, how hard.
-struct WallContact {
-  std::uint32_t particle;
-  Vec3 point, force;  // lab frame; force on the particle
 };
 
 // A translation that is either prescribed or a servo holding a set force:
@@ -58,9 +55,21 @@ class Wall {
   int material() const { return material_; }
 
   // Adds the wall's contact forces and torques to the particles and records the reaction on
-  // the wall (force(), torque() about reference()). Returns the number of contacts.
-  virtual std::size_t apply(Particles& p, const MaterialTable& mt, ContactFlags flags, double dt,
-                            std::vector<WallContact>* record) = 0;
+  // the wall (force(), torque() about reference()), in blocks of kReductionBlock particles, so
+  // that every wall's blocks can share one parallel region (applyWalls, WallPass.hpp):
+  // begin() on one thread; block(b) once for each block, on any thread; end() on one thread,
+  // which returns the number of contacts and appends the recorded ones.
+  void begin(Particles& p, const MaterialTable& mt, ContactFlags flags, double dt, bool record) {
+    pass_ = {&p, &mt, flags, dt};
+    sums_.begin(blockCount(p.size()), record);
+    prepare();
+  }
+  virtual void block(std::size_t b) = 0;
+  std::size_t end(std::vector<WallContact>* record) { return sums_.finish(record, force_, torque_); }
+  static std::size_t blockCount(std::size_t particles) { return (particles + kReductionBlock - 1) / kReductionBlock; }
+  // Whether a block's contacts cost enough to be worth a second thread from kParallelMinParticles
+  // particles on (a mesh's triangle search), not only from kParallelMinParticlesLight.
+  virtual bool costly() const { return false; }
   // Advances the prescribed motion over one step (after the forces of the step are known).
   virtual void advance(double dt) = 0;
   // Keeps per-particle tangential histories in step with the particle arrays.
@@ -100,6 +109,29 @@ class Wall {
 
  protected:
   Wall(std::string name, int material) : name_(std::move(name)), material_(material) {}
+  // What begin() was given, for block(); and begin()'s own part for a wall (tables that all
+  // blocks read).
+  struct Pass {
+    Particles* p = nullptr;
+    const MaterialTable* mt = nullptr;
+    ContactFlags flags;
+    double dt = 0;
+  };
+  virtual void prepare() {}
+  // Calls body(F, D) with the contact flags as compile-time constants (std::bool_constant), for
+  // the walls' loops templated on friction and damping.
+  template <class Body>
+  static void withFlags(ContactFlags f, Body&& body) {
+    if (f.friction) {
+      if (f.damping) body(std::true_type{}, std::true_type{});
+      else body(std::true_type{}, std::false_type{});
+    } else {
+      if (f.damping) body(std::false_type{}, std::true_type{});
+      else body(std::false_type{}, std::false_type{});
+    }
+  }
+  Pass pass_;
+  BlockSums sums_;
   std::string name_;
   int material_;
   Vec3 force_, torque_, reference_;

@@ -216,7 +216,7 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
   // the range boundaries have pairs in two or three ranges.
   for (const auto& [aspect, count, height] : {std::tuple{1.0, 4200, 0.05}, std::tuple{6.0, 2500, 0.3}}) {
     std::vector<double> results[3];
-    std::size_t contacts = 0;
+    std::size_t contacts = 0, walls_pressed = 0;
     for (int t = 1; t <= 3; ++t) {
       omp_set_num_threads(t);
       Simulation sim(makeScene(boxScene(count, aspect, 1, height)));
@@ -230,9 +230,16 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
         contacts += sim.pairContacts();
       }
       results[t - 1] = state(sim.particles());
+      // The walls' reactions too: all walls' blocks share one parallel region (applyWalls).
+      for (const auto& w : sim.walls()) {
+        const Vec3 f = w->force(), m = w->torque();
+        results[t - 1].insert(results[t - 1].end(), {f.x, f.y, f.z, m.x, m.y, m.z});
+        walls_pressed += norm2(f) > 0 ? 1 : 0;
+      }
     }
     omp_set_num_threads(2);
     INFO("aspect ratio " << aspect << ", pair contacts over the three runs " << contacts);
+    CHECK(walls_pressed >= 3 * 2);  // at least two walls pressed on in each run
     CHECK(contacts > static_cast<std::size_t>(3 * 400 * count / 50));  // on average 1 particle in 25 touching
     CHECK(results[0] == results[1]);
     CHECK(results[0] == results[2]);
