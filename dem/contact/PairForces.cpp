@@ -624,13 +624,14 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
 
 // Several threads: the pairs of the particles near a range boundary that lie beyond their
 // owner's range, added to their sums in pair order (and, recording, each touching slot to
-// their segment sums, from the pair's record: the same operations as the kernel's).
+// their segment sums, from the pair's record: the same operations as the kernel's); for the
+// late particles among particles first … last − 1.
 void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owners, double* sums,
-             const PlaneSegments* segments, double* segment_sums) {
-  const std::size_t n = owners.late.size();
-#pragma omp parallel for schedule(static)
-  for (std::size_t q = 0; q < n; ++q) {
-    const std::uint32_t i = owners.late[q];
+             const PlaneSegments* segments, double* segment_sums, std::size_t first, std::size_t last) {
+  const auto q0 = std::lower_bound(owners.late.begin(), owners.late.end(), first);
+  const auto q1 = std::lower_bound(q0, owners.late.end(), last);
+  for (auto q = q0; q != q1; ++q) {
+    const std::uint32_t i = *q;
     const std::size_t owned_end = owners.start[owners.owner[i] + 1];
     for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
       const std::uint32_t code = nl.incidence_[e], k = code >> 1;
@@ -742,9 +743,10 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
   const LawView law(law_);
   // Zeroed by the threads that add to them (ThreadRanges): zeroed on one thread, each sum's
   // cache line sat in that core and the other thread fetched it back to add (on this 2-core VM
-  // the second thread's kernel took 1.8x the first's).
+  // the second thread's kernel took 1.8x the first's). Zeroed as they are added to the forces
+  // (below, no parallel region of their own), unless breakage reads them after the step.
   if (sums_.size() != 6 * n) sums_.assign(6 * n, 0.0);
-  else
+  else if (!sums_zero_)
     forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
       std::fill(sums_.begin() + 6 * first, sums_.begin() + 6 * last, 0.0);
     });
@@ -773,19 +775,24 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
     }
     owners_.shares = &shares_;
     touching = runFlags<false>(*this, p, nl, law, dt, out, segment_sums, &owners_);
-    addLate(p, nl, owners_, out, measure ? segments->data() : nullptr, segment_sums);
   }
-  forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
+  // Each thread adds its particles' late pairs, then their sums to the forces, in one region.
+  const bool keep = record;  // breakage reads the sums after the step (pairSums)
+  const PlaneSegments* segs = measure ? segments->data() : nullptr;
+  forEachRange(p.ranges, n, !serial || runParallelLight(n), [&](std::size_t first, std::size_t last) {
+    if (!serial) addLate(p, nl, owners_, out, segs, segment_sums, first, last);
     for (std::size_t i = first; i < last; ++i) {
-      const double* s = &sums_[6 * i];
+      double* s = &sums_[6 * i];
       p.fx[i] += s[0];
       p.fy[i] += s[1];
       p.fz[i] += s[2];
       p.tx[i] += s[3];
       p.ty[i] += s[4];
       p.tz[i] += s[5];
+      if (!keep) std::fill_n(s, 6, 0.0);
     }
   });
+  sums_zero_ = !keep;
   return touching;
 }
 

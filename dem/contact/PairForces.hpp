@@ -56,7 +56,8 @@ struct PairKernel {
   // for any number of threads.
   std::size_t apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const;
 
-  // From the last apply(): each particle's pair force and torque about its centre (particles × 6).
+  // From the last apply() with `record` on: each particle's pair force and torque about its
+  // centre (particles × 6). Without `record` they are zeroed as they are added to the forces.
   const std::vector<double>& pairSums() const { return sums_; }
   // With `record`, from the last apply (capsule kernel): per particle its contacts summed by
   // segment (particles × kSegmentSums, as PlaneSegments::add): its pairs, and the contacts
@@ -72,6 +73,7 @@ struct PairKernel {
 
  private:
   mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque
+  mutable bool sums_zero_ = false;      // zeroed by the last apply, once added
   mutable AlignedVector<double> segment_sums_;  // particles × kSegmentSums (recording only)
   mutable PairOwners owners_;           // several threads: who adds which pair
   mutable ThreadShares shares_;         // several threads: how much of the work each takes

@@ -112,21 +112,22 @@ void Simulation::computeForces() {
   const auto t0 = Clock::now();
   const bool rebuild = nl_.needsRebuild(p_);
   timings_.neighbor += since(t0);
-  computeForces(rebuild);
+  computeForces(rebuild, false);
 }
 
-void Simulation::computeForces(bool rebuild) {
+void Simulation::bodyForces(std::size_t first, std::size_t last) {
+  for (std::size_t i = first; i < last; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+  for (const auto& b : body_) b->apply(p_, first, last);
+}
+
+void Simulation::computeForces(bool rebuild, bool body_forces_done) {
   auto t0 = Clock::now();
   if (rebuild) buildNeighbors();
   timings_.neighbor += since(t0);
   const std::size_t n = p_.size();
   t0 = Clock::now();
-  // The forces cleared and the body forces added in one pass (one parallel region, not one per
-  // body force).
-  forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
-    for (std::size_t i = first; i < last; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
-    for (const auto& b : body_) b->apply(p_, first, last);
-  });
+  if (!body_forces_done)
+    forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { bodyForces(first, last); });
   timings_.body += since(t0);
   t0 = Clock::now();
   pair_contacts_ = kernel_.apply(p_, nl_, scene_.materials, dt_);
@@ -139,23 +140,27 @@ void Simulation::computeForces(bool rebuild) {
   timings_.walls += since(t0);
 }
 
-bool Simulation::integrate(void (*halves)(Particles&, std::size_t, std::size_t, double), bool check_moves) {
+bool Simulation::integrate(void (*halves)(Particles&, std::size_t, std::size_t, double), bool opening) {
   const std::size_t n = p_.size();
   const double dt = dt_;  // a local: the lambda must not read the member through `this` per range
-  // In chunks, so that the check reads positions and axes just written, from the first-level
-  // cache (after a whole range of 4,000 particles, it took as long as the check on its own).
+  // In chunks, so that the opening pass's check and clearing read what was just written, from
+  // the first-level cache (the check after a whole range of 4,000 particles took as long as on
+  // its own).
   constexpr std::size_t kChunk = 256;
+  const bool check = opening && nl_.builtFor(p_);
   std::atomic<bool> moved{false};
   forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
-    bool m = !check_moves;  // once one has moved, the rest need not be checked
+    bool m = !check;  // once one has moved, the rest need not be checked
     for (std::size_t c0 = first; c0 < last; c0 += kChunk) {
       const std::size_t c1 = std::min(last, c0 + kChunk);
       halves(p_, c0, c1, dt);
+      if (!opening) continue;
       if (!m) m = nl_.movedHalfSkin(p_, c0, c1);
+      bodyForces(c0, c1);
     }
-    if (check_moves && m) moved.store(true, std::memory_order_relaxed);
+    if (check && m) moved.store(true, std::memory_order_relaxed);
   });
-  return moved.load(std::memory_order_relaxed);
+  return opening && (!check || moved.load(std::memory_order_relaxed));
 }
 
 void Simulation::finishStep() {
@@ -169,15 +174,15 @@ void Simulation::finishStep() {
 void Simulation::advance() {
   auto t0 = Clock::now();
   // The last step's closing kick, if it is due, and this step's first half, in one pass, which
-  // also checks the moves for the neighbour list (its time counts as integration).
-  const bool built = nl_.builtFor(p_);
-  const bool moved = integrate(closing_due_ ? closeAndOpenStep : firstHalfStep, built);
+  // also checks the moves for the neighbour list and starts the forces with the body forces
+  // (their time counts as integration).
+  const bool rebuild = integrate(closing_due_ ? closeAndOpenStep : firstHalfStep, true);
   closing_due_ = false;
   for (auto& w : walls_) w->advance(dt_);
   time_ += dt_;  // the forces below belong to the new time
   ++step_;
   timings_.integrate += since(t0);
-  computeForces(!built || moved);
+  computeForces(rebuild, true);
   t0 = Clock::now();
   for (auto& hk : hooks_) hk->afterForces(*this);
   timings_.breakage += since(t0);
