@@ -493,7 +493,8 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
                (sim.step() - step_at_start) * static_cast<double>(sim.particles().size()) / total);
   const double tt = std::max(T.total(), 1e-30);
   spdlog::info("time: pair {:.3g} s ({:.0f} %), neighbour {:.3g} s ({:.0f} %, {} builds), walls {:.3g} s ({:.0f} %), integrate "
-               "{:.3g} s ({:.0f} %), body forces {:.3g} s, breakage {:.3g} s, output {:.3g} s",
+               "{:.3g} s ({:.0f} %, with the body forces and the list's move check), body forces {:.3g} s (outside steps), "
+               "breakage {:.3g} s, output {:.3g} s",
                T.pair, 100 * T.pair / tt, T.neighbor, 100 * T.neighbor / tt, sim.neighbors().builds(), T.walls,
                100 * T.walls / tt, T.integrate, 100 * T.integrate / tt, T.body, T.breakage, T.output);
   spdlog::info("memory: {:.0f} bytes per particle (particles {:.0f}, neighbour list {:.0f} with {:.2f} pairs per particle, "
