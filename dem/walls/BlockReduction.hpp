@@ -1,6 +1,7 @@
 // A wall's reaction summed over blocks of particles in a fixed order, so that it does not depend
 // on the number of threads: each block (kReductionBlock particles, whatever the thread count)
-// sums into its own partial, and the partials and contact records are joined in block order.
+// sums into its own partial, and the partials and contact records (WallContact) are joined in
+// block order.
 #pragma once
 #include <array>
 #include <cstddef>
