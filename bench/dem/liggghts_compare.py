@@ -8,7 +8,7 @@ Then the same bed made of AR 10 needles, alternating with the bed as spheres ove
 
 Needs the Debian packages liggghts, python3-h5py and time. Usage (from the repository root, built):
   /usr/bin/python3 bench/dem/liggghts_compare.py --build build --shared ../shared [--ns 2000,8000,32000] [--threads 1,2]
-      [--needles 2000] [--needle-rounds 3] [--cpu N] [--out bench/results/dem-vs-liggghts.md]
+      [--rounds 3] [--needles 2000] [--needle-rounds 3] [--cpu N] [--out bench/results/dem-vs-liggghts.md]
 One-thread and one-process runs of both codes are pinned to one CPU (--cpu; -1: not pinned).
 """
 import argparse
@@ -135,6 +135,8 @@ def main():
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--nsettle", type=int, default=12500)
     ap.add_argument("--ntimed", type=int, default=10000)
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="runs of each sphere bed by both codes, alternating; the table gives the median of the rounds' ratios")
     ap.add_argument("--needles", type=int, default=2000, help="N of the AR 10 needle bed (0: skip)")
     ap.add_argument("--needle-rounds", type=int, default=3,
                     help="runs of the AR 1 and AR 10 beds, alternating: the host's speed drifts between two runs")
@@ -159,12 +161,19 @@ def main():
         scene_file = os.path.join(work, f"scene_N{n}.json")
         json.dump(scene, open(scene_file, "w"), indent=1)
         for p in [int(x) for x in args.threads.split(",")]:
-            lig = liggghts(work, n, p, args.nsettle, args.ntimed, cpu)
-            ours = needle(args.build, scene_file, os.path.join(work, f"needle_N{n}_t{p}"), p, cpu)
-            rate = lambda r: n * args.ntimed / r["timed_s"] / p
-            rows.append((n, p, lig, ours, rate(lig), rate(ours)))
-            print(f"N {n} x{p}: LIGGGHTS {rate(lig):.3e}, needle-dem {rate(ours):.3e} p-steps/s/core, ratio {rate(ours)/rate(lig):.2f}; "
-                  f"zmean {lig['zmean']:.6f} vs {ours['zmean']:.6f}, Z {lig['Z']:.3f} vs {ours['Z']:.3f}", flush=True)
+            # Each round runs LIGGGHTS, then needle-dem, and gives its own ratio: the host's speed
+            # drifts (by 1.4x within a run of this script, 2026-12-17), and the median of the rounds'
+            # ratios is less at its mercy than one pair of runs.
+            rounds = []
+            for k in range(args.rounds):
+                lig = liggghts(work, n, p, args.nsettle, args.ntimed, cpu)
+                ours = needle(args.build, scene_file, os.path.join(work, f"needle_N{n}_t{p}_{k}"), p, cpu)
+                rate = lambda r: n * args.ntimed / r["timed_s"] / p
+                rounds.append((lig, ours, rate(lig), rate(ours)))
+                print(f"N {n} x{p} round {k + 1}: LIGGGHTS {rate(lig):.3e}, needle-dem {rate(ours):.3e} p-steps/s/core, ratio "
+                      f"{rate(ours)/rate(lig):.2f}; zmean {lig['zmean']:.6f} vs {ours['zmean']:.6f}, Z {lig['Z']:.3f} vs {ours['Z']:.3f}",
+                      flush=True)
+            rows.append((n, p, rounds))
     needle_rows = []
     if args.needles:
         n = args.needles
@@ -187,21 +196,28 @@ def main():
     with open(args.out, "w") as f:
         ns = args.ns if args.ns else "''"
         f.write("# needle-dem against LIGGGHTS 3.8 on the shared sphere bed\n\n" if rows else "# needle-dem: the cost of AR 10 needles against spheres\n\n")
-        f.write(f"Produced by `/usr/bin/python3 bench/dem/liggghts_compare.py --ns {ns} --threads {args.threads} --needles {args.needles} "
+        f.write(f"Produced by `/usr/bin/python3 bench/dem/liggghts_compare.py --ns {ns} --threads {args.threads} --rounds {args.rounds} "
+                f"--needles {args.needles} "
                 f"--needle-rounds {args.needle_rounds} {pin}` on {time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores ({model})."
                 + (f" Every one-thread and one-process run of both codes was pinned to CPU {cpu} (taskset)." if cpu is not None else ""))
         if rows:
             f.write(f" Both codes ran in the same invocation, one after the other, on identical initial states (the shared CSVs), "
-                    f"{args.nsettle} settling steps and {args.ntimed} timed steps (one repeat). The host varies by up to 30 % between "
-                    "runs (../shared/bench/liggghts/README.md).\n\n")
-            f.write("| N | processes / threads | LIGGGHTS p-steps/s/core | needle-dem p-steps/s/core | ratio | settled mean z: LIGGGHTS, needle-dem (diff) | Z: LIGGGHTS, needle-dem (diff) |\n")
-            f.write("|---|---|---|---|---|---|---|\n")
+                    f"{args.nsettle} settling steps and {args.ntimed} timed steps, {args.rounds} round(s) of LIGGGHTS then needle-dem "
+                    "for each bed. The host varies by up to 30 % between runs (../shared/bench/liggghts/README.md), more on some "
+                    "days: the ratio is the median of the rounds' ratios, the rates those of the round nearest it.\n\n")
+            f.write("| N | processes / threads | LIGGGHTS p-steps/s/core | needle-dem p-steps/s/core | ratio | rounds' ratios | "
+                    "settled mean z: LIGGGHTS, needle-dem (diff) | Z: LIGGGHTS, needle-dem (diff) |\n")
+            f.write("|---|---|---|---|---|---|---|---|\n")
         else:
             f.write(f" {args.nsettle} settling and {args.ntimed} timed steps per bed.\n")
-        for n, p, lig, ours, rl, ro in rows:
-            f.write(f"| {n} | {p} | {rl:.3e} | {ro:.3e} | **{ro / rl:.2f}** | {lig['zmean'] * 1e3:.4f} mm, {ours['zmean'] * 1e3:.4f} mm "
+        for n, p, rounds in rows:
+            ratios = [ro / rl for _, _, rl, ro in rounds]
+            median = float(np.median(ratios))
+            lig, ours, rl, ro = rounds[int(np.argmin([abs(x - median) for x in ratios]))]  # the round nearest the median
+            f.write(f"| {n} | {p} | {rl:.3e} | {ro:.3e} | **{median:.2f}** | {', '.join(f'{x:.2f}' for x in ratios)} | "
+                    f"{lig['zmean'] * 1e3:.4f} mm, {ours['zmean'] * 1e3:.4f} mm "
                     f"({100 * (ours['zmean'] / lig['zmean'] - 1):+.2f} %) | {lig['Z']:.3f}, {ours['Z']:.3f} ({100 * (ours['Z'] / lig['Z'] - 1):+.1f} %) |\n")
-        serial = [(n, lig, ours) for n, p, lig, ours, _, _ in rows if p == 1]
+        serial = [(n, rounds[0][0], rounds[0][1]) for n, p, rounds in rows if p == 1]
         if serial:
             f.write("\n## Memory (serial runs)\n\n| N | LIGGGHTS peak RSS | needle-dem peak RSS | needle-dem held per particle "
                     "(particles + neighbour list + pair kernel + wall histories, /memory) | pairs in the list per particle |\n|---|---|---|---|---|\n")
@@ -226,8 +242,9 @@ def main():
             for aspect, r, _ in needle_rows[-1]:
                 f.write(f"| {aspect} | {r['Z']:.2f} | {r['held_per_particle']:.0f} B | {r['pairs_per_particle']:.2f} |\n")
         f.write("\nCommands, as run:\n\n")
-        for n, p, lig, ours, _, _ in rows:
-            f.write(f"    {lig['command']}\n    {ours['command']}\n")
+        for n, p, rounds in rows:
+            for lig, ours, _, _ in rounds:
+                f.write(f"    {lig['command']}\n    {ours['command']}\n")
         for row in needle_rows:
             for _, r, _ in row:
                 f.write(f"    {r['command']}\n")
