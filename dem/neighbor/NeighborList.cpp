@@ -123,13 +123,23 @@ bool NeighborList::needsRebuild(const Particles& p) const {
   return moved;
 }
 
-// Both ends of every particle, spheres too (their ends are both the centre, at the build as now:
-// the same test), in a loop without branches that the compiler vectorises.
+// In loops without branches that the compiler vectorises: a list of spheres compares the centres
+// alone (their ends are the centre: the same test with half the memory read, which set its time at
+// 32,000 spheres), any other both ends of every particle.
 bool NeighborList::movedHalfSkin(const Particles& p, std::size_t first, std::size_t last) const {
   const double limit2 = 0.25 * skin_ * skin_;
-  const double *x = p.x.data(), *y = p.y.data(), *z = p.z.data(), *ax = p.ax.data(), *ay = p.ay.data(), *az = p.az.data();
-  const double *half = p.half.data(), *r = ends_.data();
+  const double *x = p.x.data(), *y = p.y.data(), *z = p.z.data(), *r = ends_.data();
   unsigned moved = 0;
+  if (endStride() == 3) {
+#pragma omp simd reduction(| : moved)
+    for (std::size_t i = first; i < last; ++i) {
+      const double* e = r + 3 * i;
+      const double d0 = x[i] - e[0], d1 = y[i] - e[1], d2 = z[i] - e[2];
+      moved |= static_cast<unsigned>(d0 * d0 + d1 * d1 + d2 * d2 > limit2);
+    }
+    return moved != 0;
+  }
+  const double *ax = p.ax.data(), *ay = p.ay.data(), *az = p.az.data(), *half = p.half.data();
 #pragma omp simd reduction(| : moved)
   for (std::size_t i = first; i < last; ++i) {
     const double h = half[i];
@@ -281,7 +291,14 @@ void NeighborList::build(const Particles& p) {
   }
   handover_.clear();
   findOffsetsHeld();
-  ends_.resize(6 * n);
+  ends_.resize(endStride() * n);
+  if (endStride() == 3) {  // spheres: the centre
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p.half[i] != 0) throw std::logic_error("a neighbour list for spheres (one contact slot per pair) was given a rod");
+      ends_[3 * i] = p.x[i], ends_[3 * i + 1] = p.y[i], ends_[3 * i + 2] = p.z[i];
+    }
+    return;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const double h = p.half[i];
     double* r = &ends_[6 * i];
@@ -346,6 +363,10 @@ void NeighborList::load(ArchiveReader& a, const Particles& p) {
   offset_ = offsets_ ? std::move(offset) : std::vector<double>{};
   findOffsetsHeld();
   ends_ = std::move(ends);
+  if (endStride() == 3 && ends_.size() == 6 * p.size()) {  // a checkpoint that kept both ends of each sphere
+    for (std::size_t i = 0; i < p.size(); ++i) std::copy_n(&ends_[6 * i], 3, &ends_[3 * i]);
+    ends_.resize(3 * p.size());
+  }
   builds_ = builds;
 }
 

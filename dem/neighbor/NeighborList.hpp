@@ -45,7 +45,7 @@ class NeighborList {
   // The list was built for these particles (as many as at the build); if so, whether any of
   // particles first … last − 1 has moved a segment end by more than half the skin since: the
   // part of needsRebuild a thread can do for its own range while it integrates.
-  bool builtFor(const Particles& p) const { return ends_.size() == 6 * p.size(); }
+  bool builtFor(const Particles& p) const { return ends_.size() == endStride() * p.size(); }
   bool movedHalfSkin(const Particles& p, std::size_t first, std::size_t last) const;
   void build(const Particles& p);
   // Brute force over all pairs (the test oracle for build()).
@@ -121,7 +121,8 @@ class NeighborList {
   long long builds_ = 0;
   std::uint64_t generation_ = 0;
   std::uint64_t incidence_generation_ = 0;  // the pairs start_ and incidence_ were made for (0: none)
-  std::vector<double> ends_;  // N × 6: both segment ends at the last build
+  std::vector<double> ends_;  // N × 6: both segment ends at the last build (spheres: N × 3, the centre)
+  std::size_t endStride() const { return slots_ == 1 ? 3 : 6; }
   std::vector<long long> ids_;  // N: each particle's id when the pairs were formed (a rebuild matches histories by them)
   struct Handed {
     std::vector<double> xi, offset;

@@ -115,7 +115,7 @@ void Simulation::computeForces() {
   computeForces(rebuild, false);
 }
 
-void Simulation::bodyForces(std::size_t first, std::size_t last) {
+void Simulation::startForces(std::size_t first, std::size_t last) {
   for (std::size_t i = first; i < last; ++i) p_.fx[i] = p_.fy[i] = p_.fz[i] = p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
   for (const auto& b : body_) b->apply(p_, first, last);
 }
@@ -127,7 +127,7 @@ void Simulation::computeForces(bool rebuild, bool body_forces_done) {
   const std::size_t n = p_.size();
   t0 = Clock::now();
   if (!body_forces_done)
-    forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { bodyForces(first, last); });
+    forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { startForces(first, last); });
   timings_.body += since(t0);
   t0 = Clock::now();
   pair_contacts_ = kernel_.apply(p_, nl_, scene_.materials, dt_);
@@ -156,7 +156,7 @@ bool Simulation::integrate(void (*halves)(Particles&, std::size_t, std::size_t, 
       halves(p_, c0, c1, dt);
       if (!opening) continue;
       if (!m) m = nl_.movedHalfSkin(p_, c0, c1);
-      bodyForces(c0, c1);
+      startForces(c0, c1);
     }
     if (check && m) moved.store(true, std::memory_order_relaxed);
   });

@@ -115,11 +115,11 @@ class Simulation {
  private:
   // One of VelocityVerlet's passes over every particle, on the threads' ranges. A step's
   // `opening` pass then, chunk by chunk while the chunk is in cache, checks the moves for the
-  // neighbour list (NeighborList::movedHalfSkin) and starts the step's forces (bodyForces), in
+  // neighbour list (NeighborList::movedHalfSkin) and starts the step's forces (startForces), in
   // the same parallel region: it returns whether the list needs a rebuild.
   bool integrate(void (*halves)(Particles&, std::size_t, std::size_t, double), bool opening = false);
   // The forces of particles first … last − 1 cleared, then the body forces added.
-  void bodyForces(std::size_t first, std::size_t last);
+  void startForces(std::size_t first, std::size_t last);
   // The forces at the current state, with the neighbour list rebuilt first where `rebuild`,
   // and the body forces added first unless the opening pass did (`body_forces_done`).
   void computeForces(bool rebuild, bool body_forces_done);
