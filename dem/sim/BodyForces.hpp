@@ -1,6 +1,6 @@
 // Per-particle body forces a scene can name (registry rows in BodyForces.cpp): gravity and a
 // background viscous drag for settling. Built only when named; each is one loop per step over each
-// thread's range, in the pass that clears the forces (Simulation::computeForces).
+// thread's range, in the pass that clears the forces (Simulation::startForces).
 #pragma once
 #include <cstddef>
 #include <memory>
