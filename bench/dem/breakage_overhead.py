@@ -136,7 +136,9 @@ def main():
              f"Command: `/usr/bin/python3 bench/dem/breakage_overhead.py --build {a.build} --scene {a.scene} "
              f"--revolutions {a.revolutions} --threads {a.threads}{' --side-by-side' if a.side_by_side else ''}`",
              "",
-             f"Planes per particle and step (unbreakable run): {planes:.3g}; share whose loads were formed "
+             f"Break tests every {scene.get('breakage', {}).get('test_every', 1)} step(s) (the scene's breakage.test_every; "
+             "bench/results/dem-breakage-test-interval.md). "
+             f"Planes per particle and tested step (unbreakable run): {planes:.3g}; share whose loads were formed "
              f"(the rest ruled out by the stress bounds): {swept:.3g}",
              "",
              "| run | steps | wall s | particle-steps/s | cost per particle-step / off | breakage timer s | "

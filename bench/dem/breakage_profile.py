@@ -13,13 +13,15 @@ and the rest. Needs perf (Debian: linux-perf) and python3-h5py.
 
 Usage (from the repository root, built):
   /usr/bin/python3 bench/dem/breakage_profile.py --build build [--work /tmp/breakage-profile]
-      [--at 32021] [--binary OTHER_NEEDLE_DEM ...] [--out bench/results/dem-breakage-profile.md]
+      [--at 32021] [--binary OTHER_NEEDLE_DEM ...] [--test-every K ...] [--out bench/results/dem-breakage-profile.md]
 The checkpoints are kept in --work and reused; --binary profiles other builds of needle-dem
-from the same checkpoints (same checkpoint format), one after another.
+from the same checkpoints (same checkpoint format), one after another. --test-every K adds the
+`unbreakable` and `on` variants with break tests every K steps (breakage.test_every).
 """
 import argparse
 import collections
 import datetime
+import hashlib
 import json
 import os
 import platform
@@ -55,8 +57,10 @@ def group(symbol):
 
 
 def checkpoint(build, scene_path, kind, at, work):
-    """Runs `kind` until its checkpoint at step `at` is written; keeps it as ck-KIND.bin."""
-    target = os.path.join(work, f"ck-{kind}.bin")
+    """Runs `kind` until its checkpoint at step `at` is written; keeps it as ck-KIND-HASH.bin
+    (HASH: of the scene, which a restart must match)."""
+    digest = hashlib.sha256(open(scene_path, "rb").read()).hexdigest()[:12]
+    target = os.path.join(work, f"ck-{kind}-{digest}.bin")
     if os.path.exists(target):
         return target
     out = os.path.join(work, f"to-ck-{kind}")
@@ -99,6 +103,8 @@ def main():
     ap.add_argument("--work", default="/tmp/breakage-profile")
     ap.add_argument("--at", type=int, default=32021, help="checkpoint step (the benchmark's measured phase starts at 31021)")
     ap.add_argument("--binary", action="append", default=[], help="another needle-dem to profile from the same checkpoints")
+    ap.add_argument("--test-every", type=int, action="append", default=[],
+                    help="also profile unbreakable and on with break tests every K steps")
     ap.add_argument("--out", default="bench/results/dem-breakage-profile.md")
     a = ap.parse_args()
     if shutil.which("perf") is None:
@@ -117,25 +123,33 @@ def main():
              "| binary | variant | kernel | law | breakage | neighbour | rest | all | all per integration |",
              "|---|---|---|---|---|---|---|---|---|"]
     print("\n".join(lines), flush=True)
-    for kind in KINDS:
+    shipped = scene.get("breakage", {}).get("test_every", 1)
+    runs = [(kind, shipped) for kind in KINDS] + [(kind, k) for k in a.test_every if k != shipped for kind in KINDS[1:]]
+    for kind, every in runs:
         s = variant(scene, kind, 0.5)
         s["output"]["checkpoint_every"] = a.at
-        path = os.path.join(a.work, f"{kind}.json")
+        name = kind if every == shipped else f"{kind}-every{every}"
+        if kind != "off":
+            s["breakage"] = dict(s.get("breakage", {}), test_every=every)
+        path = os.path.join(a.work, f"{name}.json")
         json.dump(s, open(path, "w"), indent=1)
-        ck = checkpoint(a.build, path, kind, a.at, a.work)
+        ck = checkpoint(a.build, path, name, a.at, a.work)
         for n, binary in enumerate(binaries):
-            c = profile(binary, path, ck, a.work, f"{kind}-{n}")
+            c = profile(binary, path, ck, a.work, f"{name}-{n}")
             per = {k: c[k] / c["search"] for k in c} if c["search"] else {}
             rest = per.get("rest", 0) + per.get("integration", 0)
             row = " | ".join(f"{per.get(k, 0):.2f}" for k in ("kernel", "law", "breakage", "neighbour")) + f" | {rest:.2f}"
             total = sum(c.values())
-            lines.append(f"| {binary} | {kind} | {row} | {total / c['search']:.2f} | {total / c['integration']:.2f} |")
+            label = kind if kind == "off" else f"{kind}, tested every {every} step{'s' if every > 1 else ''}"
+            lines.append(f"| {binary} | {label} | {row} | {total / c['search']:.2f} | {total / c['integration']:.2f} |")
             print(lines[-1], flush=True)
     lines += ["", "kernel: the pair kernels (contact slots, sums, records); law: the batched contact laws; breakage: the "
               "break test's own functions (first bound, listing, sweeps, wall records, splitting); neighbour: the "
               "list's builds and checks; rest: walls, integration and the rest; all per integration: all samples "
               "over those of the integration (per particle-step). `off`: breakage not named; "
-              "`unbreakable`: named, strength 1e30 Pa; `on`: as shipped (breaks: its trajectory is its own).", ""]
+              "`unbreakable`: named, strength 1e30 Pa; `on`: as shipped (breaks: its trajectory is its own). "
+              f"Break tests every k steps (breakage.test_every; the scene ships {shipped}): the contacts are "
+              "recorded and the particles tested on those steps only.", ""]
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     open(a.out, "w").write("\n".join(lines))
 

@@ -21,11 +21,12 @@ BreakageOptions BreakageOptions::fromScene(const Scene& scene) {
   o.histogram_edges = scene.output.histogram_edges;
   if (scene.breakage.is_null()) return o;
   const JsonInput j(scene.breakage, scene.path.string(), "/breakage");
-  j.allowOnly({"plane_spacing_radii", "plane_spacing", "check_both_sides", "notes"});
+  j.allowOnly({"plane_spacing_radii", "plane_spacing", "check_both_sides", "test_every", "notes"});
   if (j.has("plane_spacing_radii") && j.has("plane_spacing")) j.fail("give the plane spacing once, in radii or in m");
   if (auto v = j.find("plane_spacing_radii")) o.spacing_radii = v->positive();
   if (auto v = j.find("plane_spacing")) o.spacing = v->positive();
   if (auto v = j.find("check_both_sides")) o.check_both_sides = v->boolean();
+  if (auto v = j.find("test_every")) o.test_every = v->integerAtLeast(1);
   return o;
 }
 
@@ -46,6 +47,7 @@ BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(Break
   if (!any) spdlog::warn("breakage is named but no particle material has a tensile_strength: nothing can break");
   updateSegments(p);
   sim.setPlaneSegments(&segments_);
+  sim.setBreakTestEvery(opt_.test_every);
   if (opt_.histogram_edges.empty()) {
     double ar_max = 1;
     for (std::size_t i = 0; i < p.size(); ++i) ar_max = std::max(ar_max, p.aspectRatio(i));
@@ -166,7 +168,7 @@ std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t 
 }
 
 void BreakageEffect::afterForces(Simulation& sim) {
-  if (!sim.breakageOn()) return;
+  if (!sim.breakageOn() || !sim.breakTestStep()) return;
   if (enabled_time_ < 0) enabled_time_ = sim.time();
   indexWallContacts(sim, wall_contacts_);
   Particles& p = sim.particles();
@@ -414,6 +416,7 @@ void BreakageEffect::write(const h5::Group& root) const {
   e.attribute("planes_evaluated", static_cast<double>(planes_evaluated_));
   e.attribute("planes_swept", static_cast<double>(planes_swept_));  // loads formed; the rest ruled out by a bound
   e.attribute("particle_steps_tested", static_cast<double>(particle_steps_));
+  e.attribute("test_every", static_cast<double>(opt_.test_every));  // steps between break tests
   // Tests that the bound from the force kernels' sums could not settle, so that the particle's
   // contacts were listed (then bounded one by one, then its planes' loads formed).
   e.attribute("contacts_listed", static_cast<double>(contacts_listed_));

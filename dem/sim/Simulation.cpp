@@ -181,6 +181,7 @@ void Simulation::advance() {
   for (auto& w : walls_) w->advance(dt_);
   time_ += dt_;  // the forces below belong to the new time
   ++step_;
+  if (breakage_on_) recordContacts(step_ % break_test_every_ == 0);
   timings_.integrate += since(t0);
   computeForces(rebuild, true);
   t0 = Clock::now();

@@ -79,6 +79,12 @@ class Simulation {
     breakage_on_ = on;
     recordContacts(on);
   }
+  // With breakage on, the contacts are recorded (and breakage tests) on every k-th step only
+  // (steps whose number is a multiple of k; 1: every step).
+  void setBreakTestEvery(long k) { break_test_every_ = k; }
+  long breakTestEvery() const { return break_test_every_; }
+  // Whether the last force computation recorded the contacts for a break test.
+  bool breakTestStep() const { return kernel_.record; }
 
   // (Re)computes the forces at the current state, as at the start of a run.
   void computeForces();
@@ -132,7 +138,7 @@ class Simulation {
   std::vector<std::unique_ptr<BodyForce>> body_;
   std::vector<std::unique_ptr<StepHook>> hooks_;
   double dt_ = 0, rayleigh_ = 0, time_ = 0, work_ = 0;
-  long step_ = 0;
+  long step_ = 0, break_test_every_ = 1;
   std::size_t pair_contacts_ = 0, wall_contacts_ = 0;
   bool record_walls_ = false, breakage_on_ = false;
   bool defer_closing_ = false, closing_due_ = false;

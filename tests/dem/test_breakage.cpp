@@ -52,8 +52,10 @@ nlohmann::json threePointBending(double strength, double force, double rate) {
   return j;
 }
 
-Simulation benchSim(double strength) {
-  Simulation sim(makeScene(threePointBending(strength, 0, 0)));
+Simulation benchSim(double strength, long test_every = 1) {
+  nlohmann::json j = threePointBending(strength, 0, 0);
+  if (test_every != 1) j["breakage"] = {{"test_every", test_every}};
+  Simulation sim(makeScene(j));
   place(sim.particles(), 0, {0, 0, 0}, {1, 0, 0});
   restart(sim);
   sim.setBreakageOn(true);
@@ -480,6 +482,34 @@ TEST_CASE("three-point bending: it breaks at mid-span at the analytic breaking l
   CHECK(ev[0].mode == 1);
   CHECK(sim.particles().size() == 2);
   CHECK(breakage(sim).finesMass() == Approx(1570 * 2.0 / 3.0 * kPi * R * R * R).epsilon(1e-9));
+}
+
+// Recording the contacts changes no force, so a run tested every k steps follows the run
+// tested every step bit for bit until that one breaks; under a rising load it then breaks at
+// the first tested step from there on.
+TEST_CASE("tested every k steps, a rod breaks at the first tested step after the every-step run's break", "[dem][breakage]") {
+  const double sigma_t = 3.99e6;
+  for (const long k : {5L, 9L}) {  // (the every-step run breaks at step 6996: 4 and 6 steps late)
+    Simulation every = benchSim(sigma_t), sparse = benchSim(sigma_t, k);
+    for (Simulation* s : {&every, &sparse}) s->wall("loader")->setVelocity({0, 0, -2e-3});
+    bool same = true;
+    while (breakage(every).events().empty() && every.step() < 400000) {
+      every.advance();
+      sparse.advance();
+      if (breakage(every).events().empty()) same = same && every.particles().x == sparse.particles().x &&
+                                                   every.particles().vz == sparse.particles().vz;
+      CHECK(sparse.breakTestStep() == (sparse.step() % k == 0));
+    }
+    REQUIRE(breakage(every).events().size() == 1);
+    CHECK(same);
+    const long broke = breakage(every).events()[0].step;
+    CHECK(broke == every.step());
+    while (breakage(sparse).events().empty() && sparse.step() < broke + 10 * k) sparse.advance();
+    REQUIRE(breakage(sparse).events().size() == 1);
+    INFO("every step: broke at step " << broke << "; every " << k << ": at " << breakage(sparse).events()[0].step);
+    CHECK(breakage(sparse).events()[0].step == (broke + k - 1) / k * k);
+    CHECK(breakage(sparse).events()[0].cut_fraction == Approx(0.5).margin(1e-12));
+  }
 }
 
 TEST_CASE("a particle broken again and again ends as spheres and short rods", "[dem][breakage]") {

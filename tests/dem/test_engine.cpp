@@ -715,6 +715,12 @@ TEST_CASE("needle-dem refuses bad scenes clearly and writes nothing", "[dem][cli
     s["phases"] = {{{"name", "spin"}, {"steps", 10}, {"walls", {{"impeller", {{"rotate", {{"rpm", 45}}}}}}}}};
     refuse("unknown-wall", s, {"/phases/0/walls/impeller", "no wall named"});
   }
+  {
+    auto s = good;
+    s["effects"] = {"gravity", "breakage"};
+    s["breakage"] = {{"test_every", 0}};
+    refuse("test-every-zero", s, {"/breakage/test_every", "integer >= 1"});
+  }
   std::ofstream(dir / "broken.json") << "{ \"seed\": 1,, }";
   const auto r = needle::test::runCommand(std::string(NEEDLE_DEM_EXE) + " validate " + (dir / "broken.json").string());
   CHECK(r.status == 2);
