@@ -5,6 +5,7 @@
 
 #include <omp.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -613,18 +614,24 @@ TEST_CASE("a run stopped in a breakage phase resumes with breakage on and the sa
   j["materials"][0]["tensile_strength"] = 1e4;  // Pa: 11 breaks, at steps 352 to 790
   j["phases"] = {{{"name", "fall"}, {"steps", 200}}, {{"name", "land"}, {"steps", 600}, {"breakage", true}}};
   j["output"] = {{"series_every", 50}, {"histogram_every", 100}};
-  const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / "needle-restart-breakage", 400);
-  h5::Reader ra(a.dem_h5), rc(c.dem_h5);
-  const auto steps = ra.doubles("/events/step");
-  INFO(steps.size() << " events");
-  REQUIRE(std::count_if(steps.begin(), steps.end(), [](double s) { return s <= 400; }) > 0);
-  REQUIRE(std::count_if(steps.begin(), steps.end(), [](double s) { return s > 400; }) > 0);  // after the stop
-  for (const char* col : {"/events/step", "/events/parent_id", "/events/sigma_max", "/series/kinetic_energy"}) {
-    INFO(col);
-    CHECK(ra.doubles(col) == rc.doubles(col));
+  // Tested every step, and every third (the stop at step 400 falls between two tests).
+  for (const long every : {1L, 3L}) {
+    INFO("breakage tested every " << every << " steps");
+    j["breakage"] = {{"test_every", every}};
+    const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / ("needle-restart-breakage-" + std::to_string(every)), 400);
+    h5::Reader ra(a.dem_h5), rc(c.dem_h5);
+    const auto steps = ra.doubles("/events/step");
+    INFO(steps.size() << " events");
+    REQUIRE(std::count_if(steps.begin(), steps.end(), [](double s) { return s <= 400; }) > 0);
+    REQUIRE(std::count_if(steps.begin(), steps.end(), [](double s) { return s > 400; }) > 0);  // after the stop
+    for (double s : steps) CHECK(std::fmod(s, static_cast<double>(every)) == 0.0);
+    for (const char* col : {"/events/step", "/events/parent_id", "/events/sigma_max", "/series/kinetic_energy"}) {
+      INFO(col);
+      CHECK(ra.doubles(col) == rc.doubles(col));
+    }
+    // The phase's wall time counts both runs' parts, not the resumed run's clock less the first's.
+    for (double secs : rc.doubles("/phases/wall_seconds")) CHECK(secs > 0);
   }
-  // The phase's wall time counts both runs' parts, not the resumed run's clock less the first's.
-  for (double secs : rc.doubles("/phases/wall_seconds")) CHECK(secs > 0);
 }
 
 TEST_CASE("only the effects a scene names are built", "[dem][effects]") {
