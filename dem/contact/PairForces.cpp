@@ -286,6 +286,10 @@ constexpr int kCapsuleBatch = 64;
 constexpr int kCapsuleSlots = 3 * kCapsuleBatch + kLanes;
 struct CapsuleBatch {
   double s[kCapsuleBatch], t[kCapsuleBatch], delta[kCapsuleBatch];  // per pair: closest points, overlap
+  // Per pair: both particles' geometry (PackedGeometry's eight values, as columns), from
+  // `geometry` (PackedGeometry::of, one line per particle).
+  double gi[kGeometryValues][kCapsuleBatch], gj[kGeometryValues][kCapsuleBatch];
+  const double* geometry = nullptr;
   double p1[3][kCapsuleBatch], p2[3][kCapsuleBatch];                 // per pair: the closest points themselves
   // Per pair: whether its slots need capsuleSlots (nearly parallel, or axes that meet); the others
   // touch at their closest points alone, with weight 1.
@@ -308,18 +312,47 @@ struct CapsuleBatch {
   }
 };
 
+// The geometry (PackedGeometry) of the particles side[q], q = 0 … count − 1, as columns:
+// out[c][q]. Eight at a time by AVX-512 (the macro above: the same instruction sets), each a
+// line loaded whole, the eight lines turned into eight columns by an 8 × 8 transpose (unpacks,
+// then two rounds of 128-bit lane shuffles; their zero-masked forms with every lane kept, as
+// the plain ones make GCC 12 warn of an undefined source); the rest one value at a time.
+inline void geometryColumns(const double* G, const std::uint32_t* side, int count, double (&out)[kGeometryValues][kCapsuleBatch]) {
+  int q0 = 0;
+#ifdef NEEDLE_AVX512_APPEND
+  static_assert(kGeometryValues == 8, "one line of 8 doubles per particle");
+  for (; q0 + 8 <= count; q0 += 8) {
+    __m512d r[8], t[8], u[8];
+    for (int m = 0; m < 8; ++m) r[m] = _mm512_load_pd(G + kGeometryValues * side[q0 + m]);
+    for (int m = 0; m < 8; m += 2) t[m] = _mm512_maskz_unpacklo_pd(0xff, r[m], r[m + 1]), t[m + 1] = _mm512_maskz_unpackhi_pd(0xff, r[m], r[m + 1]);
+    // t[2h], t[2h+1]: values 0, 2, 4, 6 and 1, 3, 5, 7 of rows 2h and 2h + 1, interleaved.
+    for (int h = 0; h < 8; h += 4) {
+      u[h] = _mm512_maskz_shuffle_f64x2(0xff, t[h], t[h + 2], 0x88);  // 128-bit lanes 0, 2 of each
+      u[h + 1] = _mm512_maskz_shuffle_f64x2(0xff, t[h + 1], t[h + 3], 0x88);
+      u[h + 2] = _mm512_maskz_shuffle_f64x2(0xff, t[h], t[h + 2], 0xdd);  // lanes 1, 3
+      u[h + 3] = _mm512_maskz_shuffle_f64x2(0xff, t[h + 1], t[h + 3], 0xdd);
+    }
+    for (int c = 0; c < 4; ++c) {
+      _mm512_storeu_pd(&out[c][q0], _mm512_maskz_shuffle_f64x2(0xff, u[c], u[c + 4], 0x88));
+      _mm512_storeu_pd(&out[c + 4][q0], _mm512_maskz_shuffle_f64x2(0xff, u[c], u[c + 4], 0xdd));
+    }
+  }
+#endif
+  for (int q = q0; q < count; ++q)
+    for (std::size_t c = 0; c < kGeometryValues; ++c) out[c][q] = G[kGeometryValues * side[q] + c];
+}
+
 // The closest points of the cores of pairs [k0, k0 + count), and which touching pairs need the
 // parallel blend or a chosen normal: the tests of capsuleSlots and capsuleBatch on the same values,
 // so a pair left out here is one for which they would give slot 0 alone, at weight 1.
-__attribute__((noinline)) void capsuleGeometry(const Particles& p, const NeighborList& nl, std::size_t k0, int count,
-                                               CapsuleBatch& B) {
-  const std::uint32_t* F = nl.first_.data() + k0;
-  const std::uint32_t* S = nl.second_.data() + k0;
+__attribute__((noinline)) void capsuleGeometry(const NeighborList& nl, std::size_t k0, int count, CapsuleBatch& B) {
+  geometryColumns(B.geometry, nl.first_.data() + k0, count, B.gi);
+  geometryColumns(B.geometry, nl.second_.data() + k0, count, B.gj);
 #pragma GCC ivdep
   for (int q = 0; q < count; ++q) {
-    const std::size_t i = F[q], j = S[q];
-    const Vec3 ci = p.position(i), cj = p.position(j), ai = p.axis(i), aj = p.axis(j);
-    const double hi = p.half[i], hj = p.half[j], Rs = p.radius[i] + p.radius[j];
+    const Vec3 ci{B.gi[0][q], B.gi[1][q], B.gi[2][q]}, cj{B.gj[0][q], B.gj[1][q], B.gj[2][q]};
+    const Vec3 ai{B.gi[3][q], B.gi[4][q], B.gi[5][q]}, aj{B.gj[3][q], B.gj[4][q], B.gj[5][q]};
+    const double hi = B.gi[6][q], hj = B.gj[6][q], Rs = B.gi[7][q] + B.gj[7][q];
     const SegmentPair sc = closestPoints(ci, ai, hi, cj, aj, hj);
     B.s[q] = sc.s, B.t[q] = sc.t;
     setLane(B.p1, q, sc.p1);
@@ -449,7 +482,7 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
   B.count = 0;
   const std::size_t k0 = bt * kCapsuleBatch;
   const int count = static_cast<int>(std::min<std::size_t>(kCapsuleBatch, P - k0));
-  capsuleGeometry(p, nl, k0, count, B);
+  capsuleGeometry(nl, k0, count, B);
   // The slots of the pairs whose cores come within R_i + R_j; the others forget their contacts.
   for (int q = 0; q < count; ++q) {
 #ifdef NEEDLE_AVX512_APPEND
@@ -587,7 +620,8 @@ static_assert(kCapsuleBatch == NeighborList::kOffsetBlock, "one overlap flag per
 
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
 std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                          const PlaneSegments* segments, double* segment_sums, const PairOwners* owners) {
+                          const PlaneSegments* segments, double* segment_sums, const PairOwners* owners,
+                          const double* geometry) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
   if constexpr (kRecord) nl.contacts_.resize(nl.recordsSize());
   const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
@@ -608,6 +642,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
     // where axes meet, and the slots that touch at their closest points alone do not write them.
     CapsuleBatch B;
     for (auto& c : B.nm) std::fill_n(c, kCapsuleSlots, 0.0);
+    B.geometry = geometry;
     for (std::size_t bt = b0; bt < b1; ++bt) {
       if (offsets && nl.offsetsHeldIn(bt))
         capsuleBatch<kFriction, kDamping, kDirect, kRecord, true>(p, nl, law, dt, segments, segment_sums, sink, bt, B, n);
@@ -656,23 +691,23 @@ void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owner
 // the batches that hold one).
 template <bool kF, bool kD, bool kDirect>
 std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                double* segment_sums, const PairOwners* owners) {
+                double* segment_sums, const PairOwners* owners, const double* geometry) {
   if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, law, dt, sums, owners);
   if (K.record) {
     if (!nl.hasOffsets()) throw std::logic_error("recording contacts needs a neighbour list with overlap offsets (breakage)");
-    return capsuleKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners);
+    return capsuleKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners, geometry);
   }
-  return capsuleKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, nullptr, nullptr, owners);
+  return capsuleKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, nullptr, nullptr, owners, geometry);
 }
 
 template <bool kDirect>
 std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                     double* segment_sums, const PairOwners* owners) {
+                     double* segment_sums, const PairOwners* owners, const double* geometry) {
   if (K.friction)
-    return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners)
-                     : run<true, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners);
-  return K.damping ? run<false, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners)
-                   : run<false, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners);
+    return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, geometry)
+                     : run<true, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, geometry);
+  return K.damping ? run<false, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, geometry)
+                   : run<false, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, geometry);
 }
 
 // A particle's share of a step's work, for ThreadRanges: its own loops, and the pairs it is
@@ -751,10 +786,18 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       std::fill(sums_.begin() + 6 * first, sums_.begin() + 6 * last, 0.0);
     });
   double* out = sums_.data();
+  // Rods: each particle's geometry in one line, for the closest-point search (PackedGeometry).
+  const double* geometry = nullptr;
+  if (!spheres) {
+    geometry_.resize(kGeometryValues * n);
+    forEachRange(p.ranges, n, runParallelLight(n),
+                 [&](std::size_t first, std::size_t last) { PackedGeometry::of(p, first, last, geometry_.data()); });
+    geometry = geometry_.data();
+  }
   const bool serial = !runParallel(n) || (spheres && n < kParallelMinSpheres);
   if (measure || !serial) nl.ensureIncidences();  // breakage lists contacts through them; threads add late pairs by them
   if (serial) {
-    touching = runFlags<true>(*this, p, nl, law, dt, out, segment_sums, nullptr);
+    touching = runFlags<true>(*this, p, nl, law, dt, out, segment_sums, nullptr, geometry);
   } else {
     static_assert(kSphereBatch == kCapsuleBatch, "one range layout for both kernels");
     const int threads = omp_get_max_threads();
@@ -774,7 +817,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       }
     }
     owners_.shares = &shares_;
-    touching = runFlags<false>(*this, p, nl, law, dt, out, segment_sums, &owners_);
+    touching = runFlags<false>(*this, p, nl, law, dt, out, segment_sums, &owners_, geometry);
   }
   // Each thread adds its particles' late pairs, then their sums to the forces, in one region.
   const bool keep = record;  // breakage reads the sums after the step (pairSums)

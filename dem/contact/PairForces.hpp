@@ -39,6 +39,21 @@ struct PairOwners {
   void assign(const NeighborList& nl, std::size_t particles, std::size_t batch, int threads, const ThreadRanges& ranges);
 };
 
+// Each particle's centre, axis, core half-length and radius in one cache line (8 doubles, in
+// that order), for the rod kernel's closest-point search: a batch then loads a particle's
+// geometry with one load and turns 8 pairs' lines into columns with a transpose, where eight
+// gathers (one per column of Particles) took about 60 % of the search's perf samples. The
+// values are copies, so the results are the same bit for bit.
+inline constexpr std::size_t kGeometryValues = 8;
+struct PackedGeometry {
+  static void of(const Particles& p, std::size_t first, std::size_t last, double* out) {
+    for (std::size_t i = first; i < last; ++i) {
+      double* g = out + kGeometryValues * i;
+      g[0] = p.x[i], g[1] = p.y[i], g[2] = p.z[i], g[3] = p.ax[i], g[4] = p.ay[i], g[5] = p.az[i], g[6] = p.half[i], g[7] = p.radius[i];
+    }
+  }
+};
+
 // Which kernel a scene needs, chosen once: spheres only (one contact, no segment algebra) or
 // spherocylinders; friction and damping on or off (template flags, no branch per pair).
 struct PairKernel {
@@ -66,15 +81,17 @@ struct PairKernel {
   // A contact of particle i the kernel did not compute (a wall's), at `point` with `force` on
   // it, added to its segment sums; nothing unless the last apply summed them.
   void addContact(const Particles& p, std::uint32_t i, const Vec3& point, const Vec3& force) const;
-  // Bytes its scratch holds: the pair sums, the segment sums of recording, the owners of several threads.
+  // Bytes its scratch holds: the pair sums, the segment sums of recording, the rods' packed
+  // geometry, the owners of several threads.
   std::size_t bytes() const {
-    return capacityBytes(sums_, segment_sums_, owners_.start, owners_.owner, owners_.late, owners_.place);
+    return capacityBytes(sums_, segment_sums_, geometry_, owners_.start, owners_.owner, owners_.late, owners_.place);
   }
 
  private:
   mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque
   mutable bool sums_zero_ = false;      // zeroed by the last apply, once added
   mutable AlignedVector<double> segment_sums_;  // particles × kSegmentSums (recording only)
+  mutable AlignedVector<double> geometry_;      // particles × kGeometryValues (rods: PackedGeometry)
   mutable PairOwners owners_;           // several threads: who adds which pair
   mutable ThreadShares shares_;         // several threads: how much of the work each takes
   mutable LawColumns law_;              // the material pairs' constants, refreshed each apply (a few entries)
