@@ -43,6 +43,11 @@ inline void addTo(double* sums, std::uint32_t i, double sign, const Vec3& f, con
   a[0] += sign * f.x, a[1] += sign * f.y, a[2] += sign * f.z, a[3] += t.x, a[4] += t.y, a[5] += t.z;
 }
 
+// The rods' packed lines of every particle (PairKernel::apply makes them each call).
+struct PackedLines {
+  const double *geometry, *motion;
+};
+
 // Where a pair's result goes: straight into per-particle sums (one thread, pairs visited in
 // order; with several, the sides whose particle the range owns), or into the pair's place for
 // addLate() (the other sides).
@@ -289,7 +294,7 @@ struct CapsuleBatch {
   // Per pair: both particles' geometry (PackedGeometry's eight values, as columns), from
   // `geometry` (PackedGeometry::of, one line per particle).
   double gi[kGeometryValues][kCapsuleBatch], gj[kGeometryValues][kCapsuleBatch];
-  const double* geometry = nullptr;
+  const double *geometry = nullptr, *motion = nullptr;  // PackedGeometry, PackedMotion of every particle
   double p1[3][kCapsuleBatch], p2[3][kCapsuleBatch];                 // per pair: the closest points themselves
   // Per pair: whether its slots need capsuleSlots (nearly parallel, or axes that meet); the others
   // touch at their closest points alone, with weight 1.
@@ -312,32 +317,41 @@ struct CapsuleBatch {
   }
 };
 
-// The geometry (PackedGeometry) of the particles side[q], q = 0 … count − 1, as columns:
-// out[c][q]. Eight at a time by AVX-512 (the macro above: the same instruction sets), each a
-// line loaded whole, the eight lines turned into eight columns by an 8 × 8 transpose (unpacks,
-// then two rounds of 128-bit lane shuffles; their zero-masked forms with every lane kept, as
-// the plain ones make GCC 12 warn of an undefined source); the rest one value at a time.
+// Lines idx[0 … 7] of `lines` (8 doubles each, a cache line per particle: PackedGeometry,
+// PackedMotion) as 8 columns, out[c · stride + q] = lines[8 idx[q] + c]. With AVX-512 (the macro
+// above: the same instruction sets) each line is loaded whole and the eight turned into columns
+// by an 8 × 8 transpose (unpacks, then two rounds of 128-bit lane shuffles; their zero-masked
+// forms with every lane kept, as the plain ones make GCC 12 warn of an undefined source), where
+// eight gathers took about 60 % of the closest-point search's perf samples.
+template <class Index>
+inline void columnsOf8(const double* lines, const Index* idx, double* out, std::size_t stride) {
+  static_assert(kGeometryValues == 8 && kMotionValues == 8, "one line of 8 doubles per particle");
+#ifdef NEEDLE_AVX512_APPEND
+  __m512d r[8], t[8], u[8];
+  for (int m = 0; m < 8; ++m) r[m] = _mm512_load_pd(lines + 8 * static_cast<std::size_t>(idx[m]));
+  for (int m = 0; m < 8; m += 2) t[m] = _mm512_maskz_unpacklo_pd(0xff, r[m], r[m + 1]), t[m + 1] = _mm512_maskz_unpackhi_pd(0xff, r[m], r[m + 1]);
+  // t[2h], t[2h+1]: values 0, 2, 4, 6 and 1, 3, 5, 7 of lines 2h and 2h + 1, interleaved.
+  for (int h = 0; h < 8; h += 4) {
+    u[h] = _mm512_maskz_shuffle_f64x2(0xff, t[h], t[h + 2], 0x88);  // 128-bit lanes 0, 2 of each
+    u[h + 1] = _mm512_maskz_shuffle_f64x2(0xff, t[h + 1], t[h + 3], 0x88);
+    u[h + 2] = _mm512_maskz_shuffle_f64x2(0xff, t[h], t[h + 2], 0xdd);  // lanes 1, 3
+    u[h + 3] = _mm512_maskz_shuffle_f64x2(0xff, t[h + 1], t[h + 3], 0xdd);
+  }
+  for (int c = 0; c < 4; ++c) {
+    _mm512_storeu_pd(out + c * stride, _mm512_maskz_shuffle_f64x2(0xff, u[c], u[c + 4], 0x88));
+    _mm512_storeu_pd(out + (c + 4) * stride, _mm512_maskz_shuffle_f64x2(0xff, u[c], u[c + 4], 0xdd));
+  }
+#else
+  for (int q = 0; q < 8; ++q)
+    for (int c = 0; c < 8; ++c) out[c * stride + q] = lines[8 * static_cast<std::size_t>(idx[q]) + c];
+#endif
+}
+
+// The geometry of the particles side[q], q = 0 … count − 1, as columns out[c][q]: eight at a
+// time (columnsOf8), the rest one value at a time.
 inline void geometryColumns(const double* G, const std::uint32_t* side, int count, double (&out)[kGeometryValues][kCapsuleBatch]) {
   int q0 = 0;
-#ifdef NEEDLE_AVX512_APPEND
-  static_assert(kGeometryValues == 8, "one line of 8 doubles per particle");
-  for (; q0 + 8 <= count; q0 += 8) {
-    __m512d r[8], t[8], u[8];
-    for (int m = 0; m < 8; ++m) r[m] = _mm512_load_pd(G + kGeometryValues * side[q0 + m]);
-    for (int m = 0; m < 8; m += 2) t[m] = _mm512_maskz_unpacklo_pd(0xff, r[m], r[m + 1]), t[m + 1] = _mm512_maskz_unpackhi_pd(0xff, r[m], r[m + 1]);
-    // t[2h], t[2h+1]: values 0, 2, 4, 6 and 1, 3, 5, 7 of rows 2h and 2h + 1, interleaved.
-    for (int h = 0; h < 8; h += 4) {
-      u[h] = _mm512_maskz_shuffle_f64x2(0xff, t[h], t[h + 2], 0x88);  // 128-bit lanes 0, 2 of each
-      u[h + 1] = _mm512_maskz_shuffle_f64x2(0xff, t[h + 1], t[h + 3], 0x88);
-      u[h + 2] = _mm512_maskz_shuffle_f64x2(0xff, t[h], t[h + 2], 0xdd);  // lanes 1, 3
-      u[h + 3] = _mm512_maskz_shuffle_f64x2(0xff, t[h + 1], t[h + 3], 0xdd);
-    }
-    for (int c = 0; c < 4; ++c) {
-      _mm512_storeu_pd(&out[c][q0], _mm512_maskz_shuffle_f64x2(0xff, u[c], u[c + 4], 0x88));
-      _mm512_storeu_pd(&out[c + 4][q0], _mm512_maskz_shuffle_f64x2(0xff, u[c], u[c + 4], 0xdd));
-    }
-  }
-#endif
+  for (; q0 + 8 <= count; q0 += 8) columnsOf8(G, side + q0, &out[0][q0], kCapsuleBatch);
   for (int q = q0; q < count; ++q)
     for (std::size_t c = 0; c < kGeometryValues; ++c) out[c][q] = G[kGeometryValues * side[q] + c];
 }
@@ -372,64 +386,73 @@ __attribute__((noinline)) void capsuleGeometry(const NeighborList& nl, std::size
 // vanishes with the contact. A slot touches (`active`) while the overlap beyond it is positive.
 // The contact point and each side's segment terms only with kRecord (breakage reads them).
 template <bool kFriction, bool kDamping, bool kRecord, bool kOffsets>
-__attribute__((noinline)) void capsuleLaw(const Particles& p, const NeighborList& nl, const LawView& law_columns,
-                                          const PlaneSegments* SEG, double dt, CapsuleBatch& B) {
+__attribute__((noinline)) void capsuleLaw(const NeighborList& nl, const LawView& law_columns, const PlaneSegments* SEG,
+                                          double dt, CapsuleBatch& B) {
   const LawView law = law_columns;  // as in sphereLaw
-  const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data(), *M = p.mass.data();
-  const double *AX = p.ax.data(), *AY = p.ay.data(), *AZ = p.az.data();
-  const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data();
-  const double *WX = p.wx.data(), *WY = p.wy.data(), *WZ = p.wz.data();
-  const std::int32_t* MAT = p.material.data();
   const double* XI = nl.xi_.data();
   const double* OFF = nl.offset_.data();
   if (B.count == 0) return;
   pad(B);
   const int lanes = padded(B.count);
-  // On scalar components, as sphereLaw (OpenMP simd lanes cannot hold structs).
+  // Eight slots at a time: both particles' lines (PackedGeometry, PackedMotion) as columns
+  // (columnsOf8), then the law on scalar components, as sphereLaw (OpenMP simd lanes cannot
+  // hold structs), over the eight. Gathered per slot from the particles' columns, the 24 values
+  // of the two particles had been most of the law's loads.
+  for (int m0 = 0; m0 < lanes; m0 += kLanes) {
+    alignas(64) double Gi[kGeometryValues][kLanes], Gj[kGeometryValues][kLanes], Vi[kMotionValues][kLanes],
+        Vj[kMotionValues][kLanes];
+    columnsOf8(B.geometry, B.i + m0, &Gi[0][0], kLanes);
+    columnsOf8(B.geometry, B.j + m0, &Gj[0][0], kLanes);
+    columnsOf8(B.motion, B.i + m0, &Vi[0][0], kLanes);
+    columnsOf8(B.motion, B.j + m0, &Vj[0][0], kLanes);
 #pragma omp simd
-  for (int m = 0; m < lanes; ++m) {
-    const std::size_t i = B.i[m], j = B.j[m], e = 3 * static_cast<std::size_t>(B.k[m]) + B.slot[m], s = B.spring[m];
-    const double Ri = R[i], Rj = R[j];
-    const double ax = B.a[0][m], ay = B.a[1][m], az = B.a[2][m];
-    const double dx = ax - B.b[0][m], dy = ay - B.b[1][m], dz = az - B.b[2][m];
-    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz), raw = Ri + Rj - dist, off = kOffsets ? OFF[e] : 0.0;
-    // max(0, min(off, raw)) spelt out: std::min and std::max take references, and GCC then
-    // keeps per-lane copies, and gave this loop no vectorised remainder: the last 8 lanes of a
-    // batch ran scalar.
-    const double least = raw < off ? raw : off, offset = off > 0 ? (0.0 < least ? least : 0.0) : off;
-    const double delta = off > 0 ? raw - offset : raw;
-    const bool active = delta > 0;
-    // Axes that meet: the normal the caller chose (perpendicular to both).
-    const double inv = 1.0 / dist, meet = B.meet[m];
-    const double nx = meet ? B.nm[0][m] : dx * inv, ny = meet ? B.nm[1][m] : dy * inv, nz = meet ? B.nm[2][m] : dz * inv;
-    const double lever = Ri - 0.5 * delta;
-    const double cx = ax - nx * lever, cy = ay - ny * lever, cz = az - nz * lever;  // contact point
-    const double rix = cx - X[i], riy = cy - Y[i], riz = cz - Z[i], rjx = cx - X[j], rjy = cy - Y[j], rjz = cz - Z[j];
-    // v = v_i + ω_i × r_i − v_j − ω_j × r_j
-    const double vx = VX[i] + (WY[i] * riz - WZ[i] * riy) - VX[j] - (WY[j] * rjz - WZ[j] * rjy);
-    const double vy = VY[i] + (WZ[i] * rix - WX[i] * riz) - VY[j] - (WZ[j] * rjx - WX[j] * rjz);
-    const double vz = VZ[i] + (WX[i] * riy - WY[i] * rix) - VZ[j] - (WX[j] * rjy - WY[j] * rjx);
-    double ex = XI[s], ey = XI[s + 1], ez = XI[s + 2], gx, gy, gz;  // by index: gathered
-    const std::size_t c = static_cast<std::size_t>(MAT[i]) * law.materials + static_cast<std::size_t>(MAT[j]);
-    const double mstar = kDamping ? reduced(M[i], M[j]) : 0.0;
-    hertzMindlinLanes<kFriction, kDamping>(law, c, reduced(Ri, Rj), mstar, nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, gx, gy,
-                                           gz);
-    const double w = B.w[m], fx = gx * w, fy = gy * w, fz = gz * w;
-    B.active[m] = active;
-    B.offset[m] = raw <= 0 ? 0.0 : offset;
-    B.xi[0][m] = active ? ex : 0.0, B.xi[1][m] = active ? ey : 0.0, B.xi[2][m] = active ? ez : 0.0;
-    B.f[0][m] = fx, B.f[1][m] = fy, B.f[2][m] = fz;
-    B.ti[0][m] = riy * fz - riz * fy, B.ti[1][m] = riz * fx - rix * fz, B.ti[2][m] = rix * fy - riy * fx;
-    B.tj[0][m] = rjy * fz - rjz * fy, B.tj[1][m] = rjz * fx - rjx * fz, B.tj[2][m] = rjx * fy - rjy * fx;
-    if constexpr (kRecord) {
-      B.xc[0][m] = cx, B.xc[1][m] = cy, B.xc[2][m] = cz;
-      const double fn = std::sqrt(fx * fx + fy * fy + fz * fz);
-      const double zi = rix * AX[i] + riy * AY[i] + riz * AZ[i], zj = rjx * AX[j] + rjy * AY[j] + rjz * AZ[j];
-      const PlaneSegments &gi = SEG[i], &gj = SEG[j];
-      const double ki = gi.segmentOf(zi), kj = gj.segmentOf(zj);
-      // The particles' radii, not the segments' copies of them (the same values): two gathers fewer.
-      B.side_i[0][m] = ki, B.side_i[1][m] = gi.beyondTerm(ki, zi, fn, Ri), B.side_i[2][m] = gi.beforeTerm(ki, zi, fn, Ri);
-      B.side_j[0][m] = kj, B.side_j[1][m] = gj.beyondTerm(kj, zj, fn, Rj), B.side_j[2][m] = gj.beforeTerm(kj, zj, fn, Rj);
+    for (int l = 0; l < kLanes; ++l) {
+      const int m = m0 + l;
+      const std::size_t e = 3 * static_cast<std::size_t>(B.k[m]) + B.slot[m], s = B.spring[m];
+      const double Ri = Gi[7][l], Rj = Gj[7][l];
+      const double ax = B.a[0][m], ay = B.a[1][m], az = B.a[2][m];
+      const double dx = ax - B.b[0][m], dy = ay - B.b[1][m], dz = az - B.b[2][m];
+      const double dist = std::sqrt(dx * dx + dy * dy + dz * dz), raw = Ri + Rj - dist, off = kOffsets ? OFF[e] : 0.0;
+      // max(0, min(off, raw)) spelt out: std::min and std::max take references, and GCC then
+      // keeps per-lane copies, and gave this loop no vectorised remainder: the last 8 lanes of a
+      // batch ran scalar.
+      const double least = raw < off ? raw : off, offset = off > 0 ? (0.0 < least ? least : 0.0) : off;
+      const double delta = off > 0 ? raw - offset : raw;
+      const bool active = delta > 0;
+      // Axes that meet: the normal the caller chose (perpendicular to both).
+      const double inv = 1.0 / dist, meet = B.meet[m];
+      const double nx = meet ? B.nm[0][m] : dx * inv, ny = meet ? B.nm[1][m] : dy * inv, nz = meet ? B.nm[2][m] : dz * inv;
+      const double lever = Ri - 0.5 * delta;
+      const double cx = ax - nx * lever, cy = ay - ny * lever, cz = az - nz * lever;  // contact point
+      const double rix = cx - Gi[0][l], riy = cy - Gi[1][l], riz = cz - Gi[2][l];
+      const double rjx = cx - Gj[0][l], rjy = cy - Gj[1][l], rjz = cz - Gj[2][l];
+      // v = v_i + ω_i × r_i − v_j − ω_j × r_j
+      const double vx = Vi[0][l] + (Vi[4][l] * riz - Vi[5][l] * riy) - Vj[0][l] - (Vj[4][l] * rjz - Vj[5][l] * rjy);
+      const double vy = Vi[1][l] + (Vi[5][l] * rix - Vi[3][l] * riz) - Vj[1][l] - (Vj[5][l] * rjx - Vj[3][l] * rjz);
+      const double vz = Vi[2][l] + (Vi[3][l] * riy - Vi[4][l] * rix) - Vj[2][l] - (Vj[3][l] * rjy - Vj[4][l] * rjx);
+      double ex = XI[s], ey = XI[s + 1], ez = XI[s + 2], gx, gy, gz;  // by index: gathered
+      const std::size_t c = static_cast<std::size_t>(Vi[7][l]) * law.materials + static_cast<std::size_t>(Vj[7][l]);
+      const double mstar = kDamping ? reduced(Vi[6][l], Vj[6][l]) : 0.0;
+      hertzMindlinLanes<kFriction, kDamping>(law, c, reduced(Ri, Rj), mstar, nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, gx,
+                                             gy, gz);
+      const double w = B.w[m], fx = gx * w, fy = gy * w, fz = gz * w;
+      B.active[m] = active;
+      B.offset[m] = raw <= 0 ? 0.0 : offset;
+      B.xi[0][m] = active ? ex : 0.0, B.xi[1][m] = active ? ey : 0.0, B.xi[2][m] = active ? ez : 0.0;
+      B.f[0][m] = fx, B.f[1][m] = fy, B.f[2][m] = fz;
+      B.ti[0][m] = riy * fz - riz * fy, B.ti[1][m] = riz * fx - rix * fz, B.ti[2][m] = rix * fy - riy * fx;
+      B.tj[0][m] = rjy * fz - rjz * fy, B.tj[1][m] = rjz * fx - rjx * fz, B.tj[2][m] = rjx * fy - rjy * fx;
+      if constexpr (kRecord) {
+        const std::size_t i = B.i[m], j = B.j[m];
+        B.xc[0][m] = cx, B.xc[1][m] = cy, B.xc[2][m] = cz;
+        const double fn = std::sqrt(fx * fx + fy * fy + fz * fz);
+        const double zi = rix * Gi[3][l] + riy * Gi[4][l] + riz * Gi[5][l], zj = rjx * Gj[3][l] + rjy * Gj[4][l] + rjz * Gj[5][l];
+        const PlaneSegments &gi = SEG[i], &gj = SEG[j];
+        const double ki = gi.segmentOf(zi), kj = gj.segmentOf(zj);
+        // The particles' radii, not the segments' copies of them (the same values): two gathers fewer.
+        B.side_i[0][m] = ki, B.side_i[1][m] = gi.beyondTerm(ki, zi, fn, Ri), B.side_i[2][m] = gi.beforeTerm(ki, zi, fn, Ri);
+        B.side_j[0][m] = kj, B.side_j[1][m] = gj.beyondTerm(kj, zj, fn, Rj), B.side_j[2][m] = gj.beforeTerm(kj, zj, fn, Rj);
+      }
     }
   }
 }
@@ -562,7 +585,7 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
       setLane(B.nm, m, n);
     }
   }
-  capsuleLaw<kFriction, kDamping, kRecord, kOffsets>(p, nl, law, segments, dt, B);
+  capsuleLaw<kFriction, kDamping, kRecord, kOffsets>(nl, law, segments, dt, B);
   // The second particle's segment sums are a random line of a large array (32 doubles per
   // particle): ask for them now, so that they arrive while the slots below are summed (the
   // load of that line was the kernel's largest stall with recording: 13 % of its samples).
@@ -621,7 +644,7 @@ static_assert(kCapsuleBatch == NeighborList::kOffsetBlock, "one overlap flag per
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
 std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                           const PlaneSegments* segments, double* segment_sums, const PairOwners* owners,
-                          const double* geometry) {
+                          const PackedLines& packed) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
   if constexpr (kRecord) nl.contacts_.resize(nl.recordsSize());
   const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
@@ -642,7 +665,8 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
     // where axes meet, and the slots that touch at their closest points alone do not write them.
     CapsuleBatch B;
     for (auto& c : B.nm) std::fill_n(c, kCapsuleSlots, 0.0);
-    B.geometry = geometry;
+    B.geometry = packed.geometry;
+    B.motion = packed.motion;
     for (std::size_t bt = b0; bt < b1; ++bt) {
       if (offsets && nl.offsetsHeldIn(bt))
         capsuleBatch<kFriction, kDamping, kDirect, kRecord, true>(p, nl, law, dt, segments, segment_sums, sink, bt, B, n);
@@ -691,23 +715,23 @@ void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owner
 // the batches that hold one).
 template <bool kF, bool kD, bool kDirect>
 std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                double* segment_sums, const PairOwners* owners, const double* geometry) {
+                double* segment_sums, const PairOwners* owners, const PackedLines& packed) {
   if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, law, dt, sums, owners);
   if (K.record) {
     if (!nl.hasOffsets()) throw std::logic_error("recording contacts needs a neighbour list with overlap offsets (breakage)");
-    return capsuleKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners, geometry);
+    return capsuleKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners, packed);
   }
-  return capsuleKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, nullptr, nullptr, owners, geometry);
+  return capsuleKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, nullptr, nullptr, owners, packed);
 }
 
 template <bool kDirect>
 std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                     double* segment_sums, const PairOwners* owners, const double* geometry) {
+                     double* segment_sums, const PairOwners* owners, const PackedLines& packed) {
   if (K.friction)
-    return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, geometry)
-                     : run<true, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, geometry);
-  return K.damping ? run<false, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, geometry)
-                   : run<false, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, geometry);
+    return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed)
+                     : run<true, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed);
+  return K.damping ? run<false, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed)
+                   : run<false, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed);
 }
 
 // A particle's share of a step's work, for ThreadRanges: its own loops, and the pairs it is
@@ -786,18 +810,21 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       std::fill(sums_.begin() + 6 * first, sums_.begin() + 6 * last, 0.0);
     });
   double* out = sums_.data();
-  // Rods: each particle's geometry in one line, for the closest-point search (PackedGeometry).
-  const double* geometry = nullptr;
+  // Rods: each particle's geometry and motion in a line each (PackedGeometry, PackedMotion),
+  // for the closest-point search and the contact law.
   if (!spheres) {
     geometry_.resize(kGeometryValues * n);
-    forEachRange(p.ranges, n, runParallelLight(n),
-                 [&](std::size_t first, std::size_t last) { PackedGeometry::of(p, first, last, geometry_.data()); });
-    geometry = geometry_.data();
+    motion_.resize(kMotionValues * n);
+    forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
+      PackedGeometry::of(p, first, last, geometry_.data());
+      PackedMotion::of(p, first, last, motion_.data());
+    });
   }
+  const PackedLines packed{spheres ? nullptr : geometry_.data(), spheres ? nullptr : motion_.data()};
   const bool serial = !runParallel(n) || (spheres && n < kParallelMinSpheres);
   if (measure || !serial) nl.ensureIncidences();  // breakage lists contacts through them; threads add late pairs by them
   if (serial) {
-    touching = runFlags<true>(*this, p, nl, law, dt, out, segment_sums, nullptr, geometry);
+    touching = runFlags<true>(*this, p, nl, law, dt, out, segment_sums, nullptr, packed);
   } else {
     static_assert(kSphereBatch == kCapsuleBatch, "one range layout for both kernels");
     const int threads = omp_get_max_threads();
@@ -817,7 +844,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       }
     }
     owners_.shares = &shares_;
-    touching = runFlags<false>(*this, p, nl, law, dt, out, segment_sums, &owners_, geometry);
+    touching = runFlags<false>(*this, p, nl, law, dt, out, segment_sums, &owners_, packed);
   }
   // Each thread adds its particles' late pairs, then their sums to the forces, in one region.
   const bool keep = record;  // breakage reads the sums after the step (pairSums)

@@ -54,6 +54,19 @@ struct PackedGeometry {
   }
 };
 
+// Each particle's velocity, angular velocity, mass and material (as a double: a small integer,
+// exact) in one cache line, for the rod kernel's contact law, loaded as PackedGeometry is.
+inline constexpr std::size_t kMotionValues = 8;
+struct PackedMotion {
+  static void of(const Particles& p, std::size_t first, std::size_t last, double* out) {
+    for (std::size_t i = first; i < last; ++i) {
+      double* v = out + kMotionValues * i;
+      v[0] = p.vx[i], v[1] = p.vy[i], v[2] = p.vz[i], v[3] = p.wx[i], v[4] = p.wy[i], v[5] = p.wz[i], v[6] = p.mass[i];
+      v[7] = static_cast<double>(p.material[i]);
+    }
+  }
+};
+
 // Which kernel a scene needs, chosen once: spheres only (one contact, no segment algebra) or
 // spherocylinders; friction and damping on or off (template flags, no branch per pair).
 struct PairKernel {
@@ -82,9 +95,9 @@ struct PairKernel {
   // it, added to its segment sums; nothing unless the last apply summed them.
   void addContact(const Particles& p, std::uint32_t i, const Vec3& point, const Vec3& force) const;
   // Bytes its scratch holds: the pair sums, the segment sums of recording, the rods' packed
-  // geometry, the owners of several threads.
+  // geometry and motion, the owners of several threads.
   std::size_t bytes() const {
-    return capacityBytes(sums_, segment_sums_, geometry_, owners_.start, owners_.owner, owners_.late, owners_.place);
+    return capacityBytes(sums_, segment_sums_, geometry_, motion_, owners_.start, owners_.owner, owners_.late, owners_.place);
   }
 
  private:
@@ -92,6 +105,7 @@ struct PairKernel {
   mutable bool sums_zero_ = false;      // zeroed by the last apply, once added
   mutable AlignedVector<double> segment_sums_;  // particles × kSegmentSums (recording only)
   mutable AlignedVector<double> geometry_;      // particles × kGeometryValues (rods: PackedGeometry)
+  mutable AlignedVector<double> motion_;        // particles × kMotionValues (rods: PackedMotion)
   mutable PairOwners owners_;           // several threads: who adds which pair
   mutable ThreadShares shares_;         // several threads: how much of the work each takes
   mutable LawColumns law_;              // the material pairs' constants, refreshed each apply (a few entries)
