@@ -88,6 +88,13 @@ def finish(started):
                 "out": out}
 
 
+def write_report(text, path):
+    """Prints a study's markdown report and writes it to `path` (its folder made if missing)."""
+    print(text)
+    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+    open(path, "w").write(text)
+
+
 def run(*args, **kw):
     return finish(start(*args, **kw))
 
@@ -170,10 +177,7 @@ def main():
             g = (runs[0][0] * runs[1][0]) ** 0.5
             lines.append(f"| {kind}, both | | **{g:.3f}** (geometric mean) | | | |")
         lines.append("")
-    text = "\n".join(lines)
-    print(text)
-    os.makedirs(os.path.dirname(a.out), exist_ok=True)
-    open(a.out, "w").write(text)
+    write_report("\n".join(lines), a.out)
 
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from breakage_overhead import variant  # noqa: E402
+from breakage_overhead import variant, write_report  # noqa: E402
 
 BINS = np.linspace(0.0, 1.0, 11)  # cut fraction classes of width 0.1
 
@@ -111,10 +111,7 @@ def main():
               "distance: total variation between the distributions of the shorter daughter's share of the parent's "
               "length (five classes of 0.1 from 0 to 0.5), ½ Σ|p − q|. The stress at break over the strength is "
               "max(σ/σ_t, τ/τ_s) of the plane that broke: a break found late is found above 1.", ""]
-    text = "\n".join(lines)
-    print(text)
-    os.makedirs(os.path.dirname(a.out), exist_ok=True)
-    open(a.out, "w").write(text)
+    write_report("\n".join(lines), a.out)
 
 
 if __name__ == "__main__":
