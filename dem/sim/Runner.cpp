@@ -353,6 +353,9 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
       if (ph.breakage)
         for (auto& h : sim.hooks()) h->sample(sim);  // the distribution as breakage starts (W = 0)
       spdlog::info("phase {}/{} \"{}\" begins at t = {:.6g} s", st.phase + 1, scene.phases.size(), ph.name, sim.time());
+      if (ph.breakage && sim.breakTestEvery() > 1)
+        spdlog::info("breakage tested every {} steps ({:.3g} s; breakage.test_every)", sim.breakTestEvery(),
+                     static_cast<double>(sim.breakTestEvery()) * sim.dt());
     }
     bool done = false;
     while (!done) {
