@@ -168,8 +168,9 @@ std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t 
 }
 
 void BreakageEffect::afterForces(Simulation& sim) {
-  if (!sim.breakageOn() || !sim.breakTestStep()) return;
-  if (enabled_time_ < 0) enabled_time_ = sim.time();
+  if (!sim.breakageOn()) return;
+  if (enabled_time_ < 0) enabled_time_ = sim.time();  // the first step with breakage on, tested or not
+  if (!sim.breakTestStep()) return;
   indexWallContacts(sim, wall_contacts_);
   Particles& p = sim.particles();
   const std::size_t n = p.size();

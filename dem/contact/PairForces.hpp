@@ -92,7 +92,8 @@ struct PairKernel {
   // given to addContact (the walls').
   const AlignedVector<double>& segmentSums() const { return segment_sums_; }
   // A contact of particle i the kernel did not compute (a wall's), at `point` with `force` on
-  // it, added to its segment sums; nothing unless the last apply summed them.
+  // it, added to its segment sums; for the force computation that recorded (Simulation calls it
+  // only then), nothing if no apply has summed them yet.
   void addContact(const Particles& p, std::uint32_t i, const Vec3& point, const Vec3& force) const;
   // Bytes its scratch holds: the pair sums, the segment sums of recording, the rods' packed
   // geometry and motion, the owners of several threads.

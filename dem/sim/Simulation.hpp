@@ -83,7 +83,8 @@ class Simulation {
   // (steps whose number is a multiple of k; 1: every step).
   void setBreakTestEvery(long k) { break_test_every_ = k; }
   long breakTestEvery() const { return break_test_every_; }
-  // Whether the last force computation recorded the contacts for a break test.
+  // Whether this step's force computation records the contacts for a break test (set by each
+  // step from its number; on from setBreakageOn(true) until the next step).
   bool breakTestStep() const { return kernel_.record; }
 
   // (Re)computes the forces at the current state, as at the start of a run.
