@@ -43,7 +43,16 @@ inline void addTo(double* sums, std::uint32_t i, double sign, const Vec3& f, con
   a[0] += sign * f.x, a[1] += sign * f.y, a[2] += sign * f.z, a[3] += t.x, a[4] += t.y, a[5] += t.z;
 }
 
-// The rods' packed lines of every particle (PairKernel::apply makes them each call).
+// Spheres use the packed lines up to this many. One thread, alternating with the build that
+// gathered from the particles' columns (2026-12-18, restarts of the shared bed): the pair phase
+// 0.83-1.02 -> 0.60-0.74 s at 2,000, 3.00-3.46 -> 2.55-2.85 s at 8,000 (2.49-2.81 -> 2.06-2.33 s on
+// two threads), but at 32,000, where the lines (4 MB) no longer stay in the cache between their
+// copy and the kernel, 17.3 s on average against 18.8 s over four rounds. 16,384 lies between,
+// unmeasured.
+constexpr std::size_t kPackedSpheresMax = 16384;
+
+// The packed lines of every particle (PairKernel::apply makes them each call; null for spheres
+// above kPackedSpheresMax).
 struct PackedLines {
   const double *geometry, *motion;
 };
@@ -126,6 +135,9 @@ inline void setLane(double (&v)[3][kN], int m, const Vec3& x) {
   v[0][m] = x.x, v[1][m] = x.y, v[2][m] = x.z;
 }
 
+template <class Index>
+inline void columnsOf8(const double* lines, const Index* idx, double* out, std::size_t stride);
+
 constexpr int kSphereBatch = 64;
 struct SphereBatch {
   int count = 0;
@@ -135,6 +147,7 @@ struct SphereBatch {
   double xi[3][kSphereBatch + kLanes];  // the new tangential springs (friction), stored back by the caller
   void copyEntry(int from, int to) { k[to] = k[from], i[to] = i[from], j[to] = j[from]; }
   std::uint64_t touches[kSphereBatch];  // per pair of the batch: whether it touches (sphereTouches)
+  const double *geometry = nullptr, *motion = nullptr;
 };
 
 // Which of pairs [k0, k0 + count) touch, in a loop the compiler vectorises: the loads of several
@@ -197,47 +210,67 @@ inline void appendTouchingGroup(NeighborList& nl, std::size_t k0, int q0, Sphere
 // The contact law for every pair of the batch, on scalar components (OpenMP simd lanes cannot
 // hold structs). One function for both sinks, so one thread and several compute identical
 // pair forces.
-template <bool kFriction, bool kDamping>
+template <bool kFriction, bool kDamping, bool kPacked>
 __attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList& nl, const LawView& law_columns, double dt,
                                          SphereBatch& B) {
   const LawView law = law_columns;  // a local copy (see LawView)
-  const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data(), *M = p.mass.data();
-  const double *VX = p.vx.data(), *VY = p.vy.data(), *VZ = p.vz.data();
-  const double *WX = p.wx.data(), *WY = p.wy.data(), *WZ = p.wz.data();
-  const std::int32_t* MAT = p.material.data();
   const double* XI = nl.xi_.data();
   if (B.count == 0) return;
   pad(B);
   const int lanes = padded(B.count);
+  for (int m0 = 0; m0 < lanes; m0 += kLanes) {
+    // Both spheres' position and radius (columns 0-2, 7 of PackedGeometry) and motion
+    // (PackedMotion), from their lines or gathered from the particles' columns.
+    alignas(64) double Gi[kGeometryValues][kLanes], Gj[kGeometryValues][kLanes], Vi[kMotionValues][kLanes],
+        Vj[kMotionValues][kLanes];
+    if constexpr (kPacked) {
+      columnsOf8(B.geometry, B.i + m0, &Gi[0][0], kLanes);
+      columnsOf8(B.geometry, B.j + m0, &Gj[0][0], kLanes);
+      columnsOf8(B.motion, B.i + m0, &Vi[0][0], kLanes);
+      columnsOf8(B.motion, B.j + m0, &Vj[0][0], kLanes);
+    } else {
+      const Particles& q = p;
 #pragma omp simd
-  for (int m = 0; m < lanes; ++m) {
-    const std::size_t k = B.k[m], i = B.i[m], j = B.j[m];
-    const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz), delta = R[i] + R[j] - r;
+      for (int l = 0; l < kLanes; ++l) {
+        const std::size_t i = B.i[m0 + l], j = B.j[m0 + l];
+        Gi[0][l] = q.x[i], Gi[1][l] = q.y[i], Gi[2][l] = q.z[i], Gi[7][l] = q.radius[i];
+        Gj[0][l] = q.x[j], Gj[1][l] = q.y[j], Gj[2][l] = q.z[j], Gj[7][l] = q.radius[j];
+        Vi[0][l] = q.vx[i], Vi[1][l] = q.vy[i], Vi[2][l] = q.vz[i], Vi[3][l] = q.wx[i], Vi[4][l] = q.wy[i], Vi[5][l] = q.wz[i];
+        Vj[0][l] = q.vx[j], Vj[1][l] = q.vy[j], Vj[2][l] = q.vz[j], Vj[3][l] = q.wx[j], Vj[4][l] = q.wy[j], Vj[5][l] = q.wz[j];
+        Vi[6][l] = q.mass[i], Vj[6][l] = q.mass[j];
+        Vi[7][l] = static_cast<double>(q.material[i]), Vj[7][l] = static_cast<double>(q.material[j]);
+      }
+    }
+#pragma omp simd
+  for (int l = 0; l < kLanes; ++l) {
+    const int m = m0 + l;
+    const std::size_t k = B.k[m];
+    const double Ri = Gi[7][l], Rj = Gj[7][l];
+    const double dx = Gi[0][l] - Gj[0][l], dy = Gi[1][l] - Gj[1][l], dz = Gi[2][l] - Gj[2][l];
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz), delta = Ri + Rj - r;
     const double inv = 1.0 / r, nx = dx * inv, ny = dy * inv, nz = dz * inv;
-    const double ci = R[i] - 0.5 * delta, cj = R[j] - 0.5 * delta;
+    const double ci = Ri - 0.5 * delta, cj = Rj - 0.5 * delta;
     // v = v_i − v_j − (c_i ω_i + c_j ω_j) × n
-    const double sx = ci * WX[i] + cj * WX[j], sy = ci * WY[i] + cj * WY[j], sz = ci * WZ[i] + cj * WZ[j];
-    const double vx = (VX[i] - VX[j]) - (sy * nz - sz * ny), vy = (VY[i] - VY[j]) - (sz * nx - sx * nz),
-                 vz = (VZ[i] - VZ[j]) - (sx * ny - sy * nx);
-    // The spring by index, not through a pointer: that is what lets the compiler gather it.
+    const double sx = ci * Vi[3][l] + cj * Vj[3][l], sy = ci * Vi[4][l] + cj * Vj[4][l], sz = ci * Vi[5][l] + cj * Vj[5][l];
+    const double vx = (Vi[0][l] - Vj[0][l]) - (sy * nz - sz * ny), vy = (Vi[1][l] - Vj[1][l]) - (sz * nx - sx * nz),
+                 vz = (Vi[2][l] - Vj[2][l]) - (sx * ny - sy * nx);
     double ex = XI[3 * k], ey = XI[3 * k + 1], ez = XI[3 * k + 2], fx, fy, fz;
-    const std::size_t c = static_cast<std::size_t>(MAT[i]) * law.materials + static_cast<std::size_t>(MAT[j]);
-    const double mstar = kDamping ? reduced(M[i], M[j]) : 0.0;
-    hertzMindlinLanes<kFriction, kDamping>(law, c, reduced(R[i], R[j]), mstar, nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, fx,
+    const std::size_t c = static_cast<std::size_t>(Vi[7][l]) * law.materials + static_cast<std::size_t>(Vj[7][l]);
+    const double mstar = kDamping ? reduced(Vi[6][l], Vj[6][l]) : 0.0;
+    hertzMindlinLanes<kFriction, kDamping>(law, c, reduced(Ri, Rj), mstar, nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, fx,
                                            fy, fz);
-    // n × F, and the torques −c_i (n × F), −c_j (n × F)
     const double qx = ny * fz - nz * fy, qy = nz * fx - nx * fz, qz = nx * fy - ny * fx;
     B.f[0][m] = fx, B.f[1][m] = fy, B.f[2][m] = fz;
     B.ti[0][m] = qx * -ci, B.ti[1][m] = qy * -ci, B.ti[2][m] = qz * -ci;
     B.tj[0][m] = qx * -cj, B.tj[1][m] = qy * -cj, B.tj[2][m] = qz * -cj;
     B.xi[0][m] = ex, B.xi[1][m] = ey, B.xi[2][m] = ez;
   }
+  }
 }
 
-template <bool kFriction, bool kDamping, bool kDirect>
+template <bool kFriction, bool kDamping, bool kDirect, bool kPacked>
 std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                         const PairOwners* owners) {
+                         const PairOwners* owners, const PackedLines& packed) {
   const std::size_t P = nl.pairs(), batches = (P + kSphereBatch - 1) / kSphereBatch;
   std::size_t touching = 0;
   // Contiguous ranges, as every other particle loop: pairs are sorted by first particle, so each
@@ -250,6 +283,7 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, dou
   const auto [b0, b1] = batchesOf(owners, t, batches, kSphereBatch);
   for (std::size_t b = b0; b < b1; ++b) {
     SphereBatch B;
+    B.geometry = packed.geometry, B.motion = packed.motion;
     const std::size_t k0 = b * kSphereBatch;
     const int count = static_cast<int>(std::min<std::size_t>(kSphereBatch, P - k0));
     sphereTouches(p, nl, k0, count, B);
@@ -268,7 +302,7 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, dou
         nl.touching_[k] = 0;
       }
     }
-    sphereLaw<kFriction, kDamping>(p, nl, law, dt, B);
+    sphereLaw<kFriction, kDamping, kPacked>(p, nl, law, dt, B);
     for (int m = 0; m < B.count; ++m) {
       if constexpr (kFriction) {
         double* xi = &nl.xi_[3 * B.k[m]];
@@ -716,7 +750,9 @@ void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owner
 template <bool kF, bool kD, bool kDirect>
 std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                 double* segment_sums, const PairOwners* owners, const PackedLines& packed) {
-  if (K.spheres) return sphereKernel<kF, kD, kDirect>(p, nl, law, dt, sums, owners);
+  if (K.spheres)
+    return packed.geometry ? sphereKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, owners, packed)
+                           : sphereKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, owners, packed);
   if (K.record) {
     if (!nl.hasOffsets()) throw std::logic_error("recording contacts needs a neighbour list with overlap offsets (breakage)");
     return capsuleKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners, packed);
@@ -810,9 +846,11 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       std::fill(sums_.begin() + 6 * first, sums_.begin() + 6 * last, 0.0);
     });
   double* out = sums_.data();
-  // Rods: each particle's geometry and motion in a line each (PackedGeometry, PackedMotion),
-  // for the closest-point search and the contact law.
-  if (!spheres) {
+  // Each particle's geometry and motion in a line each (PackedGeometry, PackedMotion), for the
+  // rods' closest-point search and contact law, and the spheres' contact law (up to
+  // kPackedSpheresMax spheres).
+  const bool lines = !spheres || n <= kPackedSpheresMax;
+  if (lines) {
     geometry_.resize(kGeometryValues * n);
     motion_.resize(kMotionValues * n);
     forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
@@ -820,7 +858,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       PackedMotion::of(p, first, last, motion_.data());
     });
   }
-  const PackedLines packed{spheres ? nullptr : geometry_.data(), spheres ? nullptr : motion_.data()};
+  const PackedLines packed{lines ? geometry_.data() : nullptr, lines ? motion_.data() : nullptr};
   const bool serial = !runParallel(n) || (spheres && n < kParallelMinSpheres);
   if (measure || !serial) nl.ensureIncidences();  // breakage lists contacts through them; threads add late pairs by them
   if (serial) {
