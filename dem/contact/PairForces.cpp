@@ -135,8 +135,9 @@ inline void setLane(double (&v)[3][kN], int m, const Vec3& x) {
   v[0][m] = x.x, v[1][m] = x.y, v[2][m] = x.z;
 }
 
-template <class Index>
-inline void columnsOf8(const double* lines, const Index* idx, double* out, std::size_t stride);
+inline void slotColumns(const double* geometry, const double* motion, const std::uint64_t* i, const std::uint64_t* j,
+                        double (&gi)[kGeometryValues][kLanes], double (&gj)[kGeometryValues][kLanes],
+                        double (&vi)[kMotionValues][kLanes], double (&vj)[kMotionValues][kLanes]);
 
 constexpr int kSphereBatch = 64;
 struct SphereBatch {
@@ -224,47 +225,45 @@ __attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList&
     alignas(64) double Gi[kGeometryValues][kLanes], Gj[kGeometryValues][kLanes], Vi[kMotionValues][kLanes],
         Vj[kMotionValues][kLanes];
     if constexpr (kPacked) {
-      columnsOf8(B.geometry, B.i + m0, &Gi[0][0], kLanes);
-      columnsOf8(B.geometry, B.j + m0, &Gj[0][0], kLanes);
-      columnsOf8(B.motion, B.i + m0, &Vi[0][0], kLanes);
-      columnsOf8(B.motion, B.j + m0, &Vj[0][0], kLanes);
+      slotColumns(B.geometry, B.motion, B.i + m0, B.j + m0, Gi, Gj, Vi, Vj);
     } else {
-      const Particles& q = p;
 #pragma omp simd
       for (int l = 0; l < kLanes; ++l) {
         const std::size_t i = B.i[m0 + l], j = B.j[m0 + l];
-        Gi[0][l] = q.x[i], Gi[1][l] = q.y[i], Gi[2][l] = q.z[i], Gi[7][l] = q.radius[i];
-        Gj[0][l] = q.x[j], Gj[1][l] = q.y[j], Gj[2][l] = q.z[j], Gj[7][l] = q.radius[j];
-        Vi[0][l] = q.vx[i], Vi[1][l] = q.vy[i], Vi[2][l] = q.vz[i], Vi[3][l] = q.wx[i], Vi[4][l] = q.wy[i], Vi[5][l] = q.wz[i];
-        Vj[0][l] = q.vx[j], Vj[1][l] = q.vy[j], Vj[2][l] = q.vz[j], Vj[3][l] = q.wx[j], Vj[4][l] = q.wy[j], Vj[5][l] = q.wz[j];
-        Vi[6][l] = q.mass[i], Vj[6][l] = q.mass[j];
-        Vi[7][l] = static_cast<double>(q.material[i]), Vj[7][l] = static_cast<double>(q.material[j]);
+        Gi[0][l] = p.x[i], Gi[1][l] = p.y[i], Gi[2][l] = p.z[i], Gi[7][l] = p.radius[i];
+        Gj[0][l] = p.x[j], Gj[1][l] = p.y[j], Gj[2][l] = p.z[j], Gj[7][l] = p.radius[j];
+        Vi[0][l] = p.vx[i], Vi[1][l] = p.vy[i], Vi[2][l] = p.vz[i], Vi[3][l] = p.wx[i], Vi[4][l] = p.wy[i], Vi[5][l] = p.wz[i];
+        Vj[0][l] = p.vx[j], Vj[1][l] = p.vy[j], Vj[2][l] = p.vz[j], Vj[3][l] = p.wx[j], Vj[4][l] = p.wy[j], Vj[5][l] = p.wz[j];
+        Vi[6][l] = p.mass[i], Vj[6][l] = p.mass[j];
+        Vi[7][l] = static_cast<double>(p.material[i]), Vj[7][l] = static_cast<double>(p.material[j]);
       }
     }
 #pragma omp simd
-  for (int l = 0; l < kLanes; ++l) {
-    const int m = m0 + l;
-    const std::size_t k = B.k[m];
-    const double Ri = Gi[7][l], Rj = Gj[7][l];
-    const double dx = Gi[0][l] - Gj[0][l], dy = Gi[1][l] - Gj[1][l], dz = Gi[2][l] - Gj[2][l];
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz), delta = Ri + Rj - r;
-    const double inv = 1.0 / r, nx = dx * inv, ny = dy * inv, nz = dz * inv;
-    const double ci = Ri - 0.5 * delta, cj = Rj - 0.5 * delta;
-    // v = v_i − v_j − (c_i ω_i + c_j ω_j) × n
-    const double sx = ci * Vi[3][l] + cj * Vj[3][l], sy = ci * Vi[4][l] + cj * Vj[4][l], sz = ci * Vi[5][l] + cj * Vj[5][l];
-    const double vx = (Vi[0][l] - Vj[0][l]) - (sy * nz - sz * ny), vy = (Vi[1][l] - Vj[1][l]) - (sz * nx - sx * nz),
-                 vz = (Vi[2][l] - Vj[2][l]) - (sx * ny - sy * nx);
-    double ex = XI[3 * k], ey = XI[3 * k + 1], ez = XI[3 * k + 2], fx, fy, fz;
-    const std::size_t c = static_cast<std::size_t>(Vi[7][l]) * law.materials + static_cast<std::size_t>(Vj[7][l]);
-    const double mstar = kDamping ? reduced(Vi[6][l], Vj[6][l]) : 0.0;
-    hertzMindlinLanes<kFriction, kDamping>(law, c, reduced(Ri, Rj), mstar, nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, fx,
-                                           fy, fz);
-    const double qx = ny * fz - nz * fy, qy = nz * fx - nx * fz, qz = nx * fy - ny * fx;
-    B.f[0][m] = fx, B.f[1][m] = fy, B.f[2][m] = fz;
-    B.ti[0][m] = qx * -ci, B.ti[1][m] = qy * -ci, B.ti[2][m] = qz * -ci;
-    B.tj[0][m] = qx * -cj, B.tj[1][m] = qy * -cj, B.tj[2][m] = qz * -cj;
-    B.xi[0][m] = ex, B.xi[1][m] = ey, B.xi[2][m] = ez;
-  }
+    for (int l = 0; l < kLanes; ++l) {
+      const int m = m0 + l;
+      const std::size_t k = B.k[m];
+      const double Ri = Gi[7][l], Rj = Gj[7][l];
+      const double dx = Gi[0][l] - Gj[0][l], dy = Gi[1][l] - Gj[1][l], dz = Gi[2][l] - Gj[2][l];
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz), delta = Ri + Rj - r;
+      const double inv = 1.0 / r, nx = dx * inv, ny = dy * inv, nz = dz * inv;
+      const double ci = Ri - 0.5 * delta, cj = Rj - 0.5 * delta;
+      // v = v_i − v_j − (c_i ω_i + c_j ω_j) × n
+      const double sx = ci * Vi[3][l] + cj * Vj[3][l], sy = ci * Vi[4][l] + cj * Vj[4][l], sz = ci * Vi[5][l] + cj * Vj[5][l];
+      const double vx = (Vi[0][l] - Vj[0][l]) - (sy * nz - sz * ny), vy = (Vi[1][l] - Vj[1][l]) - (sz * nx - sx * nz),
+                   vz = (Vi[2][l] - Vj[2][l]) - (sx * ny - sy * nx);
+      // The spring by index, not through a pointer: that is what lets the compiler gather it.
+      double ex = XI[3 * k], ey = XI[3 * k + 1], ez = XI[3 * k + 2], fx, fy, fz;
+      const std::size_t c = static_cast<std::size_t>(Vi[7][l]) * law.materials + static_cast<std::size_t>(Vj[7][l]);
+      const double mstar = kDamping ? reduced(Vi[6][l], Vj[6][l]) : 0.0;
+      hertzMindlinLanes<kFriction, kDamping>(law, c, reduced(Ri, Rj), mstar, nx, ny, nz, delta, vx, vy, vz, ex, ey, ez, dt, fx,
+                                             fy, fz);
+      // n × F, and the torques −c_i (n × F), −c_j (n × F)
+      const double qx = ny * fz - nz * fy, qy = nz * fx - nx * fz, qz = nx * fy - ny * fx;
+      B.f[0][m] = fx, B.f[1][m] = fy, B.f[2][m] = fz;
+      B.ti[0][m] = qx * -ci, B.ti[1][m] = qy * -ci, B.ti[2][m] = qz * -ci;
+      B.tj[0][m] = qx * -cj, B.tj[1][m] = qy * -cj, B.tj[2][m] = qz * -cj;
+      B.xi[0][m] = ex, B.xi[1][m] = ey, B.xi[2][m] = ez;
+    }
   }
 }
 
@@ -390,6 +389,17 @@ inline void geometryColumns(const double* G, const std::uint32_t* side, int coun
     for (std::size_t c = 0; c < kGeometryValues; ++c) out[c][q] = G[kGeometryValues * side[q] + c];
 }
 
+// Eight slots' two particles, i[q] and j[q], as columns of their lines (columnsOf8): geometry
+// (PackedGeometry) and motion (PackedMotion) of each side. For the contact laws.
+inline void slotColumns(const double* geometry, const double* motion, const std::uint64_t* i, const std::uint64_t* j,
+                        double (&gi)[kGeometryValues][kLanes], double (&gj)[kGeometryValues][kLanes],
+                        double (&vi)[kMotionValues][kLanes], double (&vj)[kMotionValues][kLanes]) {
+  columnsOf8(geometry, i, &gi[0][0], kLanes);
+  columnsOf8(geometry, j, &gj[0][0], kLanes);
+  columnsOf8(motion, i, &vi[0][0], kLanes);
+  columnsOf8(motion, j, &vj[0][0], kLanes);
+}
+
 // The closest points of the cores of pairs [k0, k0 + count), and which touching pairs need the
 // parallel blend or a chosen normal: the tests of capsuleSlots and capsuleBatch on the same values,
 // so a pair left out here is one for which they would give slot 0 alone, at weight 1.
@@ -429,16 +439,13 @@ __attribute__((noinline)) void capsuleLaw(const NeighborList& nl, const LawView&
   pad(B);
   const int lanes = padded(B.count);
   // Eight slots at a time: both particles' lines (PackedGeometry, PackedMotion) as columns
-  // (columnsOf8), then the law on scalar components, as sphereLaw (OpenMP simd lanes cannot
+  // (slotColumns), then the law on scalar components, as sphereLaw (OpenMP simd lanes cannot
   // hold structs), over the eight. Gathered per slot from the particles' columns, the 24 values
   // of the two particles had been most of the law's loads.
   for (int m0 = 0; m0 < lanes; m0 += kLanes) {
     alignas(64) double Gi[kGeometryValues][kLanes], Gj[kGeometryValues][kLanes], Vi[kMotionValues][kLanes],
         Vj[kMotionValues][kLanes];
-    columnsOf8(B.geometry, B.i + m0, &Gi[0][0], kLanes);
-    columnsOf8(B.geometry, B.j + m0, &Gj[0][0], kLanes);
-    columnsOf8(B.motion, B.i + m0, &Vi[0][0], kLanes);
-    columnsOf8(B.motion, B.j + m0, &Vj[0][0], kLanes);
+    slotColumns(B.geometry, B.motion, B.i + m0, B.j + m0, Gi, Gj, Vi, Vj);
 #pragma omp simd
     for (int l = 0; l < kLanes; ++l) {
       const int m = m0 + l;

@@ -40,10 +40,11 @@ struct PairOwners {
 };
 
 // Each particle's centre, axis, core half-length and radius in one cache line (8 doubles, in
-// that order), for the rod kernel's closest-point search: a batch then loads a particle's
-// geometry with one load and turns 8 pairs' lines into columns with a transpose, where eight
-// gathers (one per column of Particles) took about 60 % of the search's perf samples. The
-// values are copies, so the results are the same bit for bit.
+// that order), for the rod kernel's closest-point search and the contact laws (rods', and
+// spheres' up to kPackedSpheresMax): a batch then loads a particle's geometry with one load and
+// turns 8 pairs' lines into columns with a transpose, where eight gathers (one per column of
+// Particles) took about 60 % of the search's perf samples. The values are copies, so the
+// results are the same bit for bit.
 inline constexpr std::size_t kGeometryValues = 8;
 struct PackedGeometry {
   static void of(const Particles& p, std::size_t first, std::size_t last, double* out) {
@@ -55,7 +56,7 @@ struct PackedGeometry {
 };
 
 // Each particle's velocity, angular velocity, mass and material (as a double: a small integer,
-// exact) in one cache line, for the rod kernel's contact law, loaded as PackedGeometry is.
+// exact) in one cache line, for the contact laws, loaded as PackedGeometry is.
 inline constexpr std::size_t kMotionValues = 8;
 struct PackedMotion {
   static void of(const Particles& p, std::size_t first, std::size_t last, double* out) {
@@ -95,8 +96,8 @@ struct PairKernel {
   // it, added to its segment sums; for the force computation that recorded (Simulation calls it
   // only then), nothing if no apply has summed them yet.
   void addContact(const Particles& p, std::uint32_t i, const Vec3& point, const Vec3& force) const;
-  // Bytes its scratch holds: the pair sums, the segment sums of recording, the rods' packed
-  // geometry and motion, the owners of several threads.
+  // Bytes its scratch holds: the pair sums, the segment sums of recording, the packed geometry
+  // and motion, the owners of several threads.
   std::size_t bytes() const {
     return capacityBytes(sums_, segment_sums_, geometry_, motion_, owners_.start, owners_.owner, owners_.late, owners_.place);
   }
@@ -105,8 +106,8 @@ struct PairKernel {
   mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque
   mutable bool sums_zero_ = false;      // zeroed by the last apply, once added
   mutable AlignedVector<double> segment_sums_;  // particles × kSegmentSums (recording only)
-  mutable AlignedVector<double> geometry_;      // particles × kGeometryValues (rods: PackedGeometry)
-  mutable AlignedVector<double> motion_;        // particles × kMotionValues (rods: PackedMotion)
+  mutable AlignedVector<double> geometry_;      // particles × kGeometryValues (PackedGeometry)
+  mutable AlignedVector<double> motion_;        // particles × kMotionValues (PackedMotion)
   mutable PairOwners owners_;           // several threads: who adds which pair
   mutable ThreadShares shares_;         // several threads: how much of the work each takes
   mutable LawColumns law_;              // the material pairs' constants, refreshed each apply (a few entries)
