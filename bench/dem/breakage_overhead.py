@@ -13,7 +13,10 @@ and the planes evaluated per particle-step.
 
 Usage (from the repository root, built):
   /usr/bin/python3 bench/dem/breakage_overhead.py --build build [--scene data/scenes/agitation-cell-small.json]
-      [--revolutions 0.5] [--threads 1] [--side-by-side] [--out bench/results/dem-breakage-overhead.md]
+      [--revolutions 0.5] [--threads 1] [--test-every K] [--side-by-side] [--out bench/results/dem-breakage-overhead.md]
+--test-every replaces the scene's breakage.test_every. Each breakage run also times its steps that
+tested for breaks apart from the others (dem.h5 /timings, break_tests_added): that ratio is taken
+within one run, so the host's drift slows both kinds of step alike.
 With --side-by-side, unbreakable and on are also each run at the same time as off, one per core,
 then with the cores swapped: the steadier whole-run ratio on a host whose speed drifts.
 """
@@ -81,7 +84,10 @@ def finish(started):
         events = len(f["events/time"]) if "events" in f else 0
         swept = float(f["events"].attrs["planes_swept"] / f["events"].attrs["planes_evaluated"]) if "events" in f else 0.0
         listed = float(f["events"].attrs["contacts_listed"] / f["events"].attrs["particle_steps_tested"]) if "events" in f else 0.0
-        return {"kind": kind, "steps": int(ph["steps"][k]), "wall": float(ph["wall_seconds"][k]),
+        tested, untested = int(t.get("break_tested_steps", 0)), int(t.get("break_untested_steps", 0))
+        within = {"added": float(t["break_tests_added"]), "tested_ms": 1e3 * float(t["break_tested_steps_seconds"]) / tested,
+                  "untested_ms": 1e3 * float(t["break_untested_steps_seconds"]) / untested} if tested and untested else None
+        return {"within": within, "kind": kind, "steps": int(ph["steps"][k]), "wall": float(ph["wall_seconds"][k]),
                 "psps": float(ph["particle_steps_per_second"][k]), "breakage_s": float(t["breakage"]),
                 "pair_s": float(t["pair"]), "events": events,
                 "n_end": int(f["series/n_particles"][-1]), "swept": swept, "listed": listed, "command": " ".join(cmd),
@@ -120,6 +126,7 @@ def main():
     ap.add_argument("--revolutions", type=float, default=0.5)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--out", default="bench/results/dem-breakage-overhead.md")
+    ap.add_argument("--test-every", type=int, help="break tests every K steps (default: the scene's breakage.test_every)")
     ap.add_argument("--side-by-side", action="store_true",
                     help="also run unbreakable and on each against off at the same time, one per core, cores swapped "
                          "(one thread each; needs 2 cores)")
@@ -127,6 +134,8 @@ def main():
     if a.side_by_side and (a.threads != 1 or (os.cpu_count() or 1) < 2):
         ap.error("--side-by-side runs two one-thread runs at once: it needs --threads 1 and at least 2 cores")
     scene = json.load(open(a.scene))
+    if a.test_every is not None:
+        scene["breakage"] = dict(scene.get("breakage", {}), test_every=a.test_every)
     with tempfile.TemporaryDirectory() as work:
         rows = [run(a.build, a.scene, scene, k, a.revolutions, a.threads, work) for k in ("off", "unbreakable", "on")]
         # Planes per particle: the shipped spacing on the initial needles (the bench's own count).
@@ -141,25 +150,32 @@ def main():
              f"{datetime.date.today()}, {platform.node()}, {os.cpu_count()} cores, {a.threads} thread(s); "
              f"scene {a.scene}, measured phase {a.revolutions} revolution(s) after 0.25 to steady.",
              f"Command: `/usr/bin/python3 bench/dem/breakage_overhead.py --build {a.build} --scene {a.scene} "
-             f"--revolutions {a.revolutions} --threads {a.threads}{' --side-by-side' if a.side_by_side else ''}`",
+             f"--revolutions {a.revolutions} --threads {a.threads}"
+             f"{f' --test-every {a.test_every}' if a.test_every is not None else ''}{' --side-by-side' if a.side_by_side else ''}`",
              "",
-             f"Break tests every {scene.get('breakage', {}).get('test_every', 1)} step(s) (the scene's breakage.test_every; "
+             f"Break tests every {scene.get('breakage', {}).get('test_every', 1)} step(s) (breakage.test_every; "
              "bench/results/dem-breakage-test-interval.md). "
              f"Planes per particle and tested step (unbreakable run): {planes:.3g}; share whose loads were formed "
              f"(the rest ruled out by the stress bounds): {swept:.3g}",
              "",
              "| run | steps | wall s | particle-steps/s | cost per particle-step / off | breakage timer s | "
-             "breakage timer / rest of the phase | contacts listed | planes swept | events | particles at end |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "breakage timer / rest of the phase | tests add, within the run (tested / untested step, ms) | "
+             "contacts listed | planes swept | events | particles at end |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        w = r["within"]
+        within = f"{w['added']:.3f} ({w['tested_ms']:.3g} / {w['untested_ms']:.3g})" if w else "-"
         lines.append(f"| {r['kind']} | {r['steps']} | {r['wall']:.2f} | {r['psps']:.3g} | {off['psps'] / r['psps']:.3f} | "
-                     f"{r['breakage_s']:.2f} | {r['breakage_s'] / (r['wall'] - r['breakage_s']):.3f} | {r['listed']:.3f} | {r['swept']:.2e} | "
-                     f"{r['events']} | {r['n_end']} |")
+                     f"{r['breakage_s']:.2f} | {r['breakage_s'] / (r['wall'] - r['breakage_s']):.3f} | {within} | {r['listed']:.3f} | "
+                     f"{r['swept']:.2e} | {r['events']} | {r['n_end']} |")
     lines += ["", "`off`: breakage not named. `unbreakable`: named, strength 1e30 Pa (same trajectory as off; the "
               "difference is the bookkeeping: contact recording, internal loads, break test). `on`: as shipped.",
               "The host's speed drifts by 15-30 % between runs, so the ratio of the breakage timer to the rest of the "
               "same run's phase is the steadier measure of the bookkeeping's cost; `cost per particle-step / off` holds all "
-              "of it (the pair kernel's recording too). Each particle is tested in up to three "
+              "of it (the pair kernel's recording too). `tests add, within the run`: the run's mean step over its mean "
+              "step without a break test, less 1 (dem.h5 /timings, break_tests_added): immune to the drift, but blind to "
+              "any cost breakage adds to the untested steps (none found: a never-tested run's perf samples were 1.004x "
+              "off's, bench/results/dem-breakage-profile.md). Each particle is tested in up to three "
               "stages: a bound from the sums the force kernels form by segments of its planes (all particles, one "
               "vectorised loop), then, where "
               "that does not settle it, its contacts are listed (`contacts listed`: the share of particle-steps) and "
@@ -169,13 +185,13 @@ def main():
         lines += ["Side by side: each variant and `off` at the same time, one per core (taskset), then with the cores "
                   "swapped, so that the host's drift slows both runs of a pair alike.", "",
                   "| run | its core | cost per particle-step / off (same time) | breakage timer / rest of the phase | "
-                  "pair s (off's) | events |", "|---|---|---|---|---|---|"]
+                  "tests add, within the run | pair s (off's) | events |", "|---|---|---|---|---|---|---|"]
         for kind, runs in pairs.items():
             for ratio, cpu, rk, ro in runs:
                 lines.append(f"| {kind} | {cpu} | {ratio:.3f} | {rk['breakage_s'] / (rk['wall'] - rk['breakage_s']):.3f} | "
-                             f"{rk['pair_s']:.2f} ({ro['pair_s']:.2f}) | {rk['events']} |")
+                             f"{rk['within']['added'] if rk['within'] else float('nan'):.3f} | {rk['pair_s']:.2f} ({ro['pair_s']:.2f}) | {rk['events']} |")
             g = (runs[0][0] * runs[1][0]) ** 0.5
-            lines.append(f"| {kind}, both | | **{g:.3f}** (geometric mean) | | | |")
+            lines.append(f"| {kind}, both | | **{g:.3f}** (geometric mean) | | | | |")
         lines.append("")
     write_report("\n".join(lines), a.out)
 

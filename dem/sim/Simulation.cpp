@@ -173,6 +173,7 @@ void Simulation::finishStep() {
 
 void Simulation::advance() {
   auto t0 = Clock::now();
+  const auto step_start = t0;
   // The last step's closing kick, if it is due, and this step's first half, in one pass, which
   // also checks the moves for the neighbour list and starts the forces with the body forces
   // (their time counts as integration).
@@ -187,13 +188,18 @@ void Simulation::advance() {
   t0 = Clock::now();
   for (auto& hk : hooks_) hk->afterForces(*this);
   timings_.breakage += since(t0);
-  if (defer_closing_) {
-    closing_due_ = true;
-    return;
+  if (!defer_closing_) {
+    t0 = Clock::now();
+    integrate(secondHalfStep);
+    timings_.integrate += since(t0);
+  } else {
+    closing_due_ = true;  // (done with the next step's first half: counted in that step's time)
   }
-  t0 = Clock::now();
-  integrate(secondHalfStep);
-  timings_.integrate += since(t0);
+  if (breakage_on_) {
+    Timings::BreakSteps& b = timings_.break_steps;
+    (breakTestStep() ? b.tested_time : b.others_time) += since(step_start);
+    ++(breakTestStep() ? b.tested : b.others);
+  }
 }
 
 double Simulation::kineticEnergy() const {

@@ -24,6 +24,18 @@ namespace needle::dem {
 struct Timings {
   double pair = 0, neighbor = 0, walls = 0, integrate = 0, body = 0, breakage = 0, output = 0;
   double total() const { return pair + neighbor + walls + integrate + body + breakage + output; }
+  // Whole steps while breakage is on, apart by whether they test for breaks (breakage.test_every):
+  // their mean wall times compared within one run, whose host drift slows both kinds alike, say
+  // what the tests add to a step (BreakSteps::added).
+  struct BreakSteps {
+    long tested = 0, others = 0;
+    double tested_time = 0, others_time = 0;  // s
+    // The mean step over the mean untested step, less 1; 0 until both kinds have run.
+    double added() const {
+      if (tested == 0 || others == 0) return 0;
+      return (tested_time + others_time) / static_cast<double>(tested + others) / (others_time / static_cast<double>(others)) - 1;
+    }
+  } break_steps;
 };
 
 // Extra work an effect does inside a step (breakage): called after the forces; it may record

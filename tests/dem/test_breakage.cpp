@@ -492,6 +492,7 @@ TEST_CASE("tested every k steps, a rod breaks at the first tested step after the
   for (const long k : {5L, 9L}) {  // (the every-step run breaks at step 6996: 4 and 6 steps late)
     Simulation every = benchSim(sigma_t), sparse = benchSim(sigma_t, k);
     for (Simulation* s : {&every, &sparse}) s->wall("loader")->setVelocity({0, 0, -2e-3});
+    const long start = sparse.step();
     bool same = true;
     while (breakage(every).events().empty() && every.step() < 400000) {
       every.advance();
@@ -509,6 +510,10 @@ TEST_CASE("tested every k steps, a rod breaks at the first tested step after the
     INFO("every step: broke at step " << broke << "; every " << k << ": at " << breakage(sparse).events()[0].step);
     CHECK(breakage(sparse).events()[0].step == (broke + k - 1) / k * k);
     CHECK(breakage(sparse).events()[0].cut_fraction == Approx(0.5).margin(1e-12));
+    // The step timings keep the tested steps apart (Timings::BreakSteps): one step in k.
+    const Timings::BreakSteps& steps = sparse.timings().break_steps;
+    CHECK(steps.tested + steps.others == sparse.step() - start);
+    CHECK(steps.tested == sparse.step() / k - start / k);
   }
 }
 
