@@ -188,8 +188,9 @@ def main():
                   "tests add, within the run | pair s (off's) | events |", "|---|---|---|---|---|---|---|"]
         for kind, runs in pairs.items():
             for ratio, cpu, rk, ro in runs:
+                within = f"{rk['within']['added']:.3f}" if rk["within"] else "-"
                 lines.append(f"| {kind} | {cpu} | {ratio:.3f} | {rk['breakage_s'] / (rk['wall'] - rk['breakage_s']):.3f} | "
-                             f"{rk['within']['added'] if rk['within'] else float('nan'):.3f} | {rk['pair_s']:.2f} ({ro['pair_s']:.2f}) | {rk['events']} |")
+                             f"{within} | {rk['pair_s']:.2f} ({ro['pair_s']:.2f}) | {rk['events']} |")
             g = (runs[0][0] * runs[1][0]) ** 0.5
             lines.append(f"| {kind}, both | | **{g:.3f}** (geometric mean) | | | | |")
         lines.append("")

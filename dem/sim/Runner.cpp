@@ -470,9 +470,9 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
   // Steps while breakage is on, by whether they tested for breaks (Timings::BreakSteps).
   tim.attribute("break_tested_steps", static_cast<long long>(T.break_steps.tested));
   tim.attribute("break_tested_steps_seconds", T.break_steps.tested_time);
-  tim.attribute("break_untested_steps", static_cast<long long>(T.break_steps.others));
-  tim.attribute("break_untested_steps_seconds", T.break_steps.others_time);
-  tim.attribute("break_tests_added", T.break_steps.added());
+  tim.attribute("break_untested_steps", static_cast<long long>(T.break_steps.untested));
+  tim.attribute("break_untested_steps_seconds", T.break_steps.untested_time);
+  if (T.break_steps.bothRan()) tim.attribute("break_tests_added", T.break_steps.added());
   // Memory held at the end of the run (vector capacities), so the per-particle cost including
   // contacts can be read off any run (issue 3: <= 1 KiB per particle).
   std::size_t wall_bytes = 0;
@@ -506,10 +506,10 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
                "breakage {:.3g} s, output {:.3g} s",
                T.pair, 100 * T.pair / tt, T.neighbor, 100 * T.neighbor / tt, sim.neighbors().builds(), T.walls,
                100 * T.walls / tt, T.integrate, 100 * T.integrate / tt, T.body, T.breakage, T.output);
-  if (const auto& b = T.break_steps; b.tested > 0 && b.others > 0)
+  if (const auto& b = T.break_steps; b.bothRan())
     spdlog::info("break tests: {} steps tested, {:.3g} ms each; {} not, {:.3g} ms each: testing every {} steps adds {:.1f} % to "
                  "a step of this run",
-                 b.tested, 1e3 * b.tested_time / b.tested, b.others, 1e3 * b.others_time / b.others, sim.breakTestEvery(),
+                 b.tested, 1e3 * b.tested_time / b.tested, b.untested, 1e3 * b.untested_time / b.untested, sim.breakTestEvery(),
                  100 * b.added());
   spdlog::info("memory: {:.0f} bytes per particle (particles {:.0f}, neighbour list {:.0f} with {:.2f} pairs per particle, "
                "pair kernel {:.0f}, walls {:.0f})",

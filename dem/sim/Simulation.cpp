@@ -188,17 +188,17 @@ void Simulation::advance() {
   t0 = Clock::now();
   for (auto& hk : hooks_) hk->afterForces(*this);
   timings_.breakage += since(t0);
-  if (!defer_closing_) {
+  if (defer_closing_) {
+    closing_due_ = true;  // (done with the next step's first half: counted in that step's time)
+  } else {
     t0 = Clock::now();
     integrate(secondHalfStep);
     timings_.integrate += since(t0);
-  } else {
-    closing_due_ = true;  // (done with the next step's first half: counted in that step's time)
   }
   if (breakage_on_) {
     Timings::BreakSteps& b = timings_.break_steps;
-    (breakTestStep() ? b.tested_time : b.others_time) += since(step_start);
-    ++(breakTestStep() ? b.tested : b.others);
+    (breakTestStep() ? b.tested_time : b.untested_time) += since(step_start);
+    ++(breakTestStep() ? b.tested : b.untested);
   }
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 #include <chrono>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -24,16 +25,18 @@ namespace needle::dem {
 struct Timings {
   double pair = 0, neighbor = 0, walls = 0, integrate = 0, body = 0, breakage = 0, output = 0;
   double total() const { return pair + neighbor + walls + integrate + body + breakage + output; }
-  // Whole steps while breakage is on, apart by whether they test for breaks (breakage.test_every):
-  // their mean wall times compared within one run, whose host drift slows both kinds alike, say
-  // what the tests add to a step (BreakSteps::added).
+  // Whole steps while breakage is on, counted and timed by whether they tested for breaks
+  // (breakage.test_every). Compared within one run, whose host drift slows both kinds alike,
+  // their mean wall times say what the tests add to a step (BreakSteps::added).
   struct BreakSteps {
-    long tested = 0, others = 0;
-    double tested_time = 0, others_time = 0;  // s
-    // The mean step over the mean untested step, less 1; 0 until both kinds have run.
+    long tested = 0, untested = 0;
+    double tested_time = 0, untested_time = 0;  // s
+    bool bothRan() const { return tested > 0 && untested > 0; }
+    // The mean step over the mean untested step, less 1 (NaN unless both kinds ran).
     double added() const {
-      if (tested == 0 || others == 0) return 0;
-      return (tested_time + others_time) / static_cast<double>(tested + others) / (others_time / static_cast<double>(others)) - 1;
+      if (!bothRan()) return std::numeric_limits<double>::quiet_NaN();
+      const double all = (tested_time + untested_time) / static_cast<double>(tested + untested);
+      return all / (untested_time / static_cast<double>(untested)) - 1;
     }
   } break_steps;
 };

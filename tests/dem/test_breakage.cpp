@@ -512,7 +512,7 @@ TEST_CASE("tested every k steps, a rod breaks at the first tested step after the
     CHECK(breakage(sparse).events()[0].cut_fraction == Approx(0.5).margin(1e-12));
     // The step timings keep the tested steps apart (Timings::BreakSteps): one step in k.
     const Timings::BreakSteps& steps = sparse.timings().break_steps;
-    CHECK(steps.tested + steps.others == sparse.step() - start);
+    CHECK(steps.tested + steps.untested == sparse.step() - start);
     CHECK(steps.tested == sparse.step() / k - start / k);
   }
 }
