@@ -135,6 +135,8 @@ inline void setLane(double (&v)[3][kN], int m, const Vec3& x) {
   v[0][m] = x.x, v[1][m] = x.y, v[2][m] = x.z;
 }
 
+template <class Index>
+inline void columnsOf8(const double* lines, const Index* idx, double* out, std::size_t stride);
 inline void slotColumns(const double* geometry, const double* motion, const std::uint64_t* i, const std::uint64_t* j,
                         double (&gi)[kGeometryValues][kLanes], double (&gj)[kGeometryValues][kLanes],
                         double (&vi)[kMotionValues][kLanes], double (&vj)[kMotionValues][kLanes]);
@@ -154,13 +156,29 @@ struct SphereBatch {
 // Which of pairs [k0, k0 + count) touch, in a loop the compiler vectorises: the loads of several
 // pairs go out together. One pair at a time, each pair's test waited on its loads and a branch
 // that a packed bed mispredicts, and at 32,000 spheres those loads come from beyond the cache.
+// kPacked: eight pairs at a time from both spheres' lines (PackedGeometry), as columns
+// (columnsOf8), where the loop below gathers four columns per side.
+template <bool kPacked>
 __attribute__((noinline)) void sphereTouches(const Particles& p, const NeighborList& nl, std::size_t k0, int count,
                                              SphereBatch& B) {
   const std::uint32_t* F = nl.first_.data() + k0;
   const std::uint32_t* S = nl.second_.data() + k0;
+  int q0 = 0;
+  if constexpr (kPacked)
+    for (; q0 + kLanes <= count; q0 += kLanes) {
+      alignas(64) double Gi[kGeometryValues][kLanes], Gj[kGeometryValues][kLanes];
+      columnsOf8(B.geometry, F + q0, &Gi[0][0], kLanes);
+      columnsOf8(B.geometry, S + q0, &Gj[0][0], kLanes);
+#pragma omp simd
+      for (int l = 0; l < kLanes; ++l) {
+        const double dx = Gi[0][l] - Gj[0][l], dy = Gi[1][l] - Gj[1][l], dz = Gi[2][l] - Gj[2][l];
+        const double r2 = dx * dx + dy * dy + dz * dz, Rs = Gi[7][l] + Gj[7][l];
+        B.touches[q0 + l] = r2 < Rs * Rs ? 1 : 0;
+      }
+    }
   const double *X = p.x.data(), *Y = p.y.data(), *Z = p.z.data(), *R = p.radius.data();
 #pragma GCC ivdep
-  for (int q = 0; q < count; ++q) {
+  for (int q = q0; q < count; ++q) {
     const std::size_t i = F[q], j = S[q];
     const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
     const double r2 = dx * dx + dy * dy + dz * dz, Rs = R[i] + R[j];
@@ -285,7 +303,7 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, dou
     B.geometry = packed.geometry, B.motion = packed.motion;
     const std::size_t k0 = b * kSphereBatch;
     const int count = static_cast<int>(std::min<std::size_t>(kSphereBatch, P - k0));
-    sphereTouches(p, nl, k0, count, B);
+    sphereTouches<kPacked>(p, nl, k0, count, B);
     int q = 0;
 #ifdef NEEDLE_AVX512_APPEND
     for (; q + 8 <= count; q += 8) appendTouchingGroup(nl, k0, q, B);
