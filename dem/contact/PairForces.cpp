@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -524,16 +525,19 @@ struct BatchCounts {
 
 #ifdef NEEDLE_AVX512_APPEND
 // The slots of 8 pairs from q0 that all touch at their closest points alone or are apart (no
-// blend, no end springs), appended (appendLanes): what capsuleBatch's loop does for such a pair,
-// 8 at a time. Returns false, having done nothing, if one of them needs that loop.
+// blend, no end slot touching), appended (appendLanes): what capsuleBatch's loop does for such a
+// pair, 8 at a time. Returns false, having done nothing, if one of them needs that loop.
+// A pair may hold end springs: with no end slot touching they are zero (a slot that does not
+// touch after a step has a zero spring), and at weight 0 that loop would only zero them again.
+// Testing for held end springs instead sent 37 % of the settled AR 10 bed's groups to that loop
+// (6 % of its pairs hold them).
 inline bool appendSimpleGroup(NeighborList& nl, std::size_t k0, int q0, CapsuleBatch& B) {
   const __m512i blend = _mm512_loadu_si512(&B.blend[q0]);
   if (_mm512_test_epi64_mask(blend, blend)) return false;
   const std::size_t k = k0 + static_cast<std::size_t>(q0);
-  if (!nl.end_slots_.empty()) {
-    const __m256i ends = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(&nl.end_slots_[k]));
-    if (_mm256_cmpneq_epu32_mask(ends, _mm256_set1_epi32(static_cast<int>(NeighborList::kNoEnds)))) return false;
-  }
+  std::uint64_t flags;  // the 8 pairs' touching_ bytes
+  std::memcpy(&flags, &nl.touching_[k], sizeof flags);
+  if (flags & 0x0606060606060606ull) return false;  // slot 1 or 2 touching
   const __mmask8 touches = _mm512_cmp_pd_mask(_mm512_loadu_pd(&B.delta[q0]), _mm512_setzero_pd(), _CMP_GT_OQ);
   const int m = B.count;
   const __m512i kv = pairsFrom(k);
