@@ -523,12 +523,16 @@ struct BatchCounts {
   std::size_t unheld = 0;    // end contacts without a spring (an error)
 };
 
+// NeighborList::touching_ bits of the end slots (1 and 2). A pair whose end slots do not touch
+// holds zero end springs (a slot that does not touch after a step has a zero spring), so unless
+// it needs the blend it is one that touches at its closest points alone or is apart.
+constexpr std::uint8_t kEndSlotBits = 0b110;
+
 #ifdef NEEDLE_AVX512_APPEND
 // The slots of 8 pairs from q0 that all touch at their closest points alone or are apart (no
 // blend, no end slot touching), appended (appendLanes): what capsuleBatch's loop does for such a
 // pair, 8 at a time. Returns false, having done nothing, if one of them needs that loop.
-// A pair may hold end springs: with no end slot touching they are zero (a slot that does not
-// touch after a step has a zero spring), and at weight 0 that loop would only zero them again.
+// A pair may hold end springs (kEndSlotBits): at weight 0 that loop would only zero them again.
 // Testing for held end springs instead sent 37 % of the settled AR 10 bed's groups to that loop
 // (6 % of its pairs hold them).
 inline bool appendSimpleGroup(NeighborList& nl, std::size_t k0, int q0, CapsuleBatch& B) {
@@ -537,7 +541,7 @@ inline bool appendSimpleGroup(NeighborList& nl, std::size_t k0, int q0, CapsuleB
   const std::size_t k = k0 + static_cast<std::size_t>(q0);
   std::uint64_t flags;  // the 8 pairs' touching_ bytes
   std::memcpy(&flags, &nl.touching_[k], sizeof flags);
-  if (flags & 0x0606060606060606ull) return false;  // slot 1 or 2 touching
+  if (flags & (0x0101010101010101ull * kEndSlotBits)) return false;  // an end slot touching
   const __mmask8 touches = _mm512_cmp_pd_mask(_mm512_loadu_pd(&B.delta[q0]), _mm512_setzero_pd(), _CMP_GT_OQ);
   const int m = B.count;
   const __m512i kv = pairsFrom(k);
@@ -581,8 +585,9 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
     const std::uint32_t i = nl.first_[k], j = nl.second_[k];
     double* xi = &nl.xi_[3 * k];  // slot 0
     double* ends = nl.spring(k, 1);  // slots 1 and 2, if held
-    if (!kOffsets && !ends && !B.blend[q]) {
-      // Most pairs: apart, or touching at their closest points alone, with no end springs.
+    if (!kOffsets && !(nl.touching_[k] & kEndSlotBits) && !B.blend[q]) {
+      // Most pairs: apart, or touching at their closest points alone, with no end slot touching
+      // (kEndSlotBits: the end springs they may hold are zero, as appendSimpleGroup's).
       // Without a branch on which (a coin toss in a packed bed): the slot is written either way
       // and kept only if the pair touches (its normal is not written: see capsuleKernel); a pair
       // that parts forgets its spring. On the settled AR 10 bed this loop's perf samples fell by
