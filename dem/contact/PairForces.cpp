@@ -286,16 +286,25 @@ __attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList&
   }
 }
 
+// Which pair ranges a kernel call computes: all (`only` < 0; on the threads of its own region with
+// several), or range `only` alone, on the calling thread (a thread of Simulation's team step).
+// End contacts without a spring (an error) are thrown for, or counted into `unheld` where given
+// (inside a parallel region, where nothing may throw).
+struct KernelPart {
+  int only = -1;
+  std::size_t* unheld = nullptr;
+};
+
 template <bool kFriction, bool kDamping, bool kDirect, bool kPacked>
 std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                         const PairOwners* owners, const PackedLines& packed) {
+                         const PairOwners* owners, const PackedLines& packed, KernelPart part) {
   const std::size_t P = nl.pairs(), batches = (P + kSphereBatch - 1) / kSphereBatch;
   std::size_t touching = 0;
   // Contiguous ranges, as every other particle loop: pairs are sorted by first particle, so each
   // thread keeps working on the particles whose data its cache holds.
   const int ranges = owners ? owners->ranges() : 1;
-#pragma omp parallel for schedule(static, 1) reduction(+ : touching) if (!kDirect)
-  for (int t = 0; t < ranges; ++t) {
+  auto range = [&](int t) {
+  std::size_t touching = 0;
   const ThreadShares::Clock clock(owners ? owners->shares : nullptr, t);
   Sink<kDirect> sink{nl, sums, nullptr, nullptr, owners, t};
   const auto [b0, b1] = batchesOf(owners, t, batches, kSphereBatch);
@@ -331,7 +340,11 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, dou
     }
     touching += static_cast<std::size_t>(B.count);
   }
-  }
+  return touching;
+  };
+  if (part.only >= 0) return range(part.only);
+#pragma omp parallel for schedule(static, 1) reduction(+ : touching) if (!kDirect)
+  for (int t = 0; t < ranges; ++t) touching += range(t);
   return touching;
 }
 
@@ -712,7 +725,7 @@ static_assert(kCapsuleBatch == NeighborList::kOffsetBlock, "one overlap flag per
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
 std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                           const PlaneSegments* segments, double* segment_sums, const PairOwners* owners,
-                          const PackedLines& packed) {
+                          const PackedLines& packed, KernelPart part) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
   if constexpr (kRecord) nl.contacts_.resize(nl.recordsSize());
   const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
@@ -723,8 +736,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
   const bool offsets = nl.offsetsHeld();
   const int ranges = owners ? owners->ranges() : 1;
   std::size_t touching = 0, unheld = 0;
-#pragma omp parallel for schedule(static, 1) reduction(+ : touching, unheld) if (!kDirect)
-  for (int t = 0; t < ranges; ++t) {
+  auto range = [&](int t, std::size_t& touching, std::size_t& unheld) {
     const ThreadShares::Clock clock(owners ? owners->shares : nullptr, t);
     Sink<kDirect> sink{nl, sums, segments, segment_sums, owners, t};
     const auto [b0, b1] = batchesOf(owners, t, batches, kCapsuleBatch);
@@ -742,6 +754,16 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
         capsuleBatch<kFriction, kDamping, kDirect, kRecord, false>(p, nl, law, dt, segments, segment_sums, sink, bt, B, n);
     }
     touching += n.touching, unheld += n.unheld;
+  };
+  if (part.only >= 0) {
+    range(part.only, touching, unheld);
+  } else {
+#pragma omp parallel for schedule(static, 1) reduction(+ : touching, unheld) if (!kDirect)
+    for (int t = 0; t < ranges; ++t) range(t, touching, unheld);
+  }
+  if (part.unheld) {
+    *part.unheld += unheld;
+    return touching;
   }
   if (unheld)
     throw std::logic_error(std::to_string(unheld) + " end contacts of nearly parallel rods had no spring in the neighbour list "
@@ -783,25 +805,25 @@ void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owner
 // the batches that hold one).
 template <bool kF, bool kD, bool kDirect>
 std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                double* segment_sums, const PairOwners* owners, const PackedLines& packed) {
+                double* segment_sums, const PairOwners* owners, const PackedLines& packed, KernelPart part) {
   if (K.spheres)
-    return packed.geometry ? sphereKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, owners, packed)
-                           : sphereKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, owners, packed);
+    return packed.geometry ? sphereKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, owners, packed, part)
+                           : sphereKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, owners, packed, part);
   if (K.record) {
     if (!nl.hasOffsets()) throw std::logic_error("recording contacts needs a neighbour list with overlap offsets (breakage)");
-    return capsuleKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners, packed);
+    return capsuleKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners, packed, part);
   }
-  return capsuleKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, nullptr, nullptr, owners, packed);
+  return capsuleKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, nullptr, nullptr, owners, packed, part);
 }
 
 template <bool kDirect>
 std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                     double* segment_sums, const PairOwners* owners, const PackedLines& packed) {
+                     double* segment_sums, const PairOwners* owners, const PackedLines& packed, KernelPart part = {}) {
   if (K.friction)
-    return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed)
-                     : run<true, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed);
-  return K.damping ? run<false, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed)
-                   : run<false, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed);
+    return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed, part)
+                     : run<true, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed, part);
+  return K.damping ? run<false, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed, part)
+                   : run<false, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed, part);
 }
 
 // A particle's share of a step's work, for ThreadRanges: its own loops, and the pairs it is
@@ -858,46 +880,35 @@ void PairKernel::addContact(const Particles& p, std::uint32_t i, const Vec3& poi
 // threads' speeds while the neighbour list is kept (a settled bed keeps it for thousands of steps).
 constexpr int kRetuneCalls = 200;
 
-std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const {
+// Everything before the parallel parts, on one thread: the recording sums, the law's constants,
+// the sums' and lines' sizes, and with several threads the incidences and the pair owners.
+// True when the sums must be zeroed first (the last call kept them for breakage).
+bool PairKernel::prepare(Particles& p, NeighborList& nl, const MaterialTable& mt, bool serial) const {
   const std::size_t n = p.size();
-  std::size_t touching;
   const bool measure = record && !spheres;
   if (measure) {
     if (!segments || segments->size() != n)
       throw std::logic_error("recording contacts needs every particle's plane segments (breakage sets them)");
     segment_sums_.assign(kSegmentSums * n, 0.0);
   }
-  double* segment_sums = measure ? segment_sums_.data() : nullptr;
   law_.assign(mt);
-  const LawView law(law_);
   // Zeroed by the threads that add to them (ThreadRanges): zeroed on one thread, each sum's
   // cache line sat in that core and the other thread fetched it back to add (on this 2-core VM
   // the second thread's kernel took 1.8x the first's). Zeroed as they are added to the forces
-  // (below, no parallel region of their own), unless breakage reads them after the step.
+  // (addSums, no parallel region of their own), unless breakage reads them after the step.
+  bool zero = false;
   if (sums_.size() != 6 * n) sums_.assign(6 * n, 0.0);
-  else if (!sums_zero_)
-    forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
-      std::fill(sums_.begin() + 6 * first, sums_.begin() + 6 * last, 0.0);
-    });
-  double* out = sums_.data();
+  else zero = !sums_zero_;
   // Each particle's geometry and motion in a line each (PackedGeometry, PackedMotion), for the
   // rods' closest-point search and contact law, and the spheres' contact law (up to
   // kPackedSpheresMax spheres).
-  const bool lines = !spheres || n <= kPackedSpheresMax;
-  if (lines) {
+  lines_ = !spheres || n <= kPackedSpheresMax;
+  if (lines_) {
     geometry_.resize(kGeometryValues * n);
     motion_.resize(kMotionValues * n);
-    forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
-      PackedGeometry::of(p, first, last, geometry_.data());
-      PackedMotion::of(p, first, last, motion_.data());
-    });
   }
-  const PackedLines packed{lines ? geometry_.data() : nullptr, lines ? motion_.data() : nullptr};
-  const bool serial = !runParallel(n) || (spheres && n < kParallelMinSpheres);
   if (measure || !serial) nl.ensureIncidences();  // breakage lists contacts through them; threads add late pairs by them
-  if (serial) {
-    touching = runFlags<true>(*this, p, nl, law, dt, out, segment_sums, nullptr, packed);
-  } else {
+  if (!serial) {
     static_assert(kSphereBatch == kCapsuleBatch, "one range layout for both kernels");
     const int threads = omp_get_max_threads();
     const bool fresh = owners_.generation != nl.generation() || owners_.ranges() != threads || owners_.owner.size() != n;
@@ -916,26 +927,61 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
       }
     }
     owners_.shares = &shares_;
-    touching = runFlags<false>(*this, p, nl, law, dt, out, segment_sums, &owners_, packed);
   }
-  // Each thread adds its particles' late pairs, then their sums to the forces, in one region.
+  return zero;
+}
+
+void PairKernel::packLines(const Particles& p, std::size_t first, std::size_t last, bool zero) const {
+  if (zero) std::fill(sums_.begin() + 6 * first, sums_.begin() + 6 * last, 0.0);
+  if (!lines_) return;
+  PackedGeometry::of(p, first, last, geometry_.data());
+  PackedMotion::of(p, first, last, motion_.data());
+}
+
+// Each thread adds its particles' late pairs, then their sums to the forces.
+void PairKernel::addSums(Particles& p, const NeighborList& nl, std::size_t first, std::size_t last, bool serial) const {
   const bool keep = record;  // breakage reads the sums after the step (pairSums)
-  const PlaneSegments* segs = measure ? segments->data() : nullptr;
-  forEachRange(p.ranges, n, !serial || runParallelLight(n), [&](std::size_t first, std::size_t last) {
-    if (!serial) addLate(p, nl, owners_, out, segs, segment_sums, first, last);
-    for (std::size_t i = first; i < last; ++i) {
-      double* s = &sums_[6 * i];
-      p.fx[i] += s[0];
-      p.fy[i] += s[1];
-      p.fz[i] += s[2];
-      p.tx[i] += s[3];
-      p.ty[i] += s[4];
-      p.tz[i] += s[5];
-      if (!keep) std::fill_n(s, 6, 0.0);
-    }
-  });
-  sums_zero_ = !keep;
+  const PlaneSegments* segs = record && !spheres ? segments->data() : nullptr;
+  double* segment_sums = segs ? segment_sums_.data() : nullptr;
+  if (!serial) addLate(p, nl, owners_, sums_.data(), segs, segment_sums, first, last);
+  for (std::size_t i = first; i < last; ++i) {
+    double* s = &sums_[6 * i];
+    p.fx[i] += s[0];
+    p.fy[i] += s[1];
+    p.fz[i] += s[2];
+    p.tx[i] += s[3];
+    p.ty[i] += s[4];
+    p.tz[i] += s[5];
+    if (!keep) std::fill_n(s, 6, 0.0);
+  }
+}
+
+std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const {
+  const std::size_t n = p.size();
+  const bool serial = !runParallel(n) || (spheres && n < kParallelMinSpheres);
+  const bool zero = prepare(p, nl, mt, serial);
+  if (zero || lines_)
+    forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { packLines(p, first, last, zero); });
+  const LawView law(law_);
+  const PackedLines packed{lines_ ? geometry_.data() : nullptr, lines_ ? motion_.data() : nullptr};
+  double* segment_sums = record && !spheres ? segment_sums_.data() : nullptr;
+  const std::size_t touching = serial ? runFlags<true>(*this, p, nl, law, dt, sums_.data(), segment_sums, nullptr, packed)
+                                      : runFlags<false>(*this, p, nl, law, dt, sums_.data(), segment_sums, &owners_, packed);
+  forEachRange(p.ranges, n, !serial || runParallelLight(n),
+               [&](std::size_t first, std::size_t last) { addSums(p, nl, first, last, serial); });
+  sums_zero_ = !record;
   return touching;
+}
+
+bool PairKernel::teamPrepare(Particles& p, NeighborList& nl, const MaterialTable& mt) const {
+  if (record) throw std::logic_error("the team step does not record contacts (breakage runs the step on its own)");
+  return prepare(p, nl, mt, false);
+}
+
+std::size_t PairKernel::teamPairs(Particles& p, NeighborList& nl, double dt, int range, std::size_t& unheld) const {
+  const LawView law(law_);
+  const PackedLines packed{lines_ ? geometry_.data() : nullptr, lines_ ? motion_.data() : nullptr};
+  return runFlags<false>(*this, p, nl, law, dt, sums_.data(), nullptr, &owners_, packed, KernelPart{range, &unheld});
 }
 
 }  // namespace needle::dem

@@ -85,6 +85,19 @@ struct PairKernel {
   // for any number of threads.
   std::size_t apply(Particles& p, NeighborList& nl, const MaterialTable& mt, double dt) const;
 
+  // apply() in parts, for the threads of a parallel region that the caller holds for the whole
+  // step (Simulation's team step), always in the several-thread layout; not while recording.
+  // On one thread before the region: teamPrepare (true: the sums are to be zeroed, by
+  // teamPack). Then on every thread for its particles (ThreadRanges), a barrier, its pair range
+  // (teamPairs: touching pairs; end contacts without a spring are counted into `unheld`, an
+  // error for the caller to raise), a barrier, and its particles' sums added to the forces
+  // (teamSums). On one thread after: teamFinish. The same operations as apply(): the same bits.
+  bool teamPrepare(Particles& p, NeighborList& nl, const MaterialTable& mt) const;
+  void teamPack(const Particles& p, std::size_t first, std::size_t last, bool zero) const { packLines(p, first, last, zero); }
+  std::size_t teamPairs(Particles& p, NeighborList& nl, double dt, int range, std::size_t& unheld) const;
+  void teamSums(Particles& p, const NeighborList& nl, std::size_t first, std::size_t last) const { addSums(p, nl, first, last, false); }
+  void teamFinish() const { sums_zero_ = true; }
+
   // From the last apply() with `record` on: each particle's pair force and torque about its
   // centre (particles × 6). Without `record` they are zeroed as they are added to the forces.
   const std::vector<double>& pairSums() const { return sums_; }
@@ -103,6 +116,10 @@ struct PairKernel {
   }
 
  private:
+  bool prepare(Particles& p, NeighborList& nl, const MaterialTable& mt, bool serial) const;
+  void packLines(const Particles& p, std::size_t first, std::size_t last, bool zero) const;
+  void addSums(Particles& p, const NeighborList& nl, std::size_t first, std::size_t last, bool serial) const;
+  mutable bool lines_ = false;         // the packed lines are made (prepare)
   mutable std::vector<double> sums_;   // particles × 6: each particle's pair force and torque
   mutable bool sums_zero_ = false;      // zeroed by the last apply, once added
   mutable AlignedVector<double> segment_sums_;  // particles × kSegmentSums (recording only)

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <omp.h>
 #include <numbers>
 #include <stdexcept>
 
@@ -171,7 +172,83 @@ void Simulation::finishStep() {
   timings_.integrate += since(t0);
 }
 
+// A region costs 2.9 µs on this 2-core VM and a barrier 1.3 µs (2026-12-23): with a region
+// for each of the opening pass, the lines, the pair kernel, its sums and the walls, the
+// 2,000-sphere bed's step of about 120 µs gained little from a second thread. Here the stages
+// are divided by barriers in one region: the opening pass and the packed lines (each thread its
+// particles), the pair kernel (its pair range, which reads the others' lines), the pair sums
+// (which add the others' late pairs), the walls (whose blocks cross the ranges). If the moves
+// call for a rebuild, the forces are computed as in advance(), after the region.
+bool Simulation::advanceAsTeam() {
+  const std::size_t n = p_.size();
+  const int threads = omp_get_max_threads();
+  if (threads < 2 || !runParallel(n) || !defer_closing_ || breakage_on_ || kernel_.record || record_walls_ || !nl_.builtFor(p_))
+    return false;
+  const auto t0 = Clock::now();
+  // The walls move first: neither they nor the particles' half step read the other.
+  for (auto& w : walls_) w->advance(dt_);
+  const bool zero = kernel_.teamPrepare(p_, nl_, scene_.materials);
+  beginWalls(walls_, p_, scene_.materials, flags(), dt_, false);
+  void (*halves)(Particles&, std::size_t, std::size_t, double) = closing_due_ ? closeAndOpenStep : firstHalfStep;
+  const double dt = dt_;
+  constexpr std::size_t kChunk = 256;  // as integrate()
+  std::atomic<bool> moved{false}, short_team{false};
+  std::atomic<std::size_t> touching{0}, unheld{0};
+  Clock::time_point t_opened = t0, t_paired = t0;
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    if (omp_get_num_threads() != threads) short_team.store(true);
+    const auto [first, last] = p_.ranges.of(t, threads, n);
+    bool m = false;
+    for (std::size_t c0 = first; c0 < last; c0 += kChunk) {
+      const std::size_t c1 = std::min(last, c0 + kChunk);
+      halves(p_, c0, c1, dt);
+      if (!m) m = nl_.movedHalfSkin(p_, c0, c1);
+      startForces(c0, c1);
+    }
+    if (m) moved.store(true, std::memory_order_relaxed);
+    kernel_.teamPack(p_, first, last, zero);
+#pragma omp barrier
+    if (t == 0) t_opened = Clock::now();
+    if (!moved.load(std::memory_order_relaxed) && !short_team.load()) {
+      std::size_t u = 0;
+      touching.fetch_add(kernel_.teamPairs(p_, nl_, dt, t, u), std::memory_order_relaxed);
+      unheld.fetch_add(u, std::memory_order_relaxed);
+#pragma omp barrier
+      kernel_.teamSums(p_, nl_, first, last);
+#pragma omp barrier
+      if (t == 0) t_paired = Clock::now();
+      wallBlocks(walls_, n);
+    }
+  }
+  if (short_team) throw std::logic_error("the team step got fewer threads than it divided the work for");
+  closing_due_ = false;
+  time_ += dt_;  // the forces belong to the new time
+  ++step_;
+  timings_.integrate += std::chrono::duration<double>(t_opened - t0).count();
+  if (moved) {
+    computeForces(true, true);
+  } else {
+    if (unheld)
+      throw std::logic_error(std::to_string(unheld.load()) + " end contacts of nearly parallel rods had no spring in the neighbour "
+                             "list (its bound on how far a rod turns between builds failed)");
+    kernel_.teamFinish();
+    pair_contacts_ = touching;
+    wall_record_.clear();
+    wall_contacts_ = endWalls(walls_, nullptr);
+    timings_.pair += std::chrono::duration<double>(t_paired - t_opened).count();
+    timings_.walls += since(t_paired);
+  }
+  const auto t1 = Clock::now();
+  for (auto& hk : hooks_) hk->afterForces(*this);
+  timings_.breakage += since(t1);
+  closing_due_ = true;  // (done with the next step's first half)
+  return true;
+}
+
 void Simulation::advance() {
+  if (advanceAsTeam()) return;
   auto t0 = Clock::now();
   const auto step_start = t0;
   // The last step's closing kick, if it is due, and this step's first half, in one pass, which

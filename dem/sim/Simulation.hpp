@@ -146,6 +146,10 @@ class Simulation {
   // and the body forces added first unless the opening pass did (`body_forces_done`).
   void computeForces(bool rebuild, bool body_forces_done);
   void buildNeighbors();  // and tells the walls
+  // Several threads: the step in one parallel region (the team step), where each stage of
+  // advance() had its own, when no breakage records contacts this step, the closing kick is
+  // deferred and the list was built for these particles. False, having done nothing, if not.
+  bool advanceAsTeam();
   Scene scene_;
   Particles p_;
   NeighborList nl_;

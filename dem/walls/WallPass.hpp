@@ -14,4 +14,13 @@ namespace needle::dem {
 std::size_t applyWalls(const std::vector<std::unique_ptr<Wall>>& walls, Particles& p, const MaterialTable& mt,
                        ContactFlags flags, double dt, std::vector<WallContact>* record);
 
+// applyWalls in its three parts, for a caller that holds a parallel region for the whole step
+// (Simulation's team step): begin on one thread; the blocks on every thread of the region (an
+// orphaned worksharing loop per wall, static, without waits: the same blocks per thread in every
+// wall); end on one thread, after the region.
+void beginWalls(const std::vector<std::unique_ptr<Wall>>& walls, Particles& p, const MaterialTable& mt, ContactFlags flags,
+                double dt, bool record);
+void wallBlocks(const std::vector<std::unique_ptr<Wall>>& walls, std::size_t particles);
+std::size_t endWalls(const std::vector<std::unique_ptr<Wall>>& walls, std::vector<WallContact>* record);
+
 }  // namespace needle::dem

@@ -212,11 +212,14 @@ TEST_CASE("a turning mesh that visits only its near particles computes what a fu
 }
 
 TEST_CASE("results are bit-identical for one, two and three threads", "[dem][threads]") {
-  // Above the parallel thresholds (spheres compute pair forces on several threads from 4,096).
-  // Three threads on this two-core machine still split the pairs three ways, so particles near
-  // the range boundaries have pairs in two or three ranges.
+  // Above the parallel thresholds, with the closing kick deferred as the Runner runs: several
+  // threads take each step in one parallel region from 1,000 particles (the team step), and the
+  // steps whose moves call for a rebuild finish as separate stages. Three threads on this
+  // two-core machine still split the pairs three ways, so particles near the range boundaries
+  // have pairs in two or three ranges.
   for (const auto& [aspect, count, height] : {std::tuple{1.0, 4200, 0.05}, std::tuple{6.0, 2500, 0.3}}) {
     std::vector<double> results[3];
+    long long rebuilds[3] = {};
     std::size_t contacts = 0, walls_pressed = 0;
     for (int t = 1; t <= 3; ++t) {
       omp_set_num_threads(t);
@@ -226,10 +229,14 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
       std::normal_distribution<double> g(0.0, 1.0);
       Particles& q = sim.particles();
       for (std::size_t i = 0; i < q.size(); ++i) q.vx[i] = g(rng), q.vy[i] = g(rng), q.vz[i] = g(rng);
+      sim.deferClosingKick(true);
+      long long builds_before = sim.neighbors().builds();
       for (int s = 0; s < 400; ++s) {
         sim.advance();
         contacts += sim.pairContacts();
       }
+      sim.finishStep();
+      rebuilds[t - 1] = sim.neighbors().builds() - builds_before;
       results[t - 1] = state(sim.particles());
       // The walls' reactions too: all walls' blocks share one parallel region (applyWalls).
       for (const auto& w : sim.walls()) {
@@ -242,6 +249,9 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
     INFO("aspect ratio " << aspect << ", pair contacts over the three runs " << contacts);
     CHECK(walls_pressed >= 3 * 2);  // at least two walls pressed on in each run
     CHECK(contacts > static_cast<std::size_t>(3 * 400 * count / 50));  // on average 1 particle in 25 touching
+    CHECK(rebuilds[0] >= 5);  // steps of both kinds: rebuilding, and in one region
+    CHECK(rebuilds[0] <= 200);
+    CHECK(rebuilds[1] == rebuilds[0]);
     CHECK(results[0] == results[1]);
     CHECK(results[0] == results[2]);
   }
