@@ -15,7 +15,9 @@ inline constexpr std::size_t kParallelMinParticles = 1000;
 // Sphere pairs cost a few nanoseconds each (the batched kernel): below this many spheres a
 // second thread gains less than its start-up and the boundary pairs cost (2,000 settled
 // spheres: 9.6e6 particle-steps/s on one thread, 6.3e6 on two; with the owner ranges of
-// PairOwners, 1.02e7 against 8.9e6).
+// PairOwners, 1.02e7 against 8.9e6). These thresholds hold where a step's stages each take a
+// region of their own (Simulation::advance); the team step (Simulation::advanceAsTeam, one
+// region per step) runs every stage on every thread from kParallelMinParticles.
 inline constexpr std::size_t kParallelMinSpheres = 4096;
 inline constexpr std::size_t kParallelMinParticlesLight = 4096;
 inline bool runParallel(std::size_t particles) { return particles >= kParallelMinParticles && omp_get_max_threads() > 1; }
