@@ -598,21 +598,28 @@ TEST_CASE("a run stopped and restarted from its checkpoint continues the same tr
 
 TEST_CASE("a run stopped while a lid presses the bed resumes on the same trajectory", "[dem][restart][walls]") {
   // A lid moving down into a bed of rods: the resumed run makes the walls' near lists from the
-  // loaded state (Runner), and a contact they missed would change the trajectory.
-  nlohmann::json j = boxScene(300, 5.0, 1, 0.02);
-  j["walls"].push_back(plane("lid", {0, 0, 0.0202}, {0, 0, -1}));
-  j["phases"] = {{{"name", "press"}, {"steps", 600}, {"walls", {{"lid", {{"velocity", {0.0, 0.0, -0.5}}}}}}}};
-  j["output"] = {{"series_every", 50}, {"snapshot_every", 600}};
-  const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / "needle-restart-lid", 250);
-  h5::Reader ra(a.dem_h5), rc(c.dem_h5);
-  const auto lid = ra.doubles("/walls/lid/force_z");
-  INFO("lid force at the end " << lid.back() << " N");
-  REQUIRE(std::abs(lid.back()) > 0);  // it pressed
-  for (const char* col : {"/series/kinetic_energy", "/series/n_contacts", "/walls/lid/force_z"}) {
-    INFO(col);
-    CHECK(ra.doubles(col) == rc.doubles(col));
+  // loaded state (Runner), and a contact they missed would change the trajectory. Also 1,200
+  // spheres, enough that two threads take the team step (one region per step).
+  omp_set_num_threads(2);
+  for (const auto& [count, aspect, height] : {std::tuple{300L, 5.0, 0.02}, std::tuple{1200L, 1.0, 0.01}}) {
+    INFO(count << " particles of aspect ratio " << aspect);
+    nlohmann::json j = boxScene(count, aspect, 1, height);
+    j["walls"].push_back(plane("lid", {0, 0, height + 0.0002}, {0, 0, -1}));
+    j["phases"] = {{{"name", "press"}, {"steps", 600}, {"walls", {{"lid", {{"velocity", {0.0, 0.0, -0.5}}}}}}}};
+    j["output"] = {{"series_every", 50}, {"snapshot_every", 600}};
+    const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / "needle-restart-lid", 250);
+    h5::Reader ra(a.dem_h5), rc(c.dem_h5);
+    const auto lid = ra.doubles("/walls/lid/force_z");
+    const auto contacts = ra.doubles("/series/n_contacts");
+    INFO("lid force at the end " << lid.back() << " N, " << contacts.back() << " pair contacts");
+    REQUIRE(std::abs(lid.back()) > 0);  // it pressed
+    REQUIRE(contacts.back() > 0);
+    for (const char* col : {"/series/kinetic_energy", "/series/n_contacts", "/walls/lid/force_z"}) {
+      INFO(col);
+      CHECK(ra.doubles(col) == rc.doubles(col));
+    }
+    CHECK(ra.doubles("/snapshots/snapshot_000000600/position") == rc.doubles("/snapshots/snapshot_000000600/position"));
   }
-  CHECK(ra.doubles("/snapshots/snapshot_000000600/position") == rc.doubles("/snapshots/snapshot_000000600/position"));
 }
 
 TEST_CASE("a run stopped in a breakage phase resumes with breakage on and the same events", "[dem][restart][breakage]") {
