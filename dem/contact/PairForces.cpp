@@ -542,20 +542,25 @@ struct BatchCounts {
 constexpr std::uint8_t kEndSlotBits = 0b110;
 
 #ifdef NEEDLE_AVX512_APPEND
-// The slots of 8 pairs from q0 that all touch at their closest points alone or are apart (no
-// blend, no end slot touching), appended (appendLanes): what capsuleBatch's loop does for such a
-// pair, 8 at a time. Returns false, having done nothing, if one of them needs that loop.
-// A pair may hold end springs (kEndSlotBits): at weight 0 that loop would only zero them again.
-// Testing for held end springs instead sent 37 % of the settled AR 10 bed's groups to that loop
-// (6 % of its pairs hold them).
-inline bool appendSimpleGroup(NeighborList& nl, std::size_t k0, int q0, CapsuleBatch& B) {
+// Which of the 8 pairs from q0 need capsuleBatch's scalar loop: those that need the blend or a
+// chosen normal, or whose end slots touch (kEndSlotBits). The others touch at their closest
+// points alone or are apart. A pair may hold end springs and still be one of the others: those
+// springs are zero (at weight 0 that loop would only zero them again). Testing for held end
+// springs instead had sent 37 % of the settled AR 10 bed's groups to that loop (6 % of its
+// pairs hold them).
+inline __mmask8 scalarLanes(const NeighborList& nl, std::size_t k0, int q0, const CapsuleBatch& B) {
   const __m512i blend = _mm512_loadu_si512(&B.blend[q0]);
-  if (_mm512_test_epi64_mask(blend, blend)) return false;
+  const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&nl.touching_[k0 + static_cast<std::size_t>(q0)]));
+  const __mmask16 ends = _mm_test_epi8_mask(held, _mm_set1_epi8(static_cast<char>(kEndSlotBits)));
+  return static_cast<__mmask8>(_mm512_test_epi64_mask(blend, blend) | (ends & 0xffu));
+}
+
+// The slots of the pairs `lanes` among the 8 from q0, none of them scalarLanes', appended
+// (appendLanes): what capsuleBatch's loop does for such a pair, 8 at a time. Those that touched
+// and now part forget their springs.
+inline void appendSimpleLanes(NeighborList& nl, std::size_t k0, int q0, __mmask8 lanes, CapsuleBatch& B) {
   const std::size_t k = k0 + static_cast<std::size_t>(q0);
-  std::uint64_t flags;  // the 8 pairs' touching_ bytes
-  std::memcpy(&flags, &nl.touching_[k], sizeof flags);
-  if (flags & (0x0101010101010101ull * kEndSlotBits)) return false;  // an end slot touching
-  const __mmask8 touches = _mm512_cmp_pd_mask(_mm512_loadu_pd(&B.delta[q0]), _mm512_setzero_pd(), _CMP_GT_OQ);
+  const __mmask8 touches = _mm512_mask_cmp_pd_mask(lanes, _mm512_loadu_pd(&B.delta[q0]), _mm512_setzero_pd(), _CMP_GT_OQ);
   const int m = B.count;
   const __m512i kv = pairsFrom(k);
   appendLanes(B.k + m, touches, kv);
@@ -570,8 +575,7 @@ inline bool appendSimpleGroup(NeighborList& nl, std::size_t k0, int q0, CapsuleB
     appendLanes(B.b[c] + m, touches, _mm512_loadu_pd(&B.p2[c][q0]));
   }
   B.count += __builtin_popcount(touches);
-  forgetParting(nl, k, touches);
-  return true;
+  forgetParting(nl, k, static_cast<__mmask8>(touches | ~lanes));  // (the other lanes are not this call's)
 }
 #endif
 
@@ -587,10 +591,31 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
   const int count = static_cast<int>(std::min<std::size_t>(kCapsuleBatch, P - k0));
   capsuleGeometry(nl, k0, count, B);
   // The slots of the pairs whose cores come within R_i + R_j; the others forget their contacts.
+  // Eight pairs at a time where none needs the scalar loop below; where some do, the runs of
+  // pairs between them eight lanes at a time too, and those pairs one at a time, in pair order.
+  // (A group with one such pair had gone one at a time whole: 12.5 % of the settled AR 10 bed's
+  // pairs.)
+#ifdef NEEDLE_AVX512_APPEND
+  int group = -1;       // the current group's first pair, while some of it needs the loop
+  unsigned scalar = 0;  // which of its pairs do
+#endif
   for (int q = 0; q < count; ++q) {
 #ifdef NEEDLE_AVX512_APPEND
-    if (!kOffsets && q % 8 == 0 && q + 8 <= count && appendSimpleGroup(nl, k0, q, B)) {
-      q += 7;
+    if (!kOffsets && q % 8 == 0 && q + 8 <= count) {
+      scalar = scalarLanes(nl, k0, q, B);
+      if (!scalar) {
+        appendSimpleLanes(nl, k0, q, 0xff, B);
+        q += 7;
+        continue;
+      }
+      group = q;
+    }
+    if (group >= 0 && q < group + 8 && !(scalar >> (q - group) & 1u)) {
+      // The pairs from here to the group's next that needs the loop (or its end).
+      const unsigned from = static_cast<unsigned>(q - group), later = scalar & ~((1u << from) - 1u);
+      const unsigned to = later ? static_cast<unsigned>(__builtin_ctz(later)) : 8u;
+      appendSimpleLanes(nl, k0, group, static_cast<__mmask8>(((1u << to) - 1u) & ~((1u << from) - 1u)), B);
+      q = group + static_cast<int>(to) - 1;
       continue;
     }
 #endif
@@ -600,7 +625,7 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
     double* ends = nl.spring(k, 1);  // slots 1 and 2, if held
     if (!kOffsets && !(nl.touching_[k] & kEndSlotBits) && !B.blend[q]) {
       // Most pairs: apart, or touching at their closest points alone, with no end slot touching
-      // (kEndSlotBits: the end springs they may hold are zero, as appendSimpleGroup's).
+      // (kEndSlotBits: the end springs they may hold are zero, as in scalarLanes).
       // Without a branch on which (a coin toss in a packed bed): the slot is written either way
       // and kept only if the pair touches (its normal is not written: see capsuleKernel); a pair
       // that parts forgets its spring. On the settled AR 10 bed this loop's perf samples fell by
