@@ -295,6 +295,11 @@ struct KernelPart {
   std::size_t* unheld = nullptr;
 };
 
+[[noreturn]] void throwUnheld(std::size_t unheld) {
+  throw std::logic_error(std::to_string(unheld) + " end contacts of nearly parallel rods had no spring in the neighbour list "
+                         "(its bound on how far a rod turns between builds failed)");
+}
+
 template <bool kFriction, bool kDamping, bool kDirect, bool kPacked>
 std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
                          const PairOwners* owners, const PackedLines& packed, KernelPart part) {
@@ -790,9 +795,7 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
     *part.unheld += unheld;
     return touching;
   }
-  if (unheld)
-    throw std::logic_error(std::to_string(unheld) + " end contacts of nearly parallel rods had no spring in the neighbour list "
-                           "(its bound on how far a rod turns between builds failed)");
+  if (unheld) throwUnheld(unheld);
   return touching;
 }
 
@@ -910,7 +913,7 @@ constexpr int kRetuneCalls = 200;
 // True when the sums must be zeroed first (the last call kept them for breakage).
 bool PairKernel::prepare(Particles& p, NeighborList& nl, const MaterialTable& mt, bool serial) const {
   const std::size_t n = p.size();
-  const bool measure = record && !spheres;
+  const bool measure = measures();
   if (measure) {
     if (!segments || segments->size() != n)
       throw std::logic_error("recording contacts needs every particle's plane segments (breakage sets them)");
@@ -966,7 +969,7 @@ void PairKernel::packLines(const Particles& p, std::size_t first, std::size_t la
 // Each thread adds its particles' late pairs, then their sums to the forces.
 void PairKernel::addSums(Particles& p, const NeighborList& nl, std::size_t first, std::size_t last, bool serial) const {
   const bool keep = record;  // breakage reads the sums after the step (pairSums)
-  const PlaneSegments* segs = record && !spheres ? segments->data() : nullptr;
+  const PlaneSegments* segs = measures() ? segments->data() : nullptr;
   double* segment_sums = segs ? segment_sums_.data() : nullptr;
   if (!serial) addLate(p, nl, owners_, sums_.data(), segs, segment_sums, first, last);
   for (std::size_t i = first; i < last; ++i) {
@@ -989,7 +992,7 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
     forEachRange(p.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) { packLines(p, first, last, zero); });
   const LawView law(law_);
   const PackedLines packed{lines_ ? geometry_.data() : nullptr, lines_ ? motion_.data() : nullptr};
-  double* segment_sums = record && !spheres ? segment_sums_.data() : nullptr;
+  double* segment_sums = measures() ? segment_sums_.data() : nullptr;
   const std::size_t touching = serial ? runFlags<true>(*this, p, nl, law, dt, sums_.data(), segment_sums, nullptr, packed)
                                       : runFlags<false>(*this, p, nl, law, dt, sums_.data(), segment_sums, &owners_, packed);
   forEachRange(p.ranges, n, !serial || runParallelLight(n),
@@ -1001,6 +1004,11 @@ std::size_t PairKernel::apply(Particles& p, NeighborList& nl, const MaterialTabl
 bool PairKernel::teamPrepare(Particles& p, NeighborList& nl, const MaterialTable& mt) const {
   if (record) throw std::logic_error("the team step does not record contacts (breakage runs the step on its own)");
   return prepare(p, nl, mt, false);
+}
+
+void PairKernel::teamFinish(std::size_t unheld) const {
+  if (unheld) throwUnheld(unheld);
+  sums_zero_ = true;
 }
 
 std::size_t PairKernel::teamPairs(Particles& p, NeighborList& nl, double dt, int range, std::size_t& unheld) const {

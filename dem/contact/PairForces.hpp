@@ -91,12 +91,13 @@ struct PairKernel {
   // teamPack). Then on every thread for its particles (ThreadRanges), a barrier, its pair range
   // (teamPairs: touching pairs; end contacts without a spring are counted into `unheld`, an
   // error for the caller to raise), a barrier, and its particles' sums added to the forces
-  // (teamSums). On one thread after: teamFinish. The same operations as apply(): the same bits.
+  // (teamSums). On one thread after: teamFinish, given the threads' `unheld` summed (it throws
+  // as apply() would). The same operations as apply(): the same bits.
   bool teamPrepare(Particles& p, NeighborList& nl, const MaterialTable& mt) const;
   void teamPack(const Particles& p, std::size_t first, std::size_t last, bool zero) const { packLines(p, first, last, zero); }
   std::size_t teamPairs(Particles& p, NeighborList& nl, double dt, int range, std::size_t& unheld) const;
   void teamSums(Particles& p, const NeighborList& nl, std::size_t first, std::size_t last) const { addSums(p, nl, first, last, false); }
-  void teamFinish() const { sums_zero_ = true; }
+  void teamFinish(std::size_t unheld) const;
 
   // From the last apply() with `record` on: each particle's pair force and torque about its
   // centre (particles × 6). Without `record` they are zeroed as they are added to the forces.
@@ -116,6 +117,7 @@ struct PairKernel {
   }
 
  private:
+  bool measures() const { return record && !spheres; }  // rods' contacts summed by plane segment
   bool prepare(Particles& p, NeighborList& nl, const MaterialTable& mt, bool serial) const;
   void packLines(const Particles& p, std::size_t first, std::size_t last, bool zero) const;
   void addSums(Particles& p, const NeighborList& nl, std::size_t first, std::size_t last, bool serial) const;

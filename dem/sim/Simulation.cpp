@@ -141,25 +141,29 @@ void Simulation::computeForces(bool rebuild, bool body_forces_done) {
   timings_.walls += since(t0);
 }
 
-bool Simulation::integrate(void (*halves)(Particles&, std::size_t, std::size_t, double), bool opening) {
-  const std::size_t n = p_.size();
-  const double dt = dt_;  // a local: the lambda must not read the member through `this` per range
+bool Simulation::integrateRange(Halves halves, bool opening, bool check, double dt, std::size_t first, std::size_t last) {
   // In chunks, so that the opening pass's check and clearing read what was just written, from
   // the first-level cache (the check after a whole range of 4,000 particles took as long as on
   // its own).
   constexpr std::size_t kChunk = 256;
+  bool m = !check;  // once one has moved, the rest need not be checked
+  for (std::size_t c0 = first; c0 < last; c0 += kChunk) {
+    const std::size_t c1 = std::min(last, c0 + kChunk);
+    halves(p_, c0, c1, dt);
+    if (!opening) continue;
+    if (!m) m = nl_.movedHalfSkin(p_, c0, c1);
+    startForces(c0, c1);
+  }
+  return check && m;
+}
+
+bool Simulation::integrate(Halves halves, bool opening) {
+  const std::size_t n = p_.size();
+  const double dt = dt_;  // a local: the lambda must not read the member through `this` per range
   const bool check = opening && nl_.builtFor(p_);
   std::atomic<bool> moved{false};
   forEachRange(p_.ranges, n, runParallelLight(n), [&](std::size_t first, std::size_t last) {
-    bool m = !check;  // once one has moved, the rest need not be checked
-    for (std::size_t c0 = first; c0 < last; c0 += kChunk) {
-      const std::size_t c1 = std::min(last, c0 + kChunk);
-      halves(p_, c0, c1, dt);
-      if (!opening) continue;
-      if (!m) m = nl_.movedHalfSkin(p_, c0, c1);
-      startForces(c0, c1);
-    }
-    if (check && m) moved.store(true, std::memory_order_relaxed);
+    if (integrateRange(halves, opening, check, dt, first, last)) moved.store(true, std::memory_order_relaxed);
   });
   return opening && (!check || moved.load(std::memory_order_relaxed));
 }
@@ -189,9 +193,8 @@ bool Simulation::advanceAsTeam() {
   for (auto& w : walls_) w->advance(dt_);
   const bool zero = kernel_.teamPrepare(p_, nl_, scene_.materials);
   beginWalls(walls_, p_, scene_.materials, flags(), dt_, false);
-  void (*halves)(Particles&, std::size_t, std::size_t, double) = closing_due_ ? closeAndOpenStep : firstHalfStep;
+  const Halves halves = closing_due_ ? closeAndOpenStep : firstHalfStep;
   const double dt = dt_;
-  constexpr std::size_t kChunk = 256;  // as integrate()
   std::atomic<bool> moved{false}, short_team{false};
   std::atomic<std::size_t> touching{0}, unheld{0};
   Clock::time_point t_opened = t0, t_paired = t0;
@@ -200,14 +203,7 @@ bool Simulation::advanceAsTeam() {
     const int t = omp_get_thread_num();
     if (omp_get_num_threads() != threads) short_team.store(true);
     const auto [first, last] = p_.ranges.of(t, threads, n);
-    bool m = false;
-    for (std::size_t c0 = first; c0 < last; c0 += kChunk) {
-      const std::size_t c1 = std::min(last, c0 + kChunk);
-      halves(p_, c0, c1, dt);
-      if (!m) m = nl_.movedHalfSkin(p_, c0, c1);
-      startForces(c0, c1);
-    }
-    if (m) moved.store(true, std::memory_order_relaxed);
+    if (integrateRange(halves, true, true, dt, first, last)) moved.store(true, std::memory_order_relaxed);
     kernel_.teamPack(p_, first, last, zero);
 #pragma omp barrier
     if (t == 0) t_opened = Clock::now();
@@ -230,10 +226,7 @@ bool Simulation::advanceAsTeam() {
   if (moved) {
     computeForces(true, true);
   } else {
-    if (unheld)
-      throw std::logic_error(std::to_string(unheld.load()) + " end contacts of nearly parallel rods had no spring in the neighbour "
-                             "list (its bound on how far a rod turns between builds failed)");
-    kernel_.teamFinish();
+    kernel_.teamFinish(unheld);
     pair_contacts_ = touching;
     wall_record_.clear();
     wall_contacts_ = endWalls(walls_, nullptr);

@@ -139,7 +139,11 @@ class Simulation {
   // `opening` pass then, chunk by chunk while the chunk is in cache, checks the moves for the
   // neighbour list (NeighborList::movedHalfSkin) and starts the step's forces (startForces), in
   // the same parallel region: it returns whether the list needs a rebuild.
-  bool integrate(void (*halves)(Particles&, std::size_t, std::size_t, double), bool opening = false);
+  using Halves = void (*)(Particles&, std::size_t, std::size_t, double);
+  bool integrate(Halves halves, bool opening = false);
+  // That pass over particles first … last − 1, on the calling thread; with `check`, whether one
+  // of them has moved half a skin (the rest are then not checked).
+  bool integrateRange(Halves halves, bool opening, bool check, double dt, std::size_t first, std::size_t last);
   // The forces of particles first … last − 1 cleared, then the body forces added.
   void startForces(std::size_t first, std::size_t last);
   // The forces at the current state, with the neighbour list rebuilt first where `rebuild`,
