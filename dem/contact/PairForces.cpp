@@ -907,6 +907,10 @@ void PairKernel::addContact(const Particles& p, std::uint32_t i, const Vec3& poi
 // Calls between looks at the threads' shares (ThreadShares), so that the ranges follow the
 // threads' speeds while the neighbour list is kept (a settled bed keeps it for thousands of steps).
 constexpr int kRetuneCalls = 200;
+// Calls between the ones whose ranges are timed: a thread's CPU clock is a system call, 1.2 µs on
+// this VM (a PVM guest, 2026-12-23), two per thread and call; timing every call took 3.5 % of the
+// 2,000-sphere bed's step on two threads. Each retune still sees kRetuneCalls / kTimedEvery calls.
+constexpr int kTimedEvery = 8;
 
 // Everything before the parallel parts, on one thread: the recording sums, the law's constants,
 // the sums' and lines' sizes, and with several threads the incidences and the pair owners.
@@ -954,7 +958,7 @@ bool PairKernel::prepare(Particles& p, NeighborList& nl, const MaterialTable& mt
         nl.torque_second_.resize(S3);
       }
     }
-    owners_.shares = &shares_;
+    owners_.shares = owners_.calls % kTimedEvery == 0 ? &shares_ : nullptr;
   }
   return zero;
 }

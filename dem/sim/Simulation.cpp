@@ -12,6 +12,7 @@
 #include "common/errors/InputError.hpp"
 #include "dem/breakage/Breakage.hpp"
 #include "dem/scene/Insertion.hpp"
+#include "dem/sim/SpinBarrier.hpp"
 #include "dem/sim/VelocityVerlet.hpp"
 #include "dem/walls/MeshWall.hpp"
 #include "dem/walls/PrimitiveWalls.hpp"
@@ -179,14 +180,17 @@ void Simulation::finishStep() {
 // A region costs 2.9 µs on this 2-core VM and a barrier 1.3 µs (2026-12-23): with a region
 // for each of the opening pass, the lines, the pair kernel, its sums and the walls, the
 // 2,000-sphere bed's step of about 120 µs gained little from a second thread. Here the stages
-// are divided by barriers in one region: the opening pass and the packed lines (each thread its
+// are divided by spinning barriers (SpinBarrier: libgomp's makes a system call at each; these
+// took the timed phase from 0.96-0.99 s to 0.88-0.92 s) in one region: the opening pass and the packed lines (each thread its
 // particles), the pair kernel (its pair range, which reads the others' lines), the pair sums
 // (which add the others' late pairs), the walls (whose blocks cross the ranges). If the moves
 // call for a rebuild, the forces are computed as in advance(), after the region.
 bool Simulation::advanceAsTeam() {
   const std::size_t n = p_.size();
   const int threads = omp_get_max_threads();
-  if (threads < 2 || !runParallel(n) || !defer_closing_ || breakage_on_ || kernel_.record || record_walls_ || !nl_.builtFor(p_))
+  // (Its barriers spin: not with more threads than cores.)
+  if (threads < 2 || threads > omp_get_num_procs() || !runParallel(n) || !defer_closing_ || breakage_on_ || kernel_.record ||
+      record_walls_ || !nl_.builtFor(p_))
     return false;
   const auto t0 = Clock::now();
   // The walls move first: neither they nor the particles' half step read the other.
@@ -198,22 +202,23 @@ bool Simulation::advanceAsTeam() {
   std::atomic<bool> moved{false}, short_team{false};
   std::atomic<std::size_t> touching{0}, unheld{0};
   Clock::time_point t_opened = t0, t_paired = t0;
+  SpinBarrier barrier;
 #pragma omp parallel num_threads(threads)
   {
-    const int t = omp_get_thread_num();
-    if (omp_get_num_threads() != threads) short_team.store(true);
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    if (team != threads) short_team.store(true);
     const auto [first, last] = p_.ranges.of(t, threads, n);
     if (integrateRange(halves, true, true, dt, first, last)) moved.store(true, std::memory_order_relaxed);
     kernel_.teamPack(p_, first, last, zero);
-#pragma omp barrier
+    barrier.wait(team);
     if (t == 0) t_opened = Clock::now();
     if (!moved.load(std::memory_order_relaxed) && !short_team.load()) {
       std::size_t u = 0;
       touching.fetch_add(kernel_.teamPairs(p_, nl_, dt, t, u), std::memory_order_relaxed);
       unheld.fetch_add(u, std::memory_order_relaxed);
-#pragma omp barrier
+      barrier.wait(team);
       kernel_.teamSums(p_, nl_, first, last);
-#pragma omp barrier
+      barrier.wait(team);
       if (t == 0) t_paired = Clock::now();
       wallBlocks(walls_, n);
     }

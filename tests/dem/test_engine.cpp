@@ -5,6 +5,7 @@
 
 #include <omp.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -21,6 +22,7 @@
 #include "dem/output/Frames.hpp"
 #include "dem/particles/ThreadShares.hpp"
 #include "dem/sim/Runner.hpp"
+#include "dem/sim/SpinBarrier.hpp"
 #include "support/RunCommand.hpp"
 
 namespace fs = std::filesystem;
@@ -375,6 +377,34 @@ TEST_CASE("thread ranges follow the threads' shares, and the shares follow the t
   q.add(0, 1e-3);
   CHECK_FALSE(q.update({1.0, 1.0}, 2));
   CHECK(q.shares()[1] == Approx(0.25).epsilon(1e-9));
+}
+
+TEST_CASE("the team step's spinning barrier holds every thread until all have arrived, round after round", "[dem][threads]") {
+  // Each thread writes its slot for the round, waits, and reads every other slot: all must hold
+  // this round's value (a thread let through early reads last round's). Then a second barrier,
+  // so that no slot is overwritten while another thread still reads it. Test of the test: with
+  // the waiters' loop removed, it failed within the first rounds.
+  constexpr int kRounds = 20000;
+  for (int threads : {2, 3}) {
+    if (threads > std::max(2, omp_get_num_procs())) continue;  // spinning threads beyond the cores wait for their turn
+    omp_set_num_threads(threads);
+    SpinBarrier barrier;
+    std::vector<long> slot(64 * threads, -1);  // a cache line per thread
+    std::atomic<long> stale{0};
+#pragma omp parallel
+    {
+      const int t = omp_get_thread_num(), team = omp_get_num_threads();
+      for (long round = 0; round < kRounds; ++round) {
+        slot[64 * t] = round;
+        barrier.wait(team);
+        for (int u = 0; u < team; ++u)
+          if (slot[64 * u] != round) stale.fetch_add(1);
+        barrier.wait(team);
+      }
+    }
+    CHECK(stale.load() == 0);
+  }
+  omp_set_num_threads(2);
 }
 
 TEST_CASE("the particle columns start at different offsets within a page", "[dem]") {
