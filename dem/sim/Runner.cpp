@@ -357,12 +357,17 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
         spdlog::info("breakage tested every {} steps ({:.3g} s; breakage.test_every)", sim.breakTestEvery(),
                      static_cast<double>(sim.breakTestEvery()) * sim.dt());
     }
-    bool done = false;
-    while (!done) {
-      // Work clock: W advances while breakage is on, at the impeller's rate and the lid stress.
+    // Work clock: W advances while breakage is on, at the impeller's rate and the lid stress.
+    auto workClock = [&] {
       if (st.breakage && impeller && sigma_y > 0)
         sim.setWork(sim.work() + std::abs(impeller->rotationRate()) * st.servo_stress / sigma_y * sim.dt());
-      sim.advance();
+    };
+    // What is done between the steps (on one thread: Simulation::advanceWhile): outputs, the
+    // phase's end, progress, checkpoints; false to stop stepping.
+    bool interrupted = false;
+    workClock();
+    sim.advanceWhile([&] {
+      bool done = false;
       outputs(false);
       const double t_phase = sim.time() - st.phase_start_time;
       const long s_phase = sim.step() - st.phase_start_step;
@@ -425,10 +430,14 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
         summary.time = sim.time();
         spdlog::warn("stopped at t = {:.6g} s (step {}); checkpoint written to {}; continue with --restart {}", sim.time(),
                      sim.step(), summary.checkpoint.string(), summary.checkpoint.string());
-        return summary;
+        interrupted = true;
+        return false;
       }
-      if (done) break;
-    }
+      if (done) return false;
+      workClock();
+      return true;
+    });
+    if (interrupted) return summary;
   }
   sim.finishStep();
   sim.deferClosingKick(false);

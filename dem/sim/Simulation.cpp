@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <exception>
 #include <omp.h>
 #include <numbers>
 #include <stdexcept>
@@ -181,68 +182,148 @@ void Simulation::finishStep() {
 // for each of the opening pass, the lines, the pair kernel, its sums and the walls, the
 // 2,000-sphere bed's step of about 120 µs gained little from a second thread. Here the stages
 // are divided by spinning barriers (SpinBarrier: libgomp's makes a system call at each; these
-// took the timed phase from 0.96-0.99 s to 0.88-0.92 s) in one region: the opening pass and the packed lines (each thread its
-// particles), the pair kernel (its pair range, which reads the others' lines), the pair sums
-// (which add the others' late pairs), the walls (whose blocks cross the ranges). If the moves
-// call for a rebuild, the forces are computed as in advance(), after the region.
-bool Simulation::advanceAsTeam() {
-  const std::size_t n = p_.size();
+// took the timed phase from 0.96-0.99 s to 0.88-0.92 s) in one region: the opening pass and the
+// packed lines (each thread its particles), the pair kernel (its pair range, which reads the
+// others' lines), the pair sums (which add the others' late pairs), the walls (whose blocks
+// cross the ranges). If the moves call for a rebuild, the forces are computed as in advance(),
+// after the region.
+struct Simulation::TeamStep {
+  Clock::time_point start, opened, paired;
+  bool zero = false;  // the pair sums are to be zeroed (PairKernel::teamPrepare)
+  Halves halves = nullptr;
+  std::atomic<bool> moved{false};
+  std::atomic<std::size_t> touching{0}, unheld{0};
+};
+
+bool Simulation::teamReady() const {
   const int threads = omp_get_max_threads();
-  // (Its barriers spin: not with more threads than cores.)
-  if (threads < 2 || threads > omp_get_num_procs() || !runParallel(n) || !defer_closing_ || breakage_on_ || kernel_.record ||
-      record_walls_ || !nl_.builtFor(p_))
-    return false;
-  const auto t0 = Clock::now();
+  // (Its barriers spin: not with more threads than cores. The cores counted once: each count is
+  // a system call.)
+  static const int cores = omp_get_num_procs();
+  return threads >= 2 && threads <= cores && runParallel(p_.size()) && defer_closing_ && !breakage_on_ &&
+         !kernel_.record && !record_walls_ && nl_.builtFor(p_);
+}
+
+void Simulation::openTeamStep(TeamStep& s) {
+  s.start = Clock::now();
   // The walls move first: neither they nor the particles' half step read the other.
   for (auto& w : walls_) w->advance(dt_);
-  const bool zero = kernel_.teamPrepare(p_, nl_, scene_.materials);
+  s.zero = kernel_.teamPrepare(p_, nl_, scene_.materials);
   beginWalls(walls_, p_, scene_.materials, flags(), dt_, false);
-  const Halves halves = closing_due_ ? closeAndOpenStep : firstHalfStep;
-  const double dt = dt_;
-  std::atomic<bool> moved{false}, short_team{false};
-  std::atomic<std::size_t> touching{0}, unheld{0};
-  Clock::time_point t_opened = t0, t_paired = t0;
-  SpinBarrier barrier;
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = omp_get_thread_num(), team = omp_get_num_threads();
-    if (team != threads) short_team.store(true);
-    const auto [first, last] = p_.ranges.of(t, threads, n);
-    if (integrateRange(halves, true, true, dt, first, last)) moved.store(true, std::memory_order_relaxed);
-    kernel_.teamPack(p_, first, last, zero);
-    barrier.wait(team);
-    if (t == 0) t_opened = Clock::now();
-    if (!moved.load(std::memory_order_relaxed) && !short_team.load()) {
-      std::size_t u = 0;
-      touching.fetch_add(kernel_.teamPairs(p_, nl_, dt, t, u), std::memory_order_relaxed);
-      unheld.fetch_add(u, std::memory_order_relaxed);
-      barrier.wait(team);
-      kernel_.teamSums(p_, nl_, first, last);
-      barrier.wait(team);
-      if (t == 0) t_paired = Clock::now();
-      wallBlocks(walls_, n);
-    }
-  }
-  if (short_team) throw std::logic_error("the team step got fewer threads than it divided the work for");
+  s.halves = closing_due_ ? closeAndOpenStep : firstHalfStep;
+  s.moved.store(false, std::memory_order_relaxed);
+  s.touching.store(0, std::memory_order_relaxed);
+  s.unheld.store(0, std::memory_order_relaxed);
+}
+
+void Simulation::teamStages(TeamStep& s, SpinBarrier& barrier, int t, int team) {
+  const std::size_t n = p_.size();
+  const auto [first, last] = p_.ranges.of(t, team, n);
+  if (integrateRange(s.halves, true, true, dt_, first, last)) s.moved.store(true, std::memory_order_relaxed);
+  kernel_.teamPack(p_, first, last, s.zero);
+  barrier.wait(team);
+  if (t == 0) s.opened = Clock::now();
+  if (s.moved.load(std::memory_order_relaxed)) return;  // the forces after the region, with a rebuild
+  std::size_t u = 0;
+  s.touching.fetch_add(kernel_.teamPairs(p_, nl_, dt_, t, u), std::memory_order_relaxed);
+  s.unheld.fetch_add(u, std::memory_order_relaxed);
+  barrier.wait(team);
+  kernel_.teamSums(p_, nl_, first, last);
+  barrier.wait(team);
+  if (t == 0) s.paired = Clock::now();
+  wallBlocks(walls_, n);
+}
+
+void Simulation::closeTeamStep(TeamStep& s) {
   closing_due_ = false;
   time_ += dt_;  // the forces belong to the new time
   ++step_;
-  timings_.integrate += std::chrono::duration<double>(t_opened - t0).count();
-  if (moved) {
+  timings_.integrate += std::chrono::duration<double>(s.opened - s.start).count();
+  if (s.moved) {
     computeForces(true, true);
   } else {
-    kernel_.teamFinish(unheld);
-    pair_contacts_ = touching;
+    kernel_.teamFinish(s.unheld);
+    pair_contacts_ = s.touching;
     wall_record_.clear();
     wall_contacts_ = endWalls(walls_, nullptr);
-    timings_.pair += std::chrono::duration<double>(t_paired - t_opened).count();
-    timings_.walls += since(t_paired);
+    timings_.pair += std::chrono::duration<double>(s.paired - s.opened).count();
+    timings_.walls += since(s.paired);
   }
   const auto t1 = Clock::now();
   for (auto& hk : hooks_) hk->afterForces(*this);
   timings_.breakage += since(t1);
   closing_due_ = true;  // (done with the next step's first half)
+}
+
+bool Simulation::advanceAsTeam() {
+  if (!teamReady()) return false;
+  const int threads = omp_get_max_threads();
+  TeamStep s;
+  openTeamStep(s);
+  SpinBarrier barrier;
+  std::atomic<bool> short_team{false};
+#pragma omp parallel num_threads(threads)
+  {
+    const int team = omp_get_num_threads();
+    if (team != threads) short_team.store(true);
+    else teamStages(s, barrier, omp_get_thread_num(), team);
+  }
+  if (short_team) throw std::logic_error("the team step got fewer threads than it divided the work for");
+  closeTeamStep(s);
   return true;
+}
+
+// Team steps one after another in one region, with `more` and the steps' serial parts on thread
+// 0 between them while the others wait at a barrier: each region's start and end cost a system
+// call (libgomp's futex_wake) besides its 2.9 µs.
+void Simulation::advanceWhile(const std::function<bool()>& more) {
+  for (;;) {
+    if (!teamReady()) {
+      advance();
+      if (!more()) return;
+      continue;
+    }
+    const int threads = omp_get_max_threads();
+    TeamStep s;
+    openTeamStep(s);
+    SpinBarrier barrier;
+    std::atomic<bool> short_team{false};
+    bool leave = false, stop = false;  // thread 0's, between two barriers
+    std::exception_ptr error;          // from thread 0's part (nothing may leave the region by throwing)
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num(), team = omp_get_num_threads();
+      if (team != threads) short_team.store(true);
+      while (team == threads) {
+        teamStages(s, barrier, t, team);
+        barrier.wait(team);
+        if (t == 0) {
+          if (s.moved) {
+            leave = true;  // the step ends after the region, with a rebuild
+          } else {
+            try {
+              closeTeamStep(s);
+              if (!more()) leave = stop = true;
+              else if (!teamReady()) leave = true;
+              else openTeamStep(s);
+            } catch (...) {
+              error = std::current_exception();
+              leave = stop = true;
+            }
+          }
+        }
+        barrier.wait(team);
+        if (leave) break;
+      }
+    }
+    if (short_team) throw std::logic_error("the team step got fewer threads than it divided the work for");
+    if (error) std::rethrow_exception(error);
+    if (stop) return;
+    if (s.moved) {
+      closeTeamStep(s);
+      if (!more()) return;
+    }
+  }
 }
 
 void Simulation::advance() {

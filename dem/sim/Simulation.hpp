@@ -56,6 +56,8 @@ class StepHook {
   virtual void load(ArchiveReader&, const class Simulation&) {}
 };
 
+class SpinBarrier;
+
 class Simulation {
  public:
   explicit Simulation(const Scene& scene);  // inserts or reads the particles, builds walls and effects
@@ -105,6 +107,11 @@ class Simulation {
   // (Re)computes the forces at the current state, as at the start of a run.
   void computeForces();
   void advance();  // one time step
+  // Steps while more() returns true: advance(), then more(), again and again. On several
+  // threads the team steps run in one parallel region with the calls of more() between them,
+  // which run on one thread (a parallel region inside is a region of one thread): more() must
+  // not compute forces or change the particles. For a driver that acts between steps (Runner).
+  void advanceWhile(const std::function<bool()>& more);
   // With `on`, advance() leaves a step's closing half kick to the next step, which does it
   // together with its own first half in one pass over the particles (closeAndOpenStep: the same
   // bits); until finishStep() the velocities, angular momenta and angular velocities are those
@@ -152,8 +159,16 @@ class Simulation {
   void buildNeighbors();  // and tells the walls
   // Several threads: the step in one parallel region (the team step), where each stage of
   // advance() had its own, when no breakage records contacts this step, the closing kick is
-  // deferred and the list was built for these particles. False, having done nothing, if not.
+  // deferred and the list was built for these particles (teamReady). False, having done
+  // nothing, if not. In parts: openTeamStep before the stages (one thread), teamStages on
+  // every thread of the region, closeTeamStep after (one thread; the forces of a step that
+  // needs a rebuild, outside the region).
+  struct TeamStep;
   bool advanceAsTeam();
+  bool teamReady() const;
+  void openTeamStep(TeamStep& s);
+  void teamStages(TeamStep& s, SpinBarrier& barrier, int t, int team);
+  void closeTeamStep(TeamStep& s);
   Scene scene_;
   Particles p_;
   NeighborList nl_;

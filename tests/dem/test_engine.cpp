@@ -214,16 +214,20 @@ TEST_CASE("a turning mesh that visits only its near particles computes what a fu
 }
 
 TEST_CASE("results are bit-identical for one, two and three threads", "[dem][threads]") {
-  // Above the parallel thresholds, with the closing kick deferred as the Runner runs: several
-  // threads take each step in one parallel region from 1,000 particles (the team step), and the
-  // steps whose moves call for a rebuild finish as separate stages. Three threads on this
-  // two-core machine still split the pairs three ways, so particles near the range boundaries
-  // have pairs in two or three ranges.
+  // Above the parallel thresholds, with the closing kick deferred as the Runner runs: two
+  // threads take each step in one parallel region from 1,000 particles (the team step; not more
+  // threads than cores), and the steps whose moves call for a rebuild finish as separate stages.
+  // Three threads on this two-core machine still split the pairs three ways, so particles near
+  // the range boundaries have pairs in two or three ranges. The fourth run is two threads again,
+  // stepping as the Runner does (advanceWhile: the team steps in one region, with reads of the
+  // state between them).
   for (const auto& [aspect, count, height] : {std::tuple{1.0, 4200, 0.05}, std::tuple{6.0, 2500, 0.3}}) {
-    std::vector<double> results[3];
-    long long rebuilds[3] = {};
+    std::vector<double> results[4];
+    long long rebuilds[4] = {};
     std::size_t contacts = 0, walls_pressed = 0;
-    for (int t = 1; t <= 3; ++t) {
+    double energy = 0;
+    for (int run = 1; run <= 4; ++run) {
+      const int t = run == 4 ? 2 : run;
       omp_set_num_threads(t);
       Simulation sim(makeScene(boxScene(count, aspect, 1, height)));
       // Random velocities of a metre per second: many pairs collide within the run.
@@ -233,30 +237,63 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
       for (std::size_t i = 0; i < q.size(); ++i) q.vx[i] = g(rng), q.vy[i] = g(rng), q.vz[i] = g(rng);
       sim.deferClosingKick(true);
       long long builds_before = sim.neighbors().builds();
-      for (int s = 0; s < 400; ++s) {
-        sim.advance();
-        contacts += sim.pairContacts();
+      if (run < 4) {
+        for (int s = 0; s < 400; ++s) {
+          sim.advance();
+          contacts += sim.pairContacts();
+        }
+      } else {
+        int steps = 0;
+        sim.advanceWhile([&] {
+          contacts += sim.pairContacts();
+          if (++steps % 100 == 50) {  // a read of the finished step, as the Runner's outputs
+            sim.finishStep();
+            energy += sim.kineticEnergy();
+          }
+          return steps < 400;
+        });
       }
       sim.finishStep();
-      rebuilds[t - 1] = sim.neighbors().builds() - builds_before;
-      results[t - 1] = state(sim.particles());
+      rebuilds[run - 1] = sim.neighbors().builds() - builds_before;
+      results[run - 1] = state(sim.particles());
       // The walls' reactions too: all walls' blocks share one parallel region (applyWalls).
       for (const auto& w : sim.walls()) {
         const Vec3 f = w->force(), m = w->torque();
-        results[t - 1].insert(results[t - 1].end(), {f.x, f.y, f.z, m.x, m.y, m.z});
+        results[run - 1].insert(results[run - 1].end(), {f.x, f.y, f.z, m.x, m.y, m.z});
         walls_pressed += norm2(f) > 0 ? 1 : 0;
       }
     }
     omp_set_num_threads(2);
+    CHECK(energy > 0);
     INFO("aspect ratio " << aspect << ", pair contacts over the three runs " << contacts);
-    CHECK(walls_pressed >= 3 * 2);  // at least two walls pressed on in each run
-    CHECK(contacts > static_cast<std::size_t>(3 * 400 * count / 50));  // on average 1 particle in 25 touching
+    CHECK(walls_pressed >= 4 * 2);  // at least two walls pressed on in each run
+    CHECK(contacts > static_cast<std::size_t>(4 * 400 * count / 50));  // on average 1 particle in 25 touching
     CHECK(rebuilds[0] >= 5);  // steps of both kinds: rebuilding, and in one region
     CHECK(rebuilds[0] <= 200);
     CHECK(rebuilds[1] == rebuilds[0]);
+    CHECK(rebuilds[3] == rebuilds[0]);
     CHECK(results[0] == results[1]);
     CHECK(results[0] == results[2]);
+    CHECK(results[0] == results[3]);
   }
+}
+
+TEST_CASE("an error between the team steps leaves their parallel region as an exception", "[dem][threads]") {
+  // advanceWhile calls its driver on one thread inside the region: what it throws must reach the
+  // caller (an exception out of an OpenMP region ends the program), and the run can go on after.
+  omp_set_num_threads(2);
+  Simulation sim(makeScene(boxScene(1500, 1.0, 1, 0.05)));
+  sim.deferClosingKick(true);
+  int steps = 0;
+  CHECK_THROWS_WITH(sim.advanceWhile([&]() -> bool {
+    if (++steps == 30) throw InputError("the driver's error");
+    return true;
+  }),
+                    "the driver's error");
+  CHECK(steps == 30);
+  CHECK(sim.step() == 30);
+  sim.advanceWhile([&] { return ++steps < 40; });
+  CHECK(sim.step() == 40);
 }
 
 TEST_CASE("a step's closing half kick done with the next step's first half gives the same bits", "[dem]") {
