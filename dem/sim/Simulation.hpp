@@ -109,8 +109,9 @@ class Simulation {
   void advance();  // one time step
   // Steps while more() returns true: advance(), then more(), again and again. On several
   // threads the team steps run in one parallel region with the calls of more() between them,
-  // which run on one thread (a parallel region inside is a region of one thread): more() must
-  // not compute forces or change the particles. For a driver that acts between steps (Runner).
+  // which run on one thread (a parallel region inside is a region of one thread): more() may
+  // read the state and finish the step (finishStep), but not compute forces or add or remove
+  // particles. For a driver that acts between steps (Runner).
   void advanceWhile(const std::function<bool()>& more);
   // With `on`, advance() leaves a step's closing half kick to the next step, which does it
   // together with its own first half in one pass over the particles (closeAndOpenStep: the same
