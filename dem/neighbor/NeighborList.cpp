@@ -196,7 +196,9 @@ void NeighborList::build(const Particles& p) {
   // Candidates particle by particle, each particle's partners sorted: the list is ordered by
   // (first, second) whatever the binning and the thread count. Threads take contiguous ranges
   // of particles and their lists are joined in order.
-  const int threads = runParallel(n) ? omp_get_max_threads() : 1;
+  // (Inside a parallel region the region below has one thread, whatever omp_get_max_threads
+  // says: the work is then not divided.)
+  const int threads = runParallel(n) && !omp_in_parallel() ? omp_get_max_threads() : 1;
   std::vector<std::vector<std::uint32_t>> part_first(threads), part_second(threads);
 #pragma omp parallel num_threads(threads)
   {

@@ -27,12 +27,18 @@ class SpinBarrier {
     // each look gives the core away first. (The team step does not run with more threads than
     // cores.)
     for (long spins = 0; generation_.load(std::memory_order_acquire) == generation; ++spins) {
-      if (spins < kSpinsBeforeYield) __builtin_ia32_pause();
+      if (spins < kSpinsBeforeYield) pause();
       else std::this_thread::yield();
     }
   }
 
  private:
+  // The spin-wait hint: on x86 it frees the core's shared resources while the thread waits.
+  static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
   static constexpr long kSpinsBeforeYield = 20000;  // about half a millisecond
   alignas(kCacheLine) std::atomic<int> arrived_{0};
   std::atomic<unsigned> generation_{0};
