@@ -588,7 +588,7 @@ inline void appendSimpleLanes(NeighborList& nl, std::size_t k0, int q0, __mmask8
 // offsetsHeldIn); the others run without reading or writing the overlaps, which are all zero
 // there, and an overlap of zero changes nothing, so the results are the same.
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord, bool kOffsets>
-void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt, const PlaneSegments* segments,
+void capsuleBatch(NeighborList& nl, const LawView& law, double dt, const PlaneSegments* segments,
                   double* segment_sums, Sink<kDirect>& sink, std::size_t bt, CapsuleBatch& B, BatchCounts& n) {
   const std::size_t P = nl.pairs();
   B.count = 0;
@@ -627,7 +627,6 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
     const std::size_t k = k0 + q;
     const std::uint32_t i = nl.first_[k], j = nl.second_[k];
     double* xi = &nl.xi_[3 * k];  // slot 0
-    double* ends = nl.spring(k, 1);  // slots 1 and 2, if held
     if (!kOffsets && !(nl.touching_[k] & kEndSlotBits) && !B.blend[q]) {
       // Most pairs: apart, or touching at their closest points alone, with no end slot touching
       // (kEndSlotBits: the end springs they may hold are zero, as in scalarLanes).
@@ -647,6 +646,7 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
       }
       continue;
     }
+    double* ends = nl.spring(k, 1);  // slots 1 and 2, if held
     double* off = kOffsets ? &nl.offset_[3 * k] : nullptr;
     if (B.delta[q] <= 0) {
       // A pair that touched forgets. Every slot not touching after a step has a zero spring
@@ -664,9 +664,14 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
       nl.touching_[k] = 0;
       continue;
     }
-    const Vec3 ci = p.position(i), cj = p.position(j), ai = p.axis(i), aj = p.axis(j);
+    // The two particles' geometry from the batch's columns (copies of the same values): the
+    // kernel reads the particles' own columns nowhere else, and their loads here missed the
+    // cache (settled AR 10 bed, timed phase 2.87-2.95 -> 2.75-2.82 s, 2026-12-23).
+    const Vec3 ci{B.gi[0][q], B.gi[1][q], B.gi[2][q]}, cj{B.gj[0][q], B.gj[1][q], B.gj[2][q]};
+    const Vec3 ai{B.gi[3][q], B.gi[4][q], B.gi[5][q]}, aj{B.gj[3][q], B.gj[4][q], B.gj[5][q]};
+    const double Ri = B.gi[7][q], Rj = B.gj[7][q];
     const SegmentPair sc{B.s[q], B.t[q], ci + B.s[q] * ai, cj + B.t[q] * aj};
-    const ContactSlots cs = capsuleSlots(ci, ai, p.half[i], p.radius[i], cj, aj, p.half[j], p.radius[j], sc, B.delta[q]);
+    const ContactSlots cs = capsuleSlots(ci, ai, B.gi[6][q], Ri, cj, aj, B.gj[6][q], Rj, sc, B.delta[q]);
     for (int slot = 0; slot < 3; ++slot) {
       double* spring = slot == 0 ? xi : ends ? ends + 3 * (slot - 1) : nullptr;
       if (!(cs.weight[slot] > 0)) {
@@ -685,12 +690,12 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
       setLane(B.a, m, cs.a[slot]);
       setLane(B.b, m, cs.b[slot]);
       B.w[m] = cs.weight[slot];
-      const double Rs = p.radius[i] + p.radius[j];
+      const double Rs = Ri + Rj;
       B.meet[m] = !(norm2(cs.a[slot] - cs.b[slot]) > 1e-24 * Rs * Rs);
       Vec3 n;
       if (B.meet[m]) {  // a normal perpendicular to both axes (or to i's axis if they are parallel)
         n = cross(ai, aj);
-        if (norm2(n) < 1e-20) n = cross(ai, std::abs(p.az[i]) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0});
+        if (norm2(n) < 1e-20) n = cross(ai, std::abs(ai.z) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0});
         n = (1.0 / norm(n)) * n;
       }
       setLane(B.nm, m, n);
@@ -753,7 +758,7 @@ void capsuleBatch(Particles& p, NeighborList& nl, const LawView& law, double dt,
 static_assert(kCapsuleBatch == NeighborList::kOffsetBlock, "one overlap flag per batch");
 
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
-std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
+std::size_t capsuleKernel(NeighborList& nl, const LawView& law, double dt, double* sums,
                           const PlaneSegments* segments, double* segment_sums, const PairOwners* owners,
                           const PackedLines& packed, KernelPart part) {
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
@@ -779,9 +784,9 @@ std::size_t capsuleKernel(Particles& p, NeighborList& nl, const LawView& law, do
     B.motion = packed.motion;
     for (std::size_t bt = b0; bt < b1; ++bt) {
       if (offsets && nl.offsetsHeldIn(bt))
-        capsuleBatch<kFriction, kDamping, kDirect, kRecord, true>(p, nl, law, dt, segments, segment_sums, sink, bt, B, n);
+        capsuleBatch<kFriction, kDamping, kDirect, kRecord, true>(nl, law, dt, segments, segment_sums, sink, bt, B, n);
       else
-        capsuleBatch<kFriction, kDamping, kDirect, kRecord, false>(p, nl, law, dt, segments, segment_sums, sink, bt, B, n);
+        capsuleBatch<kFriction, kDamping, kDirect, kRecord, false>(nl, law, dt, segments, segment_sums, sink, bt, B, n);
     }
     touching += n.touching, unheld += n.unheld;
   };
@@ -839,9 +844,9 @@ std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawVi
                            : sphereKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, owners, packed, part);
   if (K.record) {
     if (!nl.hasOffsets()) throw std::logic_error("recording contacts needs a neighbour list with overlap offsets (breakage)");
-    return capsuleKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, K.segments->data(), segment_sums, owners, packed, part);
+    return capsuleKernel<kF, kD, kDirect, true>(nl, law, dt, sums, K.segments->data(), segment_sums, owners, packed, part);
   }
-  return capsuleKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, nullptr, nullptr, owners, packed, part);
+  return capsuleKernel<kF, kD, kDirect, false>(nl, law, dt, sums, nullptr, nullptr, owners, packed, part);
 }
 
 template <bool kDirect>
