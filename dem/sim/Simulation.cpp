@@ -257,19 +257,7 @@ void Simulation::closeTeamStep(TeamStep& s) {
 
 bool Simulation::advanceAsTeam() {
   if (!teamReady()) return false;
-  const int threads = omp_get_max_threads();
-  TeamStep s;
-  openTeamStep(s);
-  SpinBarrier barrier;
-  std::atomic<bool> short_team{false};
-#pragma omp parallel num_threads(threads)
-  {
-    const int team = omp_get_num_threads();
-    if (team != threads) short_team.store(true);
-    else teamStages(s, barrier, omp_get_thread_num(), team);
-  }
-  if (short_team) throw std::logic_error("the team step got fewer threads than it divided the work for");
-  closeTeamStep(s);
+  advanceWhile([] { return false; });  // one team step
   return true;
 }
 

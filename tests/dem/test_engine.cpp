@@ -265,7 +265,7 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
     }
     omp_set_num_threads(2);
     CHECK(energy > 0);
-    INFO("aspect ratio " << aspect << ", pair contacts over the three runs " << contacts);
+    INFO("aspect ratio " << aspect << ", pair contacts over the four runs " << contacts);
     CHECK(walls_pressed >= 4 * 2);  // at least two walls pressed on in each run
     CHECK(contacts > static_cast<std::size_t>(4 * 400 * count / 50));  // on average 1 particle in 25 touching
     CHECK(rebuilds[0] >= 5);  // steps of both kinds: rebuilding, and in one region
