@@ -75,20 +75,24 @@ void appendWithinBounds(const Particles& p, std::size_t i, double skin, const Bi
 // of its time testing candidates one by one). With bins as wide as the longest rod, about 85 %
 // of the candidates of a rod lie beyond its bounding sphere.
 void NeighborList::keepWithinSkin(const Particles& p, std::size_t i, const std::vector<std::uint32_t>& cand,
-                                  std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out) const {
+                                  std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out, std::size_t& apart) const {
   const Vec3 ci = p.position(i), ai = p.axis(i);
   const double hi = p.half[i], Ri = p.radius[i];
   const std::size_t m = cand.size();
   keep.resize(m);
   std::uint32_t* K = keep.data();
   const std::uint32_t* J = cand.data();
+  std::size_t far = 0;
 #pragma GCC ivdep
   for (std::size_t q = 0; q < m; ++q) {
     const std::size_t j = J[q];
-    const double reach = Ri + p.radius[j] + skin_;
+    const double touch = Ri + p.radius[j], reach = touch + skin_;
     const SegmentPair s = closestPoints(ci, ai, hi, p.position(j), p.axis(j), p.half[j]);
-    K[q] = norm2(s.p1 - s.p2) < reach * reach;
+    const double d2 = norm2(s.p1 - s.p2);
+    K[q] = d2 < reach * reach;
+    far += (d2 < reach * reach) & (d2 >= touch * touch);
   }
+  apart += far;
   std::size_t at = out.size();
   out.resize(at + m);
   for (std::size_t q = 0; q < m; ++q) {
@@ -151,9 +155,10 @@ bool NeighborList::movedHalfSkin(const Particles& p, std::size_t first, std::siz
   return moved != 0;
 }
 
-void NeighborList::build(const Particles& p) {
+void NeighborList::build(const Particles& p, long step) {
   const std::size_t n = p.size();
   ++builds_;
+  built_at_ = step;
   // The old list, to hand its histories over.
   const std::vector<std::uint32_t> old_first = std::move(first_), old_second = std::move(second_);
   const std::vector<long long> old_ids = std::move(ids_);
@@ -200,6 +205,7 @@ void NeighborList::build(const Particles& p) {
   // says: the work is then not divided.)
   const int threads = runParallel(n) && !omp_in_parallel() ? omp_get_max_threads() : 1;
   std::vector<std::vector<std::uint32_t>> part_first(threads), part_second(threads);
+  std::vector<std::size_t> part_apart(threads, 0);
 #pragma omp parallel num_threads(threads)
   {
     const int t = threads > 1 ? omp_get_thread_num() : 0;
@@ -222,13 +228,15 @@ void NeighborList::build(const Particles& p) {
             const std::size_t a = static_cast<std::size_t>(std::upper_bound(first, last, static_cast<std::uint32_t>(i)) - members.data());
             appendWithinBounds(p, i, skin_, binned, members.data(), a, cell_start[c + 1], keep, cand);  // j > i
           }
-      keepWithinSkin(p, i, cand, keep, S);
+      keepWithinSkin(p, i, cand, keep, S, part_apart[t]);
       std::sort(S.begin() + static_cast<long>(from), S.end());
       F.resize(S.size(), static_cast<std::uint32_t>(i));
     }
   }
   std::size_t P = 0;
   for (const auto& S : part_second) P += S.size();
+  apart_ = 0;
+  for (std::size_t a : part_apart) apart_ += a;
   first_ = {};  // fresh, so that they hold no more than this build's pairs
   second_ = {};
   first_.reserve(P);
@@ -331,6 +339,9 @@ void NeighborList::handOver(long long a, long long b, const double* xi, const do
 
 void NeighborList::save(ArchiveWriter& a) const {
   a.put(builds_);
+  a.put(skin_);
+  a.put(built_at_);
+  a.put(static_cast<long long>(apart_));
   a.put(first_);
   a.put(second_);
   a.put(xi_);
@@ -342,11 +353,15 @@ void NeighborList::save(ArchiveWriter& a) const {
 
 void NeighborList::load(ArchiveReader& a, const Particles& p) {
   // Rebuild the derived arrays from the saved pairs, then put back the state.
-  long long builds = 0;
+  long long builds = 0, apart = 0;
   std::vector<std::uint32_t> f, s, end_slots;
   std::vector<double> xi, ends, offset;
   std::vector<std::uint8_t> touching;
   a.get(builds);
+  a.get(skin_);
+  a.get(built_at_);
+  a.get(apart);
+  apart_ = static_cast<std::size_t>(apart);
   a.get(f);
   a.get(s);
   a.get(xi);

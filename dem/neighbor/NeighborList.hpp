@@ -21,6 +21,8 @@ class NeighborList {
   NeighborList(double skin, int slots, bool offsets = false) : skin_(skin), slots_(slots), offsets_(offsets) {}
 
   double skin() const { return skin_; }
+  // The skin of the next build (AdaptiveSkin): the list's pairs stay those of the last build.
+  void setSkin(double skin) { skin_ = skin; }
   int slots() const { return slots_; }
   bool hasOffsets() const { return offsets_; }
   // Whether a slot may hold a birth overlap, per block of kOffsetBlock consecutive pairs (the
@@ -37,6 +39,10 @@ class NeighborList {
   void setOffsetsHeld(bool held);
   std::size_t pairs() const { return first_.size(); }
   long long builds() const { return builds_; }
+  // The step the list was built at (as given to build), and how many of its pairs were apart
+  // then, listed only for the skin: what AdaptiveSkin weighs.
+  long builtAt() const { return built_at_; }
+  std::size_t apartAtBuild() const { return apart_; }
   // Changes whenever the pairs do (a build, or a restart's load), and differs between lists:
   // what per-list caches key on.
   std::uint64_t generation() const { return generation_; }
@@ -47,7 +53,7 @@ class NeighborList {
   // part of needsRebuild a thread can do for its own range while it integrates.
   bool builtFor(const Particles& p) const { return ends_.size() == endStride() * p.size(); }
   bool movedHalfSkin(const Particles& p, std::size_t first, std::size_t last) const;
-  void build(const Particles& p);
+  void build(const Particles& p, long step = 0);
   // Brute force over all pairs (the test oracle for build()).
   std::vector<std::pair<long long, long long>> bruteForcePairs(const Particles& p) const;
 
@@ -102,8 +108,9 @@ class NeighborList {
   // Per particle: how far (rad) its axis can turn before the next build, while no segment end
   // moves by more than half the skin (infinity for a sphere, which has no end contacts).
   std::vector<double> turnBounds(const Particles& p) const;
+  // (apart: += the kept pairs whose capsules do not touch)
   void keepWithinSkin(const Particles& p, std::size_t i, const std::vector<std::uint32_t>& cand,
-                      std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out) const;
+                      std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out, std::size_t& apart) const;
   // From the pairs: the particle ids they were formed between (and a new generation).
   void derive(const Particles& p);
   // The layout of the springs (see xi_), for this list's arrays or the ones a rebuild replaces.
@@ -119,6 +126,8 @@ class NeighborList {
   bool offsets_;
   std::vector<std::uint8_t> offset_blocks_;  // per block of kOffsetBlock pairs: whether it may hold an overlap
   long long builds_ = 0;
+  long built_at_ = 0;
+  std::size_t apart_ = 0;
   std::uint64_t generation_ = 0;
   std::uint64_t incidence_generation_ = 0;  // the pairs start_ and incidence_ were made for (0: none)
   std::vector<double> ends_;  // N × 6: both segment ends at the last build (spheres: N × 3, the centre)

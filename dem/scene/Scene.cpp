@@ -363,7 +363,11 @@ Scene Scene::fromJson(nlohmann::json j, const std::string& name, const std::file
   }
   if (auto nb = r.find("neighbor")) {
     nb->allowOnly({"skin"});
-    s.skin = nb->at("skin").positive();
+    const JsonInput skin = nb->at("skin");
+    if (skin.isString())
+      s.adaptive_skin = skin.oneOf({"adaptive"}) == "adaptive";
+    else
+      s.skin = skin.positive();
   }
   readPhases(s, r);
   readOutput(s, r, folder);

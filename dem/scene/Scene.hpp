@@ -87,7 +87,10 @@ struct Scene {
   Vec3 gravity{0, 0, -9.81};
   double viscous_damping = 0;        // 1/s, background damping for settling (effect "viscous_damping")
   std::optional<double> dt, dt_fraction;
-  double skin = 0;                   // 0: a quarter of the smallest particle diameter
+  // Neighbour skin (m): a fixed value, or 0 for the default (Simulation: adaptive for rods,
+  // 0.1 d for spheres); adaptive_skin: "adaptive" named for any particles.
+  double skin = 0;
+  bool adaptive_skin = false;
   std::vector<PhaseSpec> phases;
   OutputSpec output;
   nlohmann::json breakage;           // the breakage effect's parameters (issue 4), if named

@@ -40,6 +40,7 @@ ColumnTable seriesTable() {
                       {"n_contacts", "1", "touching particle pairs", true},
                       {"n_wall_contacts", "1", "particle-wall contacts", true},
                       {"coordination", "1", "2 x touching pairs / particles"},
+                      {"neighbor_skin", "m", "skin of the neighbour list in use (adaptive for rods unless the scene fixes it)"},
                       {"step", "1", "", true},
                       {"phase", "1", "index into the scene's phases", true}});
 }
@@ -108,7 +109,7 @@ void writeSnapshot(const std::filesystem::path& file, const Simulation& sim) {
   w.commit();
 }
 
-constexpr const char* kMagic = "needlebreak-dem-checkpoint-3";  // -3: no stored moments of inertia (their inverses only)
+constexpr const char* kMagic = "needlebreak-dem-checkpoint-4";  // -4: the neighbour skin and its build step (AdaptiveSkin)
 
 void saveCheckpoint(const std::filesystem::path& file, Simulation& sim, const State& st, const Recorder& rec,
                     const std::string& scene_sha) {
@@ -178,11 +179,11 @@ void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, State& s
     }
     // The walls' near particles from the loaded state (the checkpoint does not hold them), so the
     // walls do not scan every particle until the next neighbour build (thousands of steps in a
-    // settled bed). Within two skins, not one: the list rebuilds once a segment end has moved
-    // half a skin from where it was at the list's last build, before the checkpoint, so from
-    // here an end may still move up to a whole skin (half a skin back, half beyond), and the
-    // wall up to its allowance, half of what it is refreshed with (NearParticles): one skin.
-    for (auto& wall : sim.walls()) wall->neighborsRebuilt(sim.particles(), 2 * sim.neighbors().skin());
+    // settled bed). Within twice the walls' reach, and for a travel of a whole skin: the list
+    // rebuilds once a segment end has moved half a skin from where it was at the list's last
+    // build, before the checkpoint, so from here an end may still move up to a whole skin (half a
+    // skin back, half beyond).
+    for (auto& wall : sim.walls()) wall->neighborsRebuilt(sim.particles(), 2 * sim.wallReach(), sim.neighbors().skin());
     for (auto& h : sim.hooks()) h->load(a, sim);
     rec.series.load(a);
     rec.phases.load(a);
@@ -276,7 +277,8 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
     }
     rec.series.append({sim.time(), sim.work(), sim.kineticEnergy(), lid_pos, lid_f, torque, imp_work, static_cast<double>(n),
                        static_cast<double>(sim.pairContacts()), static_cast<double>(sim.wallContacts()),
-                       n ? 2.0 * sim.pairContacts() / n : 0.0, static_cast<double>(sim.step()), static_cast<double>(st.phase)});
+                       n ? 2.0 * sim.pairContacts() / n : 0.0, sim.neighbors().skin(), static_cast<double>(sim.step()),
+                       static_cast<double>(st.phase)});
     for (std::size_t k = 0; k < sim.walls().size(); ++k) {
       const Wall& w = *sim.walls()[k];
       rec.walls[k].append({w.force().x, w.force().y, w.force().z, w.torque().x, w.torque().y, w.torque().z, w.position(), w.work()});

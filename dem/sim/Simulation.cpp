@@ -54,10 +54,12 @@ Simulation::Simulation(const Scene& scene) : scene_(scene), nl_(1.0, 1) {
   const bool spheres = p_.allSpheres();
   double dmin = INFINITY;
   for (double r : p_.radius) dmin = std::min(dmin, 2 * r);
-  // Default skins: 0.1 d for spheres (LIGGGHTS' usual choice, the shared bench); 0.5 d for
-  // capsules, whose spinning ends would otherwise force a rebuild every few steps (an agitated
-  // needle bed ran 1.5x faster with 0.5 d than with 0.1 d: bench/results/dem-skin.md).
-  const double skin = scene_.skin > 0 ? scene_.skin : (spheres ? 0.1 : 0.5) * dmin;
+  // Default skins: 0.1 d for spheres (LIGGGHTS' usual choice, the shared bench); for capsules
+  // adaptive (AdaptiveSkin) between 0.1 d and 0.5 d, from 0.5 d: their spinning ends would force
+  // a rebuild every few steps with 0.1 d in an agitated bed (1.5x slower than with 0.5 d), while
+  // a settled bed, which rarely rebuilds, ran 4 % faster with 0.25 d (bench/results/dem-skin.md).
+  if (scene_.adaptive_skin || (scene_.skin == 0 && !spheres)) adaptive_skin_ = AdaptiveSkin{0.1 * dmin, 0.5 * dmin};
+  const double skin = scene_.skin > 0 ? scene_.skin : adaptive_skin_ ? adaptive_skin_->most : 0.1 * dmin;
   // Birth overlaps exist only where breakage makes daughters (and spheres never break).
   nl_ = NeighborList(skin, spheres ? 1 : 3, !spheres && scene_.has("breakage"));
   kernel_.spheres = spheres;
@@ -103,12 +105,16 @@ std::vector<std::string> Simulation::builtEffects() const {
 
 void Simulation::particlesChanged() {
   for (auto& w : walls_) w->resize(p_.size());
-  buildNeighbors();
+  buildNeighbors(false);
 }
 
-void Simulation::buildNeighbors() {
-  nl_.build(p_);
-  for (auto& w : walls_) w->neighborsRebuilt(p_, nl_.skin());
+void Simulation::buildNeighbors(bool moved) {
+  // The skin adapts where the list is rebuilt because the particles moved half a skin (its
+  // lifetime then says how fast they move), not where particles were added or removed.
+  if (adaptive_skin_ && moved && nl_.builds() > 0)
+    nl_.setSkin(adaptive_skin_->next(nl_.skin(), step_ - nl_.builtAt(), nl_.apartAtBuild(), p_.size()));
+  nl_.build(p_, step_);
+  for (auto& w : walls_) w->neighborsRebuilt(p_, wallReach(), 0.5 * nl_.skin());
 }
 
 void Simulation::computeForces() {
@@ -125,7 +131,7 @@ void Simulation::startForces(std::size_t first, std::size_t last) {
 
 void Simulation::computeForces(bool rebuild, bool body_forces_done) {
   auto t0 = Clock::now();
-  if (rebuild) buildNeighbors();
+  if (rebuild) buildNeighbors(true);
   timings_.neighbor += since(t0);
   const std::size_t n = p_.size();
   t0 = Clock::now();

@@ -3,10 +3,12 @@
 // body (rotation), as LIGGGHTS' nve/sphere does for spheres: half kick, drift, forces at the
 // half-step velocities, half kick.
 #pragma once
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "common/hdf5/H5File.hpp"
 #include "dem/checkpoint/Archive.hpp"
 #include "dem/contact/PairForces.hpp"
+#include "dem/neighbor/AdaptiveSkin.hpp"
 #include "dem/neighbor/NeighborList.hpp"
 #include "dem/particles/Particles.hpp"
 #include "dem/scene/Scene.hpp"
@@ -67,6 +70,10 @@ class Simulation {
   const Particles& particles() const { return p_; }
   NeighborList& neighbors() { return nl_; }
   const NeighborList& neighbors() const { return nl_; }
+  // How far from a wall the particles it notes at a neighbour build lie (NearParticles): the
+  // skin, or with an adaptive skin its largest, so that a moving wall keeps its list as long as
+  // with that skin, whatever the particles' skin is now.
+  double wallReach() const { return adaptive_skin_ ? std::max(adaptive_skin_->most, nl_.skin()) : nl_.skin(); }
   std::vector<std::unique_ptr<Wall>>& walls() { return walls_; }
   Wall* wall(const std::string& name);
   Wall* wallWithRole(const std::string& role);
@@ -157,7 +164,9 @@ class Simulation {
   // The forces at the current state, with the neighbour list rebuilt first where `rebuild`,
   // and the body forces added first unless the opening pass did (`body_forces_done`).
   void computeForces(bool rebuild, bool body_forces_done);
-  void buildNeighbors();  // and tells the walls
+  // And tells the walls. moved: a rebuild because a segment end moved half a skin (the
+  // adaptive skin changes only then).
+  void buildNeighbors(bool moved);
   // Several threads: the step in one parallel region (the team step), where each stage of
   // advance() had its own, when no breakage records contacts this step, the closing kick is
   // deferred and the list was built for these particles (teamReady). False, having done
@@ -173,6 +182,7 @@ class Simulation {
   Scene scene_;
   Particles p_;
   NeighborList nl_;
+  std::optional<AdaptiveSkin> adaptive_skin_;  // none: the skin stays as the scene or the default set it
   PairKernel kernel_;
   std::vector<std::unique_ptr<Wall>> walls_;
   std::vector<std::unique_ptr<BodyForce>> body_;

@@ -156,7 +156,7 @@ struct Candidate {
 }  // namespace
 
 void MeshWall::prepare() {
-  if (cell_ == 0) neighborsRebuilt(*pass_.p, 0);  // bins only (no neighbour build has happened yet)
+  if (cell_ == 0) neighborsRebuilt(*pass_.p, 0, 0);  // bins only (no neighbour build has happened yet)
 }
 
 void MeshWall::block(std::size_t b) {
@@ -271,11 +271,11 @@ void MeshWall::resize(std::size_t particles) {
 // The bins are sized by the longest particle, which only changes when particles do (and then
 // only gets shorter: breakage); checking at each neighbour build keeps that out of every step,
 // where the serial maximum over all particles took three quarters of the wall's time.
-void MeshWall::neighborsRebuilt(const Particles& p, double skin) {
+void MeshWall::neighborsRebuilt(const Particles& p, double within, double travel) {
   double reach = 0;
   for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, p.length[i]);
   if (cell_ == 0 || reach > reach_) buildBins(reach);
-  if (skin > 0) near_.refresh(p.size(), skin, [&](std::size_t i) { return gapBound(p, i, skin); });
+  if (within > 0) near_.refresh(p.size(), within, travel, [&](std::size_t i) { return gapBound(p, i, within); });
 }
 
 // The gap between particle i and the mesh, if it is below `within` (else `within`): the

@@ -23,7 +23,7 @@ class MeshWall final : public Wall {
   bool costly() const override { return true; }
   void advance(double dt) override;
   void resize(std::size_t particles) override;
-  void neighborsRebuilt(const Particles& p, double skin) override;
+  void neighborsRebuilt(const Particles& p, double reach, double travel) override;
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override;
   // Blocked within R of a face, or inside a closed mesh (a blade) by the parity of a ray.

@@ -3,9 +3,10 @@
 // a step scanning all 8,000 spheres each).
 // Why it is safe: the neighbour list is rebuilt before any segment end has moved half a skin
 // since its last build, and a capsule's gap to a plane or a cylinder changes by no more than its
-// ends move. So a particle whose gap was at least one skin at the build cannot touch until the
-// next build, unless the wall itself has travelled half a skin: then the wall scans every
-// particle again until the next build.
+// ends move. So a particle whose gap was at least `reach` at the build cannot touch until the
+// next build, unless the wall itself has travelled reach − skin/2: then the wall scans every
+// particle again until the next build. The reach may exceed the skin, so that a moving wall
+// (a lid, a blade) outlasts the lists of a small adaptive skin (AdaptiveSkin).
 #pragma once
 #include <algorithm>
 #include <cstdint>
@@ -18,22 +19,23 @@ namespace needle::dem {
 
 class NearParticles {
  public:
-  // At a neighbour build: keeps the particles with gap(i) < skin, in index order, grouped by
-  // reduction block (the wall loops sum block by block, in the same order either way).
+  // At a neighbour build: keeps the particles with gap(i) < reach, in index order, grouped by
+  // reduction block (the wall loops sum block by block, in the same order either way), for as
+  // long as no particle moves more than `travel` (reach > travel).
   template <class Gap>
-  void refresh(std::size_t particles, double skin, Gap gap) {
+  void refresh(std::size_t particles, double reach, double travel, Gap gap) {
     const std::size_t blocks = (particles + kReductionBlock - 1) / kReductionBlock;
     near_.clear();
     block_start_.assign(blocks + 1, 0);
     for (std::size_t b = 0; b < blocks; ++b) {
       for (std::size_t i = b * kReductionBlock; i < std::min(particles, (b + 1) * kReductionBlock); ++i)
-        if (gap(i) < skin) near_.push_back(static_cast<std::uint32_t>(i));
+        if (gap(i) < reach) near_.push_back(static_cast<std::uint32_t>(i));
       block_start_[b + 1] = static_cast<std::uint32_t>(near_.size());
     }
-    allowance_ = 0.5 * skin;
+    allowance_ = reach - travel;
     valid_ = true;
   }
-  // The wall moved by `distance` (any direction): past half a skin the list may miss a particle.
+  // The wall moved by `distance` (any direction): past reach − travel the list may miss a particle.
   void wallMoved(double distance) {
     allowance_ -= distance;
     if (allowance_ < 0) valid_ = false;

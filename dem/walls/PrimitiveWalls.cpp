@@ -50,10 +50,10 @@ double PlaneWall::gap(const Particles& p, std::size_t i) const {
   return capsulePlaneGap(p.x[i], p.y[i], p.z[i], p.ax[i], p.ay[i], p.az[i], p.half[i], p.radius[i], point_, normal_);
 }
 
-void PlaneWall::neighborsRebuilt(const Particles& p, double skin) {
+void PlaneWall::neighborsRebuilt(const Particles& p, double reach, double travel) {
   std::vector<double> gaps(p.size());
   planeGaps(p, point_, normal_, gaps.data());
-  near_.refresh(p.size(), skin, [&](std::size_t i) { return gaps[i]; });
+  near_.refresh(p.size(), reach, travel, [&](std::size_t i) { return gaps[i]; });
   // The near loop keeps an entry for every near particle (applyT); the particles no longer near
   // give theirs back (they hold nothing: a particle a skin away does not touch).
   auto next = near_.all().begin();
@@ -221,8 +221,8 @@ double CylinderWall::gapBound(const Particles& p, std::size_t i) const {
   return inside_ ? radius_ - (rr + p.half[i] + p.radius[i]) : rr - p.half[i] - p.radius[i] - radius_;
 }
 
-void CylinderWall::neighborsRebuilt(const Particles& p, double skin) {
-  near_.refresh(p.size(), skin, [&](std::size_t i) { return gapBound(p, i); });
+void CylinderWall::neighborsRebuilt(const Particles& p, double reach, double travel) {
+  near_.refresh(p.size(), reach, travel, [&](std::size_t i) { return gapBound(p, i); });
 }
 
 void CylinderWall::block(std::size_t b) {

@@ -18,7 +18,7 @@ class PlaneWall final : public Wall {
     hist_.resize(particles);
     near_.invalidate();
   }
-  void neighborsRebuilt(const Particles& p, double skin) override;
+  void neighborsRebuilt(const Particles& p, double reach, double travel) override;
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override { hist_.clear(particle); }
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
@@ -64,7 +64,7 @@ class CylinderWall final : public Wall {
     hist_.resize(particles);
     near_.invalidate();
   }
-  void neighborsRebuilt(const Particles& p, double skin) override;
+  void neighborsRebuilt(const Particles& p, double reach, double travel) override;
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override { hist_.clear(particle); }
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;

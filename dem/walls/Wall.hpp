@@ -80,9 +80,10 @@ class Wall {
   // becomes an offset, as for pair contacts), contacts elsewhere start afresh.
   virtual void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) = 0;
   virtual void clearHistory(std::size_t particle) = 0;
-  // The neighbour list was just built with this skin: a wall may note which particles can reach
-  // it before the next build (NearParticles).
-  virtual void neighborsRebuilt(const Particles& /*p*/, double /*skin*/) {}
+  // The neighbour list was just built: a wall may note which particles can reach it before the
+  // next build (NearParticles), those within `reach` of it, while no particle's surface moves
+  // more than `travel` before then (half the list's skin).
+  virtual void neighborsRebuilt(const Particles& /*p*/, double /*reach*/, double /*travel*/) {}
   // Whether a capsule (core centre, unit axis, core half-length, radius) placed now would
   // overlap the wall (by more than kTouching of its radius: resting on it is allowed) or lie
   // behind it: insertion places particles only where no wall blocks them.

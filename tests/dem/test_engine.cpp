@@ -106,6 +106,59 @@ TEST_CASE("the neighbour list holds exactly the pairs within the skin", "[dem][n
   }
 }
 
+TEST_CASE("the adaptive skin finds the least cost of builds and listed pairs", "[dem][neighbor]") {
+  // The cost model AdaptiveSkin is derived from, played out: ends moving u per step, so a list
+  // with skin s lasts floor(s / 2u) steps, and rho·s listed pairs apart. Per step it costs
+  // kappa / T(s) + A(s) (in pair checks), least at s* = sqrt(2 u kappa / rho). Starting from
+  // either end of the range, the skins the rule chooses build after build reach s*.
+  const std::size_t particles = 1000;
+  const double kappa = AdaptiveSkin::kBuildChecksPerParticle * particles, rho = 1e7;  // pairs per metre of skin
+  const AdaptiveSkin rule{1e-4, 2e-3};
+  for (double u : {1e-6, 1e-5, 5e-5}) {
+    const double best = std::sqrt(2 * u * kappa / rho);
+    for (double skin : {rule.least, rule.most}) {
+      for (int build = 0; build < 40; ++build) {
+        const long lifetime = std::max(1L, static_cast<long>(skin / (2 * u)));
+        skin = rule.next(skin, lifetime, static_cast<std::size_t>(rho * skin), particles);
+      }
+      INFO("u = " << u << " m/step: s* = " << best << " m, chosen " << skin << " m");
+      CHECK(skin == Approx(best).epsilon(0.03));
+      CHECK(skin >= rule.least);
+    }
+  }
+  // Outside the range it stays at the bound: a calm bed at the least, a fast one at the most.
+  CHECK(rule.next(1e-3, 1000000, 100000, particles) == rule.least);
+  CHECK(rule.next(1e-3, 1, 10, particles) == rule.most);
+  CHECK(rule.next(1e-3, 5, 0, particles) == rule.most);  // a list with no pair apart: the skin costs nothing
+}
+
+TEST_CASE("an adaptive skin shrinks in a settled rod bed and changes nothing but the work", "[dem][neighbor]") {
+  // A pair whose cores are apart adds nothing to either particle, and the touching pairs are
+  // summed in pair order whatever else is listed, so a list of a smaller skin must give the same
+  // bits, as long as it misses no pair that comes to touch. The default (adaptive) skin against
+  // a fixed one of 0.5 d, its largest, on rods of AR 6 falling into the box and settling there.
+  // (Across thread counts: "results are bit-identical for one, two and three threads".)
+  nlohmann::json fixed = boxScene(400, 6.0, 1, 0.03);
+  fixed["neighbor"] = {{"skin", 1e-3}};
+  Simulation adaptive(makeScene(boxScene(400, 6.0, 1, 0.03))), reference(makeScene(fixed));
+  REQUIRE(adaptive.neighbors().skin() == reference.neighbors().skin());
+  std::size_t contacts = 0, pairs_least = 0;
+  double least = adaptive.neighbors().skin();
+  for (int s = 0; s < 14000; ++s) {
+    adaptive.advance();
+    reference.advance();
+    contacts += adaptive.pairContacts();
+    if (adaptive.neighbors().skin() < least) least = adaptive.neighbors().skin(), pairs_least = adaptive.neighbors().pairs();
+  }
+  INFO("skin 1 mm -> " << least << " m with " << pairs_least << " pairs listed; the fixed skin lists "
+                       << reference.neighbors().pairs() << "; builds " << adaptive.neighbors().builds() << " against "
+                       << reference.neighbors().builds());
+  CHECK(least < 0.3e-3);  // it shrank, to near its least (0.2 mm)
+  CHECK(adaptive.neighbors().pairs() < reference.neighbors().pairs());
+  CHECK(contacts > 14000 * 400 / 2);  // on average, a contact for each particle from half-way
+  CHECK(state(adaptive.particles()) == state(reference.particles()));
+}
+
 TEST_CASE("a rod pair that does not touch holds no tangential spring", "[dem][neighbor]") {
   // The rod kernel clears the springs of a pair whose cores are apart only if it touched the
   // step before; that is enough only while no slot keeps a spring after it stops touching.
@@ -663,6 +716,26 @@ TEST_CASE("a run stopped and restarted from its checkpoint continues the same tr
   CHECK(ra.doubles("/snapshots/snapshot_000000600/position") == rc.doubles("/snapshots/snapshot_000000600/position"));
 }
 
+TEST_CASE("a run stopped while its adaptive skin shrinks resumes with the same skins", "[dem][restart][neighbor]") {
+  // The skin does not change the trajectory (see "an adaptive skin shrinks ..."), so only the
+  // skins themselves show whether the checkpoint kept the skin and when its list was built.
+  nlohmann::json j = boxScene(400, 6.0, 14000, 0.03);
+  j["output"] = {{"series_every", 100}};
+  const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / "needle-restart-skin", 9001);
+  h5::Reader ra(a.dem_h5), rc(c.dem_h5);
+  const auto skin = ra.doubles("/series/neighbor_skin"), step = ra.doubles("/series/step");
+  REQUIRE(skin.size() == step.size());
+  // Still shrinking at the stop: the skins differ before it and after it.
+  const std::size_t at = static_cast<std::size_t>(std::find(step.begin(), step.end(), 9000.0) - step.begin());
+  REQUIRE(at + 1 < skin.size());
+  INFO("skin at steps 8000, 9000, 10000 and the end: " << skin[at - 10] << ", " << skin[at] << ", " << skin[at + 10] << ", "
+                                                       << skin.back() << " m");
+  CHECK(skin[at - 10] > skin[at]);
+  CHECK(skin[at] > skin.back());
+  CHECK(rc.doubles("/series/neighbor_skin") == skin);
+  CHECK(ra.doubles("/series/kinetic_energy") == rc.doubles("/series/kinetic_energy"));
+}
+
 TEST_CASE("a run stopped while a lid presses the bed resumes on the same trajectory", "[dem][restart][walls]") {
   // A lid moving down into a bed of rods: the resumed run makes the walls' near lists from the
   // loaded state (Runner), and a contact they missed would change the trajectory. Also 1,200
@@ -811,6 +884,11 @@ TEST_CASE("needle-dem refuses bad scenes clearly and writes nothing", "[dem][cli
     s["effects"] = {"gravity", "breakage"};
     s["breakage"] = {{"test_every", 0}};
     refuse("test-every-zero", s, {"/breakage/test_every", "integer >= 1"});
+  }
+  {
+    auto s = good;
+    s["neighbor"] = {{"skin", "auto"}};
+    refuse("skin-word", s, {"/neighbor/skin", "must be one of \"adaptive\", got \"auto\""});
   }
   std::ofstream(dir / "broken.json") << "{ \"seed\": 1,, }";
   const auto r = needle::test::runCommand(std::string(NEEDLE_DEM_EXE) + " validate " + (dir / "broken.json").string());
