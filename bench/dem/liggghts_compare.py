@@ -103,7 +103,7 @@ def needle_scene(shared_runs, n, out, nsettle, ntimed, aspect=None):
         "gravity": meta["gravity"],
         "time_step": {"value": meta["dt"]},
         # The shared bench's skin for the LIGGGHTS comparison; the needle-cost beds use needle-dem's
-        # defaults (0.1 d for spheres, 0.5 d for capsules), as a user would.
+        # defaults (0.1 d for spheres, for capsules adaptive from 0.5 d: AdaptiveSkin), as a user would.
         **({"neighbor": {"skin": 0.0002}} if aspect is None else {}),
         "phases": [{"name": "settle", "steps": nsettle}, {"name": "timed", "steps": ntimed}],
         "output": {"folder": out, "series_every": 1000, "snapshot_every": nsettle, "progress_seconds": 60},

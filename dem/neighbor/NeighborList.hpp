@@ -53,6 +53,7 @@ class NeighborList {
   // part of needsRebuild a thread can do for its own range while it integrates.
   bool builtFor(const Particles& p) const { return ends_.size() == endStride() * p.size(); }
   bool movedHalfSkin(const Particles& p, std::size_t first, std::size_t last) const;
+  // step: the simulation's step now, for builtAt (Simulation::buildNeighbors; tests may leave it).
   void build(const Particles& p, long step = 0);
   // Brute force over all pairs (the test oracle for build()).
   std::vector<std::pair<long long, long long>> bruteForcePairs(const Particles& p) const;

@@ -247,8 +247,11 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
                  for (const auto& x : sim.builtEffects()) e += (e.empty() ? "" : ", ") + x;
                  return e;
                }());
-  spdlog::info("time step {:.4g} s = {:.1f} % of the Rayleigh time; neighbour skin {:.3g} m; {} thread(s)", sim.dt(),
-               100 * sim.dt() / sim.rayleighTime(), sim.neighbors().skin(), omp_get_max_threads());
+  spdlog::info("time step {:.4g} s = {:.1f} % of the Rayleigh time; neighbour skin {:.3g} m{}; {} thread(s)", sim.dt(),
+               100 * sim.dt() / sim.rayleighTime(), sim.neighbors().skin(),
+               sim.adaptiveSkin() ? fmt::format(" (adaptive, {:.3g} to {:.3g} m)", sim.adaptiveSkin()->least, sim.adaptiveSkin()->most)
+                                  : std::string(),
+               omp_get_max_threads());
 
   g_stop = 0;
   struct sigaction sa {}, old_term {}, old_int {};

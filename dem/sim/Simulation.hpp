@@ -73,6 +73,7 @@ class Simulation {
   // How far from a wall the particles it notes at a neighbour build lie (NearParticles): the
   // skin, or with an adaptive skin its largest, so that a moving wall keeps its list as long as
   // with that skin, whatever the particles' skin is now.
+  const std::optional<AdaptiveSkin>& adaptiveSkin() const { return adaptive_skin_; }
   double wallReach() const { return adaptive_skin_ ? std::max(adaptive_skin_->most, nl_.skin()) : nl_.skin(); }
   std::vector<std::unique_ptr<Wall>>& walls() { return walls_; }
   Wall* wall(const std::string& name);

@@ -174,7 +174,7 @@ void MeshWall::blockT(std::size_t b) {
   std::vector<std::uint32_t> seen;
   std::vector<Candidate> cand;
   // Only the particles that can touch before the next neighbour build, or all of them; the
-  // others' histories are empty already (they were more than a skin away at the build).
+  // others' histories are empty already (they were beyond the near list's reach at the build).
   const std::size_t i0 = b * kReductionBlock, i1 = std::min(n, (b + 1) * kReductionBlock);
   const std::uint32_t* it = near ? near_.begin(b) : nullptr;
   const std::uint32_t* last = near ? near_.end(b) : nullptr;

@@ -89,21 +89,40 @@ TEST_CASE("plane walls give the same bits from their near particles' vectorised 
 }
 
 TEST_CASE("the neighbour list holds exactly the pairs within the skin", "[dem][neighbor]") {
-  for (double aspect : {1.0, 4.0, 10.0}) {
-    Simulation sim(makeScene(boxScene(600, aspect, 1)));
-    for (int s = 0; s < 300; ++s) sim.advance();
-    NeighborList& nl = sim.neighbors();
-    nl.build(sim.particles());
-    std::vector<std::pair<long long, long long>> listed;
-    for (std::size_t k = 0; k < nl.pairs(); ++k) {
-      const long long a = sim.particles().id[nl.first_[k]], b = sim.particles().id[nl.second_[k]];
-      listed.emplace_back(std::min(a, b), std::max(a, b));
+  // And counts those of them apart at the build (what the adaptive skin weighs), on one thread
+  // and, from 1,200 particles, on two.
+  for (const auto& [aspect, count] : {std::pair{1.0, 600L}, std::pair{4.0, 600L}, std::pair{10.0, 600L}, std::pair{6.0, 1200L}}) {
+    for (int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      Simulation sim(makeScene(boxScene(count, aspect, 1)));
+      for (int s = 0; s < 300; ++s) sim.advance();
+      // Pressed to a fifth of their heights, so that many pairs overlap: listed, not apart.
+      Particles& p = sim.particles();
+      for (double& z : p.z) z *= 0.2;
+      NeighborList& nl = sim.neighbors();
+      nl.build(p);
+      std::vector<std::pair<long long, long long>> listed;
+      for (std::size_t k = 0; k < nl.pairs(); ++k) {
+        const long long a = p.id[nl.first_[k]], b = p.id[nl.second_[k]];
+        listed.emplace_back(std::min(a, b), std::max(a, b));
+      }
+      std::sort(listed.begin(), listed.end());
+      std::size_t apart = 0;
+      for (std::size_t i = 0; i < p.size(); ++i)
+        for (std::size_t j = i + 1; j < p.size(); ++j) {
+          const SegmentPair s = closestPoints(p.position(i), p.axis(i), p.half[i], p.position(j), p.axis(j), p.half[j]);
+          const double d = norm(s.p1 - s.p2), touch = p.radius[i] + p.radius[j];
+          apart += d >= touch && d < touch + nl.skin();
+        }
+      INFO("aspect ratio " << aspect << ", " << threads << " thread(s): " << listed.size() << " pairs, " << apart << " apart");
+      CHECK(listed == nl.bruteForcePairs(p));
+      CHECK(!listed.empty());
+      CHECK(nl.apartAtBuild() == apart);
+      CHECK(apart > 0);
+      CHECK(apart < listed.size());
     }
-    std::sort(listed.begin(), listed.end());
-    INFO("aspect ratio " << aspect << ": " << listed.size() << " pairs");
-    CHECK(listed == nl.bruteForcePairs(sim.particles()));
-    CHECK(!listed.empty());
   }
+  omp_set_num_threads(2);
 }
 
 TEST_CASE("the adaptive skin finds the least cost of builds and listed pairs", "[dem][neighbor]") {
@@ -130,32 +149,63 @@ TEST_CASE("the adaptive skin finds the least cost of builds and listed pairs", "
   CHECK(rule.next(1e-3, 1000000, 100000, particles) == rule.least);
   CHECK(rule.next(1e-3, 1, 10, particles) == rule.most);
   CHECK(rule.next(1e-3, 5, 0, particles) == rule.most);  // a list with no pair apart: the skin costs nothing
+  // Who gets it: rods by default, spheres when the scene names it, neither with a fixed skin.
+  nlohmann::json spheres = boxScene(50, 1.0, 1), rods = boxScene(50, 4.0, 1);
+  CHECK_FALSE(Simulation(makeScene(spheres)).adaptiveSkin());
+  CHECK(Simulation(makeScene(spheres)).neighbors().skin() == Approx(0.2e-3));
+  CHECK(Simulation(makeScene(rods)).adaptiveSkin());
+  spheres["neighbor"] = {{"skin", "adaptive"}};
+  rods["neighbor"] = {{"skin", 0.3e-3}};
+  const Simulation adaptive_spheres(makeScene(spheres)), fixed_rods(makeScene(rods));
+  REQUIRE(adaptive_spheres.adaptiveSkin());
+  CHECK(adaptive_spheres.adaptiveSkin()->least == Approx(0.2e-3));
+  CHECK(adaptive_spheres.neighbors().skin() == Approx(1e-3));  // from its largest
+  CHECK_FALSE(fixed_rods.adaptiveSkin());
+  CHECK(fixed_rods.neighbors().skin() == 0.3e-3);
 }
 
 TEST_CASE("an adaptive skin shrinks in a settled rod bed and changes nothing but the work", "[dem][neighbor]") {
   // A pair whose cores are apart adds nothing to either particle, and the touching pairs are
   // summed in pair order whatever else is listed, so a list of a smaller skin must give the same
   // bits, as long as it misses no pair that comes to touch. The default (adaptive) skin against
-  // a fixed one of 0.5 d, its largest, on rods of AR 6 falling into the box and settling there.
+  // a fixed one of 0.5 d, its largest, on rods of AR 6 falling into the box and settling there,
+  // while a lid comes down slowly and stops on the bed's top: its near list keeps the particles
+  // within 0.5 d, for as long as it moves less than that less half the skin in use.
   // (Across thread counts: "results are bit-identical for one, two and three threads".)
-  nlohmann::json fixed = boxScene(400, 6.0, 1, 0.03);
+  nlohmann::json scene = boxScene(400, 6.0, 1, 0.03);
+  scene["walls"].push_back(plane("lid", {0, 0, 0.031}, {0, 0, -1}));
+  nlohmann::json fixed = scene;
   fixed["neighbor"] = {{"skin", 1e-3}};
-  Simulation adaptive(makeScene(boxScene(400, 6.0, 1, 0.03))), reference(makeScene(fixed));
+  Simulation adaptive(makeScene(scene)), reference(makeScene(fixed));
   REQUIRE(adaptive.neighbors().skin() == reference.neighbors().skin());
   std::size_t contacts = 0, pairs_least = 0;
   double least = adaptive.neighbors().skin();
+  int pressed[2] = {0, 0};     // steps each lid has touched the bed
+  double pushed[2] = {0, 0};  // the sum of its force over the steps, N
   for (int s = 0; s < 14000; ++s) {
-    adaptive.advance();
-    reference.advance();
+    int k = 0;
+    for (Simulation* sim : {&adaptive, &reference}) {
+      Wall* lid = sim->wall("lid");
+      if (s == 0) lid->setVelocity({0, 0, -0.12});  // a millimetre in 480 steps: at the bed's top near step 11,000
+      if (norm(lid->force()) > 0 && ++pressed[k] == 50) lid->setVelocity({});
+      sim->advance();
+      pushed[k] += norm(lid->force());
+      ++k;
+    }
     contacts += adaptive.pairContacts();
     if (adaptive.neighbors().skin() < least) least = adaptive.neighbors().skin(), pairs_least = adaptive.neighbors().pairs();
   }
   INFO("skin 1 mm -> " << least << " m with " << pairs_least << " pairs listed; the fixed skin lists "
                        << reference.neighbors().pairs() << "; builds " << adaptive.neighbors().builds() << " against "
-                       << reference.neighbors().builds());
+                       << reference.neighbors().builds() << "; the lid pressed for " << pressed[0] << " steps, "
+                       << pushed[0] << " N summed over them");
   CHECK(least < 0.3e-3);  // it shrank, to near its least (0.2 mm)
   CHECK(adaptive.neighbors().pairs() < reference.neighbors().pairs());
   CHECK(contacts > 14000 * 400 / 2);  // on average, a contact for each particle from half-way
+  CHECK(pressed[0] > 50);
+  CHECK(pressed[0] == pressed[1]);
+  CHECK(pushed[0] > 0);
+  CHECK(pushed[0] == pushed[1]);
   CHECK(state(adaptive.particles()) == state(reference.particles()));
 }
 
@@ -199,8 +249,8 @@ TEST_CASE("a rod pair that does not touch holds no tangential spring", "[dem][ne
 
 TEST_CASE("analytic walls that visit only their near particles compute what a full scan does", "[dem][walls]") {
   // Rods fall into a drum (cylinder) onto a floor while a lid comes down fast enough to travel
-  // past its half-skin allowance between neighbour builds. The reference run makes every wall
-  // scan all particles every step (resize() forgets the near lists); the near lists may only
+  // past its allowance (its reach less half the skin) between neighbour builds. The reference
+  // run makes every wall scan all particles every step (resize() forgets the near lists); the near lists may only
   // skip particles that cannot touch, so both runs must agree bit for bit.
   nlohmann::json j = boxScene(800, 4.0, 1, 0.06);
   j["walls"].push_back({{"name", "drum"}, {"type", "cylinder"}, {"material", "p"}, {"axis_point", {0.0, 0.0, 0.0}},
@@ -231,7 +281,8 @@ TEST_CASE("analytic walls that visit only their near particles compute what a fu
 TEST_CASE("a turning mesh that visits only its near particles computes what a full scan does", "[dem][walls]") {
   // Rods at rest in a drum, without gravity, at the height of the shipped blade, which turns
   // at 60 rad/s: nothing moves until the blade comes, so no neighbour build refreshes its near
-  // list before it has travelled past its half-skin allowance (its tip does in 10 steps) and
+  // list before it has travelled past its allowance (its reach less half the skin, 0.5 mm at
+  // first: its tip does in 10 steps) and
   // reaches the first rod.
   Props m;
   nlohmann::json j = sceneJson(m, 1e-3, 4.0, 40, {"friction", "contact_damping"},
@@ -277,6 +328,7 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
   for (const auto& [aspect, count, height] : {std::tuple{1.0, 4200, 0.05}, std::tuple{6.0, 2500, 0.3}}) {
     std::vector<double> results[4];
     long long rebuilds[4] = {};
+    double skins[4] = {};
     std::size_t contacts = 0, walls_pressed = 0;
     double energy = 0;
     for (int run = 1; run <= 4; ++run) {
@@ -308,6 +360,7 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
       }
       sim.finishStep();
       rebuilds[run - 1] = sim.neighbors().builds() - builds_before;
+      skins[run - 1] = sim.neighbors().skin();  // adaptive for the rods: the same choices
       results[run - 1] = state(sim.particles());
       // The walls' reactions too: all walls' blocks share one parallel region (applyWalls).
       for (const auto& w : sim.walls()) {
@@ -325,6 +378,9 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
     CHECK(rebuilds[0] <= 200);
     CHECK(rebuilds[1] == rebuilds[0]);
     CHECK(rebuilds[3] == rebuilds[0]);
+    CHECK(skins[1] == skins[0]);
+    CHECK(skins[2] == skins[0]);
+    CHECK(skins[3] == skins[0]);
     CHECK(results[0] == results[1]);
     CHECK(results[0] == results[2]);
     CHECK(results[0] == results[3]);
@@ -730,8 +786,8 @@ TEST_CASE("a run stopped while its adaptive skin shrinks resumes with the same s
   REQUIRE(at + 1 < skin.size());
   INFO("skin at steps 8000, 9000, 10000 and the end: " << skin[at - 10] << ", " << skin[at] << ", " << skin[at + 10] << ", "
                                                        << skin.back() << " m");
-  CHECK(skin[at - 10] > skin[at]);
-  CHECK(skin[at] > skin.back());
+  REQUIRE(skin[at - 10] > skin[at]);
+  REQUIRE(skin[at] > skin.back());
   CHECK(rc.doubles("/series/neighbor_skin") == skin);
   CHECK(ra.doubles("/series/kinetic_energy") == rc.doubles("/series/kinetic_energy"));
 }
