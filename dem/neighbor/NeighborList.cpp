@@ -214,6 +214,7 @@ void NeighborList::build(const Particles& p, long step) {
     auto& S = part_second[t];
     std::vector<std::uint32_t> cand;
     std::vector<std::uint32_t> keep;
+    std::size_t apart = 0;  // summed here, stored once: neighbouring counters share a cache line
     for (std::size_t i = i0; i < i1; ++i) {
       const std::size_t from = S.size();
       cand.clear();
@@ -228,10 +229,11 @@ void NeighborList::build(const Particles& p, long step) {
             const std::size_t a = static_cast<std::size_t>(std::upper_bound(first, last, static_cast<std::uint32_t>(i)) - members.data());
             appendWithinBounds(p, i, skin_, binned, members.data(), a, cell_start[c + 1], keep, cand);  // j > i
           }
-      keepWithinSkin(p, i, cand, keep, S, part_apart[t]);
+      keepWithinSkin(p, i, cand, keep, S, apart);
       std::sort(S.begin() + static_cast<long>(from), S.end());
       F.resize(S.size(), static_cast<std::uint32_t>(i));
     }
+    part_apart[t] = apart;
   }
   std::size_t P = 0;
   for (const auto& S : part_second) P += S.size();
