@@ -90,7 +90,7 @@ void NeighborList::keepWithinSkin(const Particles& p, std::size_t i, const std::
     const SegmentPair s = closestPoints(ci, ai, hi, p.position(j), p.axis(j), p.half[j]);
     const double d2 = norm2(s.p1 - s.p2);
     K[q] = d2 < reach * reach;
-    far += (d2 < reach * reach) & (d2 >= touch * touch);
+    far += K[q] & (d2 >= touch * touch);
   }
   apart += far;
   std::size_t at = out.size();

@@ -364,10 +364,12 @@ Scene Scene::fromJson(nlohmann::json j, const std::string& name, const std::file
   if (auto nb = r.find("neighbor")) {
     nb->allowOnly({"skin"});
     const JsonInput skin = nb->at("skin");
-    if (skin.isString())
-      s.adaptive_skin = skin.oneOf({"adaptive"}) == "adaptive";
-    else
+    if (skin.isString()) {
+      skin.oneOf({"adaptive"});  // the only word it takes
+      s.adaptive_skin = true;
+    } else {
       s.skin = skin.positive();
+    }
   }
   readPhases(s, r);
   readOutput(s, r, folder);
