@@ -4,6 +4,7 @@ add_library(needle_coupling STATIC
   occupancy/ClassOccupancy.cpp
   fit/RateFit.cpp
   fit/DaughterFit.cpp
+  paperfit/PaperRateFit.cpp
   extraction/Extraction.cpp
   histfit/HistogramCsv.cpp
   histfit/DemHistograms.cpp

@@ -37,6 +37,9 @@ target_link_libraries(needle_synthetic_histograms PUBLIC needle_coupling GSL::gs
 needle_test(test_coupling coupling/test_extraction.cpp)
 target_link_libraries(test_coupling PRIVATE needle_coupling needle_synthetic)
 
+needle_test(test_paper_method coupling/test_paper_method.cpp)
+target_link_libraries(test_paper_method PRIVATE needle_coupling needle_synthetic)
+
 needle_test(test_histfit coupling/test_histogram_fit.cpp)
 target_link_libraries(test_histfit PRIVATE needle_synthetic_histograms needle_synthetic)
 

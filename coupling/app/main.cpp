@@ -81,6 +81,23 @@ int main(int argc, char** argv) {
   app.add_option("--fraction-bins", o.fraction_bins, "bins of the daughter fraction histogram (2 to 10000)")
       ->check(CLI::Range(std::size_t{2}, std::size_t{10000}))
       ->capture_default_str();
+  std::string paper_reading = "interval";
+  std::vector<double> paper_classes{6, 10};
+  app.add_option("--rate-method", o.rate_method,
+                 "the kernel's rate: ml (Poisson likelihood, exact exposures) or paper (Eq. 12 and Fig. 18's collapse and "
+                 "power fit, least squares); the other is recorded beside it")
+      ->check(CLI::IsMember({"ml", "paper"}))
+      ->capture_default_str();
+  app.add_option("--paper-reading", paper_reading,
+                 "what Eq. 12's dN_i counts in the paper method: interval (breaks in the interval), net (the class's net "
+                 "loss) or cumulative (breaks since breakage began)")
+      ->check(CLI::IsMember({"interval", "net", "cumulative"}))
+      ->capture_default_str();
+  app.add_option("--paper-classes", paper_classes, "MIN,MAX: parent class centres the paper method uses (Fig. 18: 6,10)")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(finiteIn(0, 1e6))
+      ->capture_default_str();
   app.add_flag("-v,--verbose", verbose, "more detail");
   app.add_flag("-q,--quiet", quiet, "warnings and errors only");
   const HistogramsCommand histograms(app);
@@ -96,6 +113,10 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     checkEdges(o.class_edges);
     if (!std::isnan(fix_c)) o.fixed_c = fix_c;
+    o.paper_reading = parsePaperReading(paper_reading);
+    if (!(paper_classes.at(1) >= paper_classes.at(0))) throw InputError("--paper-classes: MAX must not be below MIN");
+    o.paper_min_ar = paper_classes[0];
+    o.paper_max_ar = paper_classes[1];
     if (!std::isnan(work_max)) {
       if (!(work_max > o.work_min)) throw InputError("--work-max: must be greater than --work-min (" + std::to_string(o.work_min) + ")");
       o.work_max = work_max;
@@ -129,6 +150,13 @@ int main(int argc, char** argv) {
     spdlog::info("daughters: mean {:.4f} +- {:.2g}, sd {:.4f} +- {:.2g} (max. likelihood); histogram fit {:.4f}, {:.4f}",
                  x.daughters_mle.mean, x.daughters_mle.mean_se, x.daughters_mle.sd, x.daughters_mle.sd_se,
                  x.daughters_histogram.mean, x.daughters_histogram.sd);
+    if (x.paper)
+      spdlog::info("paper method (Eq. 12, reading {}, classes AR {}-{}): A = {:.4g} +- {:.2g}, p = {:.4g} +- {:.2g}, c = {:.4g} "
+                   "+- {:.2g} ({} cells, {} with S > 0){}", paperReadingName(x.paper->reading), o.paper_min_ar,
+                   o.paper_max_ar, x.paper->A, x.paper->A_se, x.paper->p, x.paper->p_se, x.paper->c, x.paper->c_se,
+                   x.paper->cells.size(), x.paper->positive_cells, o.rate_method == "paper" ? ": the kernel's rate" : "");
+    else
+      spdlog::info("paper method not computed: {}", x.paper_error);
     for (const auto& f : r.flags) spdlog::warn("rate fit: {}", f);
     for (const auto& f : x.daughters_mle.flags) spdlog::warn("daughter fit: {}", f);
     writeSidecar(side, x, prov);

@@ -52,6 +52,28 @@ void namingFile(const std::filesystem::path& file, Fit&& fit) {
   }
 }
 
+// The paper's method as a fit record, and as a rate block when it is the kernel's rate.
+nlohmann::json paperFitJson(const PaperRateFit& f, const PaperFitOptions& o) {
+  return {{"method", "paper Eq. 12 per (interval, class) from the histogram counts, classes AR " + std::to_string(o.min_ar) +
+                         "-" + std::to_string(o.max_ar) + "; c from ln S = ln A + p ln W + c AR (least squares over S > 0); "
+                         "A, p from S exp(-c AR) = A W^p (GSL nonlinear least squares, every cell)"},
+          {"reading", paperReadingName(f.reading)},
+          {"A", f.A}, {"p", f.p}, {"c", f.c}, {"A_se", f.A_se}, {"p_se", f.p_se}, {"c_se", f.c_se}, {"c_fixed", f.c_fixed},
+          {"collapse", {{"A", std::exp(f.log_A)}, {"p", f.log_p}, {"c", f.c}, {"ln_A_se", f.log_A_se}, {"p_se", f.log_p_se}}},
+          {"cells", f.cells.size()}, {"positive_cells", f.positive_cells}, {"rms_residual", f.rms},
+          {"converged", f.converged}, {"flags", f.flags}};
+}
+
+nlohmann::json paperRateJson(const PaperRateFit& f, const PaperFitOptions& o) {
+  // c comes from the collapse and A, p from the power fit: their cross-covariances are not estimated.
+  const double cc = f.c_fixed ? 0.0 : f.c_se * f.c_se;
+  return {{"form", "work_power_exp"}, {"A", f.A}, {"p", f.p}, {"c", f.c},
+          {"standard_errors", {{"A", f.A_se}, {"p", f.p_se}, {"c", f.c_se}}},
+          {"covariance", {{"parameters", {"A", "p", "c"}},
+                          {"matrix", {{f.A_se * f.A_se, 0.0, 0.0}, {0.0, f.p_se * f.p_se, 0.0}, {0.0, 0.0, cc}}}}},
+          {"fit", paperFitJson(f, o)}};
+}
+
 nlohmann::json gaussianFitJson(const GaussianFit& g, const std::string& method) {
   return {{"method", method}, {"mean", g.mean}, {"sd", g.sd}, {"mean_se", g.mean_se}, {"sd_se", g.sd_se},
           {"cov_mean_sd", g.cov}, {"events", g.events}, {"log_likelihood", g.log_likelihood}, {"chi2", g.chi2},
@@ -97,6 +119,15 @@ Extraction extract(const DemBreakageLog& log, const ExtractionOptions& o, const 
     if (!o.fixed_c) x.rate = fitWorkPowerExp(x.fine, ro);
   });
   const RateFit& primary = o.fixed_c ? x.rate_fixed_c : x.rate;
+  const bool paper_rate = o.rate_method == "paper";
+  if (!paper_rate && o.rate_method != "ml") throw InputError("--rate-method: '" + o.rate_method + "' is not ml or paper");
+  const PaperFitOptions po{o.paper_reading, o.class_edges, o.paper_min_ar, o.paper_max_ar, o.outputs_per_interval, o.work_min, o.work_max, o.fixed_c};
+  try {
+    x.paper = fitPaperEq12(log, po);
+  } catch (const InputError& e) {
+    if (paper_rate) throw;
+    x.paper_error = e.what();
+  }
 
   namingFile(log.path, [&] {
     x.daughters_mle = fitTruncatedGaussian(x.fine.fractions, x.fine.fraction_parent_ar, o.min_fragment_ar, o.min_events, o.allow_sparse);
@@ -125,7 +156,12 @@ Extraction extract(const DemBreakageLog& log, const ExtractionOptions& o, const 
   daughters["fit"] = {
       {"maximum_likelihood", gaussianFitJson(x.daughters_mle, "truncated normal, one daughter per event, bounds [1/AR, 1-1/AR]")},
       {"histogram", gaussianFitJson(x.daughters_histogram, "least squares against the fraction histogram of both daughters, weights 1/count")}};
-  const auto failures = fitFailures(primary, o.daughters_form == "gaussian" ? &x.daughters_mle : nullptr);
+  auto failures = fitFailures(primary, o.daughters_form == "gaussian" ? &x.daughters_mle : nullptr);
+  if (paper_rate) {  // the likelihood fit is then only the alternative: its failures do not count
+    failures.erase(std::remove_if(failures.begin(), failures.end(), [](const std::string& f) { return f.rfind("the rate fit", 0) == 0; }),
+                   failures.end());
+    if (!x.paper->converged) failures.push_back("the paper method's power-law fit did not converge");
+  }
   if (!failures.empty() && !o.accept_unconverged) {
     std::string why;
     for (const auto& f : failures) why += (why.empty() ? "" : "; ") + f;
@@ -133,9 +169,14 @@ Extraction extract(const DemBreakageLog& log, const ExtractionOptions& o, const 
                      "another --fix-c; --accept-unconverged writes it anyway, flagged)");
   }
   if (!failures.empty()) daughters["fit"]["accepted_unconverged"] = failures;
-  nlohmann::json rate = rateJson(primary, fixed.fixed_c.value());
+  nlohmann::json rate = paper_rate ? paperRateJson(*x.paper, po) : rateJson(primary, fixed.fixed_c.value());
   if (!failures.empty()) rate["fit"]["accepted_unconverged"] = failures;
-  rate["fit"]["alternative"] = o.fixed_c ? nlohmann::json(nullptr) : rateJson(x.rate_fixed_c, fixed.fixed_c.value());
+  if (paper_rate) {
+    rate["fit"]["alternative"] = rateJson(primary, fixed.fixed_c.value());
+  } else {
+    rate["fit"]["alternative"] = o.fixed_c ? nlohmann::json(nullptr) : rateJson(x.rate_fixed_c, fixed.fixed_c.value());
+    rate["fit"]["paper_method"] = x.paper ? paperFitJson(*x.paper, po) : nlohmann::json{{"not_computed", x.paper_error}};
+  }
   x.kernels = {{"schema", pbm::kKernelsSchema},
                {"description", "Extracted by needle-extract from " + log.path.string()},
                {"size_variable", "aspect_ratio"},
@@ -199,6 +240,24 @@ void writeSidecar(const std::filesystem::path& path, const Extraction& x, const 
   auto fr = w.group("fractions");
   fr.column("edges", x.fractions.edges, "1", "daughter/parent length fraction");
   fr.column("counts", x.fractions.counts, "1", "both daughters of every event");
+  if (x.paper) {
+    const auto& cells = x.paper->cells;
+    std::vector<double> W(cells.size()), ar(cells.size()), S(cells.size()), dN(cells.size()), N(cells.size());
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      W[i] = cells[i].W;
+      ar[i] = cells[i].ar;
+      S[i] = cells[i].S;
+      dN[i] = cells[i].dN;
+      N[i] = cells[i].N;
+    }
+    auto pm = w.group("paper_method");
+    pm.attribute("reading", paperReadingName(x.paper->reading));
+    pm.column("work", W, "1", "W where the reading places S (interval midpoint; the interval's end for cumulative)");
+    pm.column("parent_ar", ar, "1", "class centre");
+    pm.column("S", S, "1", "paper Eq. 12: dN / (N dW)");
+    pm.column("dN", dN, "1", "Eq. 12's numerator under the reading");
+    pm.column("N", N, "1", "the class count it divides by");
+  }
   auto checks = w.group("checks");
   checks.attribute("events_used", static_cast<long long>(t.events_used));
   checks.attribute("events_with_parent_outside_classes", static_cast<long long>(t.events_outside_grid));

@@ -11,6 +11,7 @@
 #include "coupling/fit/DaughterFit.hpp"
 #include "coupling/fit/RateFit.hpp"
 #include "coupling/occupancy/ClassOccupancy.hpp"
+#include "coupling/paperfit/PaperRateFit.hpp"
 
 namespace needle::coupling {
 
@@ -28,6 +29,11 @@ struct ExtractionOptions {
   // Odd and prime: 0.5 is a bin centre and no cut on a lattice k/n (planes at a fixed spacing,
   // n not a multiple of 11) falls on a bin edge, which would make the histogram spiky.
   std::size_t fraction_bins = 11;
+  // The paper's own method (coupling/paperfit), computed beside the likelihood fit; "paper"
+  // makes it the kernel's rate.
+  std::string rate_method = "ml";
+  PaperReading paper_reading = PaperReading::interval;
+  double paper_min_ar = 6, paper_max_ar = 10;
 };
 
 struct Extraction {
@@ -36,6 +42,8 @@ struct Extraction {
   RateFit rate, rate_fixed_c;
   GaussianFit daughters_mle, daughters_histogram;
   FractionHistogram fractions;
+  std::optional<PaperRateFit> paper;  // absent when it could not be computed: paper_error says why
+  std::string paper_error;
   nlohmann::json kernels;  // needlebreak.kernels/1
 };
 

@@ -22,7 +22,7 @@ import robust
 SHORT = {"fill": 0.3, "phase": 0.12, "revolutions": 0.3}
 # Enough particles for a bed under the lid (fewer, and the lid squeezes a lone needle against a
 # blade until it blows up, which the run then reports).
-COUNT = {"agitation-cell": 1000, "agitation-cell-small": 250}
+COUNT = {"agitation-cell": 1000, "agitation-cell-kernels": 1000, "agitation-cell-small": 250}
 
 
 def short_variant(scene, scene_path):

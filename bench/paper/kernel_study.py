@@ -1,0 +1,239 @@
+#!/usr/bin/python3
+"""Why needle-dem's breakage kernels differ from the paper's (issue: the paper's studies, item 3).
+
+From one dem.h5 it writes a Markdown table, a JSON file and two SVG figures:
+  1. needle-extract's likelihood fit beside the paper's own method (Eq. 12 and Fig. 18's
+     collapse and power fit) under each reading of Eq. 12 (interval, net, cumulative);
+  2. the anatomy of the rate: first-generation particles against daughters, daughters by age
+     (work since their birth), and the burst of breaks when breakage is switched on, all in the
+     classes the paper fits (AR 6-10) so that the AR dependence does not confound them.
+
+  /usr/bin/python3 bench/paper/kernel_study.py --build build --dem run/pipeline/dem.h5 \
+      --name default --out bench/results
+
+Rates are breaks per unit dimensionless work per particle: events / (particle-W exposure),
+exposures exact from the event log (each particle's birth and death W).
+"""
+import argparse
+import json
+import pathlib
+import subprocess
+import sys
+import tempfile
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+READINGS = ("interval", "net", "cumulative")
+PAPER = {"A": 0.055, "p": 0.5, "c": 0.5}
+
+
+def extract(exe, dem, reading, workdir):
+    out = pathlib.Path(workdir) / f"kernels-{reading}.json"
+    cmd = [exe, str(dem), "-o", str(out), "--paper-reading", reading, "-q", "--accept-unconverged", "--allow-sparse"]
+    subprocess.run(cmd, check=True)
+    k = json.loads(out.read_text())
+    with h5py.File(out.with_suffix(".h5"), "r") as f:
+        g = f["paper_method"]
+        cells = {n: g[n][...] for n in ("work", "parent_ar", "S")}
+    return k, cells
+
+
+def lifetimes(dem):
+    """Per-particle records (class AR, generation, W born, W died or None) and the run's W range."""
+    with h5py.File(dem, "r") as f:
+        e = {n: f["events"][n][...] for n in ("work", "parent_id", "daughter_id_1", "daughter_id_2", "generation",
+                                               "parent_ar", "daughter_ar_1", "daughter_ar_2")}
+        hw = f["histograms"]["work"][...]
+        counts = f["histograms"]["counts"][...]
+        edges = f["histograms"]["edges"][...]
+    start = np.where(hw <= 0)[0][-1]
+    W_end = float(hw[-1])
+    born = {}  # id -> (ar, generation, W born)
+    for k in range(len(e["work"])):
+        for d, ar in (("daughter_id_1", "daughter_ar_1"), ("daughter_id_2", "daughter_ar_2")):
+            born[int(e[d][k])] = (float(e[ar][k]), int(e["generation"][k]), float(e["work"][k]))
+    died = {int(e["parent_id"][k]): float(e["work"][k]) for k in range(len(e["work"]))}
+    records = []  # (ar, generation, W born, W died, weight)
+    broken_originals = np.zeros(len(edges) - 1)
+    for k in range(len(e["work"])):
+        pid = int(e["parent_id"][k])
+        if pid not in born:  # an original
+            c = np.searchsorted(edges, e["parent_ar"][k], side="right") - 1
+            if 0 <= c < len(broken_originals):
+                broken_originals[c] += 1
+            records.append((float(e["parent_ar"][k]), 0, 0.0, float(e["work"][k]), 1.0))
+    for c in range(len(edges) - 1):  # originals that never broke: alive to the end
+        n = counts[start, c] - broken_originals[c]
+        if n > 0:
+            records.append((0.5 * (edges[c] + edges[c + 1]), 0, 0.0, None, float(n)))
+    for pid, (ar, g, wb) in born.items():
+        records.append((ar, g, wb, died.get(pid), 1.0))
+    return records, W_end, float(e["work"][0]) if len(e["work"]) else 0.0
+
+
+def binned_rate(records, select, coord, bins, W_end):
+    """Events and exposure per bin of `coord` ("work" or "age"), over the records `select` keeps."""
+    events = np.zeros(len(bins) - 1)
+    exposure = np.zeros(len(bins) - 1)
+    for ar, g, wb, wd, n in records:
+        if not select(ar, g):
+            continue
+        end = W_end if wd is None else wd
+        a, b = (wb, end) if coord == "work" else (0.0, end - wb)
+        exposure += n * np.clip(np.minimum(b, bins[1:]) - np.maximum(a, bins[:-1]), 0, None)
+        if wd is not None:
+            j = np.searchsorted(bins, b, side="right") - 1
+            if 0 <= j < len(events):
+                events[j] += n
+    return events, exposure
+
+
+def slope(events, exposure, centres):
+    """Exponent of rate ∝ x^p by least squares on log rate, weighted by events (a diagnostic)."""
+    ok = (events > 0) & (exposure > 0)
+    if ok.sum() < 3:
+        return None
+    x, y, w = np.log(centres[ok]), np.log(events[ok] / exposure[ok]), events[ok]
+    A = np.vstack([np.ones_like(x), x]).T * np.sqrt(w)[:, None]
+    coef, *_ = np.linalg.lstsq(A, y * np.sqrt(w), rcond=None)
+    return float(coef[1])
+
+
+def anatomy(dem, lo, hi):
+    records, W_end, _ = lifetimes(dem)
+    inside = lambda ar: lo - 0.5 <= ar < hi + 0.5  # noqa: E731
+    bins = np.geomspace(W_end / 300, W_end, 16)
+    bins = np.concatenate([[0.0], bins])
+    centres = np.sqrt(bins[1:] * np.maximum(bins[:-1], bins[1] / 10))
+    groups = {
+        "originals": lambda ar, g: g == 0 and inside(ar),
+        "daughters": lambda ar, g: g >= 1 and inside(ar),
+        "all": lambda ar, g: inside(ar),
+    }
+    out = {"W_end": W_end, "classes": [lo, hi], "bins": bins.tolist(), "groups": {}}
+    for name, sel in groups.items():
+        ev, ex = binned_rate(records, sel, "work", bins, W_end)
+        out["groups"][name] = {"events": ev.tolist(), "exposure": ex.tolist(), "slope_in_W": slope(ev, ex, centres),
+                               "rate": float(ev.sum() / ex.sum()) if ex.sum() > 0 else None}
+    ev, ex = binned_rate(records, groups["daughters"], "age", bins, W_end)
+    out["daughters_by_age"] = {"events": ev.tolist(), "exposure": ex.tolist(), "slope_in_age": slope(ev, ex, centres)}
+    all_ev = [r for r in records if r[3] is not None]
+    burst_edge = 0.01 * W_end
+    n_burst = sum(1 for r in all_ev if r[3] <= burst_edge)
+    ev, ex = binned_rate(records, lambda ar, g: True, "work", np.array([0, burst_edge, W_end]), W_end)
+    out["burst"] = {"fraction_of_events_in_first_1pc_of_W": n_burst / max(len(all_ev), 1),
+                    "rate_first_1pc_over_rest": float((ev[0] / ex[0]) / (ev[1] / ex[1])) if ex[0] > 0 and ev[1] > 0 else None}
+    out["centres"] = centres.tolist()
+    return out
+
+
+def figure_methods(cells, fits, path, title):
+    fig, axes = plt.subplots(1, len(READINGS), figsize=(13, 4))
+    for ax, r in zip(axes, READINGS):
+        c, f = cells[r], fits[r]
+        for ar in sorted(set(c["parent_ar"])):
+            m = c["parent_ar"] == ar
+            ax.plot(c["work"][m], c["S"][m] * np.exp(-f["c"] * ar), ".", ms=4, label=f"AR {ar:g}")
+        W = np.linspace(max(c["work"].min(), 1e-9), c["work"].max(), 200)
+        ax.plot(W, f["A"] * W ** f["p"], "k-", label=f"fit {f['A']:.3g} W^{f['p']:.2f}, c {f['c']:.2f}")
+        ax.set_xlabel("W = ω t σ_lid/σ_Y")
+        ax.set_ylabel("S_i exp(-c AR_i)")
+        ax.set_title(f"Eq. 12, reading: {r}")
+        ax.set_yscale("symlog", linthresh=1e-3 * max(1e-30, np.nanmax(np.abs(c["S"] * np.exp(-f["c"] * c["parent_ar"])))))
+        ax.legend(fontsize=7)
+    fig.suptitle(title + ": the paper's method (Fig. 18b) under three readings of Eq. 12")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def figure_anatomy(a, path, title):
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    c = np.array(a["centres"])
+    for name, g in a["groups"].items():
+        ev, ex = np.array(g["events"]), np.array(g["exposure"])
+        ok = (ev > 0) & (ex > 0)
+        axes[0].errorbar(c[ok], ev[ok] / ex[ok], yerr=np.sqrt(ev[ok]) / ex[ok], fmt="o-", ms=3, label=f"{name} (slope {g['slope_in_W']:.2f})"
+                         if g["slope_in_W"] is not None else name)
+    d = a["daughters_by_age"]
+    ev, ex = np.array(d["events"]), np.array(d["exposure"])
+    ok = (ev > 0) & (ex > 0)
+    axes[1].errorbar(c[ok], ev[ok] / ex[ok], yerr=np.sqrt(ev[ok]) / ex[ok], fmt="s-", ms=3, label="daughters, by age")
+    g = a["groups"]["originals"]
+    ev, ex = np.array(g["events"]), np.array(g["exposure"])
+    ok = (ev > 0) & (ex > 0)
+    axes[1].errorbar(c[ok], ev[ok] / ex[ok], yerr=np.sqrt(ev[ok]) / ex[ok], fmt="o-", ms=3, label="originals (age = W)")
+    lo, hi = a["classes"]
+    axes[0].set_xlabel("W since breakage began")
+    axes[1].set_xlabel("work since the particle's birth")
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_ylabel(f"breaks per particle per unit W, AR {lo:g}-{hi:g}")
+        ax.legend(fontsize=8)
+    fig.suptitle(title + ": the rate by generation and by age")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--dem", required=True)
+    ap.add_argument("--name", required=True, help="stem of the results files")
+    ap.add_argument("--out", default="bench/results")
+    ap.add_argument("--title", default=None)
+    args = ap.parse_args()
+    exe = str(pathlib.Path(args.build) / "coupling" / "needle-extract")
+    title = args.title or args.name
+    out = pathlib.Path(args.out)
+    fits, cells, ml = {}, {}, None
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in READINGS:
+            k, c = extract(exe, args.dem, r, tmp)
+            fits[r] = k["rate"]["fit"]["paper_method"]
+            cells[r] = c
+            ml = {n: k["rate"][n] for n in ("A", "p", "c")}
+            ml.update({n + "_se": k["rate"]["standard_errors"].get(n) for n in ("A", "p", "c")})
+            ml["events"] = k["rate"]["fit"]["events"]
+    a = anatomy(args.dem, 6, 10)
+    stem = f"paper-kernels-{args.name}"
+    figure_methods(cells, fits, out / f"{stem}-methods.svg", title)
+    figure_anatomy(a, out / f"{stem}-anatomy.svg", title)
+    result = {"dem": args.dem, "likelihood": ml, "paper_method": fits, "anatomy": a, "paper": PAPER,
+              "command": " ".join(sys.argv)}
+    (out / f"{stem}.json").write_text(json.dumps(result, indent=1) + "\n")
+    lines = [f"# Kernels of {title}: the likelihood fit, the paper's method, and the rate's anatomy", "",
+             f"`{result['command']}`", "",
+             "S = A W^p exp(c AR) per unit W (W = ω t σ_lid/σ_Y, ω in rad/s). The paper: A 0.055, p 0.5, c 0.5.", "",
+             "| method | A | p | c | cells (S > 0) |", "|---|---|---|---|---|",
+             f"| likelihood (needle-extract, all classes, {ml['events']} events) | {ml['A']:.4g} ± {ml['A_se'] or float('nan'):.2g} | "
+             f"{ml['p']:.3f} ± {ml['p_se'] or float('nan'):.3f} | {ml['c']:.3f} ± {ml['c_se'] or float('nan'):.3f} | |"]
+    for r in READINGS:
+        f = fits[r]
+        lines.append(f"| paper's method, reading `{r}` (AR 6-10) | {f['A']:.4g} ± {f['A_se']:.2g} | {f['p']:.3f} ± {f['p_se']:.3f} | "
+                     f"{f['c']:.3f} ± {f['c_se']:.3f} | {f['cells']} ({f['positive_cells']}) |")
+    g = a["groups"]
+    fmt = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
+    lines += ["", f"![methods]({stem}-methods.svg)", "",
+              "## The rate's anatomy (classes AR 6-10)", "",
+              "| group | events | breaks per particle per unit W | slope of the rate in W | slope in age |", "|---|---|---|---|---|"]
+    for name in ("originals", "daughters", "all"):
+        lines.append(f"| {name} | {int(sum(g[name]['events']))} | {fmt(g[name]['rate'])} | {fmt(g[name]['slope_in_W'])} | "
+                     f"{fmt(a['daughters_by_age']['slope_in_age']) if name == 'daughters' else ('= in W' if name == 'originals' else '')} |")
+    b = a["burst"]
+    lines += ["", f"Burst: {100 * b['fraction_of_events_in_first_1pc_of_W']:.1f} % of all breaks fall in the first 1 % of the run's W; "
+              f"the rate there is {fmt(b['rate_first_1pc_over_rest'])} times the rest's (all classes).", "",
+              f"![anatomy]({stem}-anatomy.svg)", ""]
+    (out / f"{stem}.md").write_text("\n".join(lines))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
