@@ -95,6 +95,12 @@ class Variants(unittest.TestCase):
         self.assertEqual(r.returncode, 2)
         self.assertIn("/materials/0/young", r.stderr)
 
+    def test_a_number_may_become_a_distribution(self):
+        r = self.variant('/particles/0/aspect_ratio={"form": "gaussian", "mean": 12.0, "sd": 2.0}')
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(self.out) as f:
+            self.assertEqual(json.load(f)["particles"][0]["aspect_ratio"]["form"], "gaussian")
+
 
 if __name__ == "__main__":
     unittest.main()

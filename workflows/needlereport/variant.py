@@ -45,8 +45,9 @@ def _is_number(x):
 
 
 def _same_kind(old, new, where, pointer):
-    """A number stays a number: '5.0e6' from a YAML file is a string, and the scene would refuse it later."""
-    if _is_number(old) and not _is_number(new):
+    """A number does not become a string: '5.0e6' from a YAML file is one, and the scene would refuse
+    it later. It may become an object (aspect_ratio takes a number or a distribution)."""
+    if _is_number(old) and not _is_number(new) and not isinstance(new, dict):
         raise InputError(where, f"{pointer}: the base scene has the number {old} here, the override gives {new!r} "
                                 f"({type(new).__name__}); in YAML write 5.0e+6, not 5.0e6")
 
