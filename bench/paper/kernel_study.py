@@ -9,7 +9,9 @@ From one dem.h5 it writes a Markdown table, a JSON file and two SVG figures:
      classes the paper fits (AR 6-10) so that the AR dependence does not confound them.
 
   /usr/bin/python3 bench/paper/kernel_study.py --build build --dem run/pipeline/dem.h5 \
-      --name default --out bench/results
+      [--dem SEED2/dem.h5 ...] --name default --out bench/results
+
+With several --dem (seeds of one scene) it adds each quantity's mean and sd between runs.
 
 Rates are breaks per unit dimensionless work per particle: events / (particle-W exposure),
 exposures exact from the event log (each particle's birth and death W).
@@ -182,10 +184,86 @@ def figure_anatomy(a, path, title):
     plt.close(fig)
 
 
+def study(exe, dem):
+    """The three readings and the likelihood fit of one dem.h5, and its anatomy."""
+    fits, cells = {}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in READINGS:
+            k, c = extract(exe, dem, r, tmp)
+            fits[r] = k["rate"]["fit"]["paper_method"]
+            cells[r] = c
+    ml = {n: k["rate"][n] for n in ("A", "p", "c")}
+    ml.update({n + "_se": k["rate"]["standard_errors"].get(n) for n in ("A", "p", "c")})
+    ml["events"] = k["rate"]["fit"]["events"]
+    d = k["daughters"]
+    daughters = {"mean": d["mean"], "sd": d["sd"], "mean_se": d["standard_errors"]["mean"], "sd_se": d["standard_errors"]["sd"]}
+    return {"dem": str(dem), "likelihood": ml, "daughters": daughters, "paper_method": fits, "anatomy": anatomy(dem, 6, 10)}, cells
+
+
+def spread(runs, get):
+    """Mean and sample sd over the runs of one number (sd None for one run)."""
+    v = np.array([get(r) for r in runs], dtype=float)
+    return float(v.mean()), (float(v.std(ddof=1)) if len(v) > 1 else None), v.tolist()
+
+
+def summary_rows(runs):
+    """(label, mean, sd, per-run values) of what the verdicts rest on."""
+    get = {
+        "likelihood p": lambda r: r["likelihood"]["p"], "likelihood c": lambda r: r["likelihood"]["c"],
+        "likelihood A": lambda r: r["likelihood"]["A"],
+        "daughter mean": lambda r: r["daughters"]["mean"], "daughter sd": lambda r: r["daughters"]["sd"],
+    }
+    for rd in READINGS:
+        get[f"paper method ({rd}) p"] = lambda r, rd=rd: r["paper_method"][rd]["p"]
+        get[f"paper method ({rd}) c"] = lambda r, rd=rd: r["paper_method"][rd]["c"]
+    get["originals' rate, slope in W"] = lambda r: r["anatomy"]["groups"]["originals"]["slope_in_W"] or np.nan
+    get["daughters' rate, slope in age"] = lambda r: r["anatomy"]["daughters_by_age"]["slope_in_age"] or np.nan
+    get["daughters' rate / originals' rate"] = lambda r: (r["anatomy"]["groups"]["daughters"]["rate"] or np.nan) / (
+        r["anatomy"]["groups"]["originals"]["rate"] or np.nan)
+    get["breaks in the first 1 % of W"] = lambda r: r["anatomy"]["burst"]["fraction_of_events_in_first_1pc_of_W"]
+    return [(name,) + spread(runs, f) for name, f in get.items()]
+
+
+def markdown(result, stem, title):
+    first = result["runs"][0]
+    ml, fits, a = first["likelihood"], first["paper_method"], first["anatomy"]
+    fmt = lambda v: "–" if v is None or v != v else f"{v:.3g}"  # noqa: E731
+    lines = [f"# Kernels of {title}: the likelihood fit, the paper's method, and the rate's anatomy", "",
+             f"`{result['command']}`", "",
+             "S = A W^p exp(c AR) per unit W (W = ω t σ_lid/σ_Y, ω in rad/s). The paper: A 0.055, p 0.5, c 0.5; "
+             "daughters 0.5, sd 0.11.", ""]
+    if len(result["runs"]) > 1:
+        lines += [f"## Over {len(result['runs'])} runs (mean ± sd between runs)", "", "| quantity | mean ± sd | runs |", "|---|---|---|"]
+        for name, m, sd, v in result["summary"]:
+            lines.append(f"| {name} | {fmt(m)} ± {fmt(sd)} | {', '.join(fmt(x) for x in v)} |")
+        lines += ["", f"## The first run (`{first['dem']}`)", ""]
+    lines += ["| method | A | p | c | cells (S > 0) |", "|---|---|---|---|---|",
+              f"| likelihood (needle-extract, all classes, {ml['events']} events) | {fmt(ml['A'])} ± {fmt(ml['A_se'])} | "
+              f"{fmt(ml['p'])} ± {fmt(ml['p_se'])} | {fmt(ml['c'])} ± {fmt(ml['c_se'])} | |"]
+    for r in READINGS:
+        f = fits[r]
+        lines.append(f"| paper's method, reading `{r}` (AR 6-10) | {fmt(f['A'])} ± {fmt(f['A_se'])} | {fmt(f['p'])} ± {fmt(f['p_se'])} | "
+                     f"{fmt(f['c'])} ± {fmt(f['c_se'])} | {f['cells']} ({f['positive_cells']}) |")
+    d = first["daughters"]
+    lines += ["", f"Daughters (truncated Gaussian, maximum likelihood): mean {fmt(d['mean'])} ± {fmt(d['mean_se'])}, "
+              f"sd {fmt(d['sd'])} ± {fmt(d['sd_se'])}.", "", f"![methods]({stem}-methods.svg)", "",
+              "### The rate's anatomy (classes AR 6-10)", "",
+              "| group | events | breaks per particle per unit W | slope of the rate in W |", "|---|---|---|---|"]
+    g = a["groups"]
+    for name in ("originals", "daughters", "all"):
+        lines.append(f"| {name} | {int(sum(g[name]['events']))} | {fmt(g[name]['rate'])} | {fmt(g[name]['slope_in_W'])} |")
+    b = a["burst"]
+    lines += ["", f"Daughters by age (work since birth): the rate falls as age^{fmt(a['daughters_by_age']['slope_in_age'])}. "
+              f"Burst: {100 * b['fraction_of_events_in_first_1pc_of_W']:.1f} % of all breaks fall in the first 1 % of the "
+              f"run's W, at {fmt(b['rate_first_1pc_over_rest'])} times the later rate (all classes).", "",
+              f"![anatomy]({stem}-anatomy.svg)", ""]
+    return "\n".join(lines)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default="build")
-    ap.add_argument("--dem", required=True)
+    ap.add_argument("--dem", required=True, action="append", help="dem.h5; repeat for seeds (the figures show the first)")
     ap.add_argument("--name", required=True, help="stem of the results files")
     ap.add_argument("--out", default="bench/results")
     ap.add_argument("--title", default=None)
@@ -193,46 +271,23 @@ def main():
     exe = str(pathlib.Path(args.build) / "coupling" / "needle-extract")
     title = args.title or args.name
     out = pathlib.Path(args.out)
-    fits, cells, ml = {}, {}, None
-    with tempfile.TemporaryDirectory() as tmp:
-        for r in READINGS:
-            k, c = extract(exe, args.dem, r, tmp)
-            fits[r] = k["rate"]["fit"]["paper_method"]
-            cells[r] = c
-            ml = {n: k["rate"][n] for n in ("A", "p", "c")}
-            ml.update({n + "_se": k["rate"]["standard_errors"].get(n) for n in ("A", "p", "c")})
-            ml["events"] = k["rate"]["fit"]["events"]
-    a = anatomy(args.dem, 6, 10)
+    runs, first_cells = [], None
+    for dem in args.dem:
+        run, cells = study(exe, dem)
+        runs.append(run)
+        first_cells = first_cells or cells
     stem = f"paper-kernels-{args.name}"
-    figure_methods(cells, fits, out / f"{stem}-methods.svg", title)
-    figure_anatomy(a, out / f"{stem}-anatomy.svg", title)
-    result = {"dem": args.dem, "likelihood": ml, "paper_method": fits, "anatomy": a, "paper": PAPER,
-              "command": " ".join(sys.argv)}
+    figure_methods(first_cells, runs[0]["paper_method"], out / f"{stem}-methods.svg", title)
+    figure_anatomy(runs[0]["anatomy"], out / f"{stem}-anatomy.svg", title)
+    result = dict(runs[0])
+    result.update({"runs": runs, "summary": summary_rows(runs), "paper": PAPER, "title": title,
+                   "command": "/usr/bin/python3 " + " ".join(sys.argv)})
+    for k in ("A", "p", "c"):  # the spread between runs, for the paper-comparison page
+        result["likelihood"][k + "_runs"] = [r["likelihood"][k] for r in runs]
     (out / f"{stem}.json").write_text(json.dumps(result, indent=1) + "\n")
-    lines = [f"# Kernels of {title}: the likelihood fit, the paper's method, and the rate's anatomy", "",
-             f"`{result['command']}`", "",
-             "S = A W^p exp(c AR) per unit W (W = ω t σ_lid/σ_Y, ω in rad/s). The paper: A 0.055, p 0.5, c 0.5.", "",
-             "| method | A | p | c | cells (S > 0) |", "|---|---|---|---|---|",
-             f"| likelihood (needle-extract, all classes, {ml['events']} events) | {ml['A']:.4g} ± {ml['A_se'] or float('nan'):.2g} | "
-             f"{ml['p']:.3f} ± {ml['p_se'] or float('nan'):.3f} | {ml['c']:.3f} ± {ml['c_se'] or float('nan'):.3f} | |"]
-    for r in READINGS:
-        f = fits[r]
-        lines.append(f"| paper's method, reading `{r}` (AR 6-10) | {f['A']:.4g} ± {f['A_se']:.2g} | {f['p']:.3f} ± {f['p_se']:.3f} | "
-                     f"{f['c']:.3f} ± {f['c_se']:.3f} | {f['cells']} ({f['positive_cells']}) |")
-    g = a["groups"]
-    fmt = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
-    lines += ["", f"![methods]({stem}-methods.svg)", "",
-              "## The rate's anatomy (classes AR 6-10)", "",
-              "| group | events | breaks per particle per unit W | slope of the rate in W | slope in age |", "|---|---|---|---|---|"]
-    for name in ("originals", "daughters", "all"):
-        lines.append(f"| {name} | {int(sum(g[name]['events']))} | {fmt(g[name]['rate'])} | {fmt(g[name]['slope_in_W'])} | "
-                     f"{fmt(a['daughters_by_age']['slope_in_age']) if name == 'daughters' else ('= in W' if name == 'originals' else '')} |")
-    b = a["burst"]
-    lines += ["", f"Burst: {100 * b['fraction_of_events_in_first_1pc_of_W']:.1f} % of all breaks fall in the first 1 % of the run's W; "
-              f"the rate there is {fmt(b['rate_first_1pc_over_rest'])} times the rest's (all classes).", "",
-              f"![anatomy]({stem}-anatomy.svg)", ""]
-    (out / f"{stem}.md").write_text("\n".join(lines))
-    print("\n".join(lines))
+    text = markdown(result, stem, title)
+    (out / f"{stem}.md").write_text(text)
+    print(text)
 
 
 if __name__ == "__main__":

@@ -4,3 +4,10 @@
 add_test(NAME docs:scene-reference
          COMMAND ${NEEDLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_scene_reference.py
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# docs/paper-comparison.md's generator (bench/paper/paper_comparison.py) on copies of bench/results:
+# the page is written, every claim has a verdict, and a missing or broken results file gives "not yet
+# reproduced" instead of a crash. Python standard library only; under a second.
+add_test(NAME docs:paper-comparison
+         COMMAND ${NEEDLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_paper_comparison.py
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,767 @@
+#!/usr/bin/python3
+"""Write docs/paper-comparison.md: every quantitative claim of the paper against our numbers.
+
+The paper is Kumar, Ketterhagen, Sarkar, Curtis, Wassgren, Chem. Eng. Sci.: X 3 (2019) 100027.
+Each claim (Figs. 3, 5-7, 9-21, Tables 1, 4, 5) is one entry of CLAIMS below: where it is in the
+paper, the claim in a few words, the paper's value (typed in here from the paper's text) and a
+small function that reads our number from a committed file (bench/results/*.json or the Markdown
+tables of bench/results/*.md; the scene files for the tables of parameters). Nothing of ours is
+typed in: a file or key that is missing or unreadable gives "not yet reproduced", never a crash.
+The kernel claims (Figs. 9c, 18, 20) get one row per bench/results/paper-kernels-*.json present and,
+while there is no paper-kernels-default.json, one from the latest default-scene run in HISTORY.md.
+
+    /usr/bin/python3 bench/paper/paper_comparison.py --results bench/results --out docs/paper-comparison.md
+
+Standard library only.
+"""
+import argparse
+import json
+import math
+import os
+import pathlib
+import re
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+COMMAND = "/usr/bin/python3 bench/paper/paper_comparison.py --results bench/results --out docs/paper-comparison.md"
+VERDICTS = ("agrees", "partly", "disagrees", "not yet reproduced")
+K = 2.0  # agrees: within K spreads (seed sd, or the fit's standard error)
+REL = 0.10  # agrees, where there is no spread: within 10 % of the paper's value
+
+
+# ---------------------------------------------------------------- reading files
+
+class Missing(Exception):
+    """A results file, table or key that is not there (the row becomes "not yet reproduced")."""
+
+
+def read_json(path):
+    if not path.is_file():
+        raise Missing(f"no {path.name}")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def md_tables(path):
+    """Every pipe table of a Markdown file: a list of (header cells, rows of cells)."""
+    if not path.is_file():
+        raise Missing(f"no {path.name}")
+    tables, block = [], []
+    for line in path.read_text(encoding="utf-8").splitlines() + [""]:
+        if line.strip().startswith("|"):
+            block.append([c.strip() for c in line.strip().strip("|").split("|")])
+        elif block:
+            if len(block) >= 2 and set("".join(block[1])) <= set("-: "):
+                tables.append((block[0], block[2:]))
+            block = []
+    return tables
+
+
+def md_table(path, first_header, needs=()):
+    """The first table of the file whose first header cell is first_header and holding columns `needs`."""
+    for head, rows in md_tables(path):
+        if head and head[0] == first_header and all(n in head for n in needs):
+            return [dict(zip(head, r)) for r in rows]
+    raise Missing(f"no table '{first_header}' in {path.name}")
+
+
+NUMBER = r"[-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?"
+
+
+def num(text):
+    """The first number in a cell ('886 ± 238' gives 886.0; a Unicode minus counts)."""
+    m = re.search(NUMBER, (text or "").replace("−", "-"))
+    if not m:
+        raise Missing(f"no number in '{text}'")
+    return float(m.group(0))
+
+
+def mean_sd(text):
+    """'886 ± 238' as (886.0, 238.0)."""
+    m = re.match(rf"\s*({NUMBER})\s*±\s*({NUMBER})", (text or "").replace("−", "-"))
+    if not m:
+        raise Missing(f"no 'mean ± sd' in '{text}'")
+    return float(m.group(1)), float(m.group(2))
+
+
+# ---------------------------------------------------------------- verdicts and formatting
+
+def g(x, digits=3):
+    """x to `digits` significant figures, without an exponent between 1e-4 and 1e7."""
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"
+    if x == 0 or not 1e-4 <= abs(x) < 1e7:
+        return f"{x:.{digits}g}"
+    d = digits - 1 - math.floor(math.log10(abs(x)))
+    text = f"{round(x, d):.{max(d, 0)}f}"
+    return text.rstrip("0").rstrip(".") if "." in text else text
+
+
+def pm(x, s, what="", digits=3):
+    spread = f" ± {g(s, 2)}" if s is not None else ""
+    return f"{g(x, digits)}{spread}" + (f" ({what})" if what else "")
+
+
+def half_unit(paper):
+    """Half a unit of the last digit the paper prints (0.11: 0.005; 1025: 0.5), typed here as printed."""
+    text = repr(float(paper))
+    decimals = 0 if text.endswith(".0") or "e" in text else len(text.split(".")[1])
+    return 0.5 * 10.0 ** -decimals
+
+
+def compare(ours, paper, spread=None):
+    """agrees within K spreads plus the paper's rounding (or REL of its value where there is no spread)."""
+    if spread is not None and spread > 0:
+        return "agrees" if abs(ours - paper) <= K * spread + half_unit(paper) else "disagrees"
+    return "agrees" if abs(ours - paper) <= REL * abs(paper) else "disagrees"
+
+
+def row(ours, verdict, link, why=""):
+    return {"ours": ours, "verdict": verdict, "link": link, "why": why}
+
+
+def stats(values):
+    n = len(values)
+    m = sum(values) / n
+    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1)) if n > 1 else None
+    return m, sd
+
+
+# ---------------------------------------------------------------- scenes (Tables 1, 4)
+
+def scene(name):
+    return ROOT / "data" / "scenes" / name
+
+
+def material(s, name):
+    return next(m for m in s["materials"] if m["name"] == name)
+
+
+def interaction(s, a, b):
+    return next(i for i in s["interactions"] if sorted(i["between"]) == sorted([a, b]))
+
+
+def walls(s, kind, inside=True):
+    return [w for w in s["walls"] if w["type"] == kind and w.get("inside", True) == inside]
+
+
+def blade_height(s):
+    """Height of the impeller mesh: the z range of its ASCII STL's vertices."""
+    w = next(w for w in s["walls"] if w.get("role") == "impeller")
+    stl = (ROOT / "data" / "scenes" / w["stl"]).resolve()
+    z = [float(v.split()[3]) for v in stl.read_text().splitlines() if v.strip().startswith("vertex")]
+    return max(z) - min(z)
+
+
+def particle(s):
+    p = s["particles"][0]
+    return p, material(s, p["material"])
+
+
+def boundary(s, key):
+    vals = {material(s, w["material"])[key] for w in s["walls"]}
+    return vals.pop() if len(vals) == 1 else None
+
+
+def wall_pair(s, ws, key):
+    p, _ = particle(s)
+    vals = {interaction(s, p["material"], w["material"])[key] for w in ws}
+    return vals.pop() if len(vals) == 1 else None
+
+
+def ar_of(s):
+    ar = particle(s)[0]["aspect_ratio"]
+    return ar if isinstance(ar, (int, float)) else None
+
+
+COMMON = [  # (name, getter) shared by Tables 1 and 4
+    ("AR", ar_of),
+    ("D", lambda s: 2 * particle(s)[0]["radius"]),
+    ("L", lambda s: 2 * particle(s)[0]["radius"] * ar_of(s) if ar_of(s) else None),
+    ("ρ_p", lambda s: particle(s)[1]["density"]),
+    ("D_c", lambda s: 2 * walls(s, "cylinder")[0]["radius"]),
+    ("E_p", lambda s: particle(s)[1]["young"]),
+    ("ν_p", lambda s: particle(s)[1]["poisson"]),
+    ("E_b", lambda s: boundary(s, "young")),
+    ("ν_b", lambda s: boundary(s, "poisson")),
+    ("μ_pp", lambda s: interaction(s, particle(s)[0]["material"], particle(s)[0]["material"])["friction"]),
+    ("μ_pc", lambda s: wall_pair(s, walls(s, "cylinder"), "friction")),
+    ("μ_pf", lambda s: wall_pair(s, walls(s, "plane"), "friction")),
+    ("ε_pp", lambda s: interaction(s, particle(s)[0]["material"], particle(s)[0]["material"])["restitution"]),
+    ("ε_pb", lambda s: wall_pair(s, s["walls"], "restitution")),
+    ("σ_Y", lambda s: particle(s)[1]["tensile_strength"]),
+]
+GETTERS = dict(COMMON)
+GETTERS.update({
+    "B": blade_height,
+    "D_shaft": lambda s: 2 * walls(s, "cylinder", inside=False)[0]["radius"],
+    "μ_pi": lambda s: wall_pair(s, [w for w in s["walls"] if w.get("role") == "impeller"], "friction"),
+    "N_p": lambda s: particle(s)[0]["count"],
+})
+
+TABLE1 = {"L": 80e-3, "D": 10e-3, "AR": 8, "ρ_p": 1570, "D_c": 0.20, "E_p": 527.6e6, "ν_p": 0.30, "E_b": 1.0e9,
+          "ν_b": 0.30, "μ_pp": 0.624, "μ_pc": 0.35, "μ_pf": 0.40, "ε_pp": 0.95, "ε_pb": 0.90, "σ_Y": 3.99e6}
+TABLE4 = {"L": 20e-3, "D": 2e-3, "AR": 10, "ρ_p": 1384.3, "D_c": 0.20, "B": 25e-3, "D_shaft": 20e-3, "E_p": 1.0e6,
+          "ν_p": 0.30, "E_b": 1.0e6, "ν_b": 0.30, "μ_pp": 0.11, "μ_pc": 0.171, "μ_pi": 0.16, "μ_pf": 0.45,
+          "ε_pp": 0.6, "ε_pb": 0.6, "σ_Y": 5.0e5, "N_p": 16200}
+GAUSSIAN_12_2 = {"mean": 12.0, "sd": 2.0}  # section 5.5: the kernels' initial AR distribution
+
+
+def table_check(table, name, skip=()):
+    """How many of a table's values the scene holds (to 1e-6 relative) and which it does not."""
+    s = read_json(scene(name))
+    bad, n = [], 0
+    for key, want in table.items():
+        if key in skip:
+            continue
+        n += 1
+        try:
+            have = GETTERS[key](s)
+        except (KeyError, StopIteration, IndexError, TypeError, OSError, ValueError):
+            have = None
+        if have is None or abs(have - want) > 1e-6 * abs(want):
+            bad.append(f"{key} {g(have)}")
+    return n, bad, s
+
+
+def table_row(table, name, skip=(), differs_why=""):
+    n, bad, _ = table_check(table, name, skip)
+    ours = f"{n - len(bad)} of {n} equal" + (f"; differ: {', '.join(bad)}" if bad else "")
+    return row(ours, "agrees" if not bad else "partly", scene(name), "" if not bad else differs_why)
+
+
+def table1(ctx):
+    return table_row(TABLE1, "chalk-compression.json")
+
+
+def table4_full(ctx):
+    return table_row(TABLE4, "agitation-cell.json")
+
+
+def table4_small(ctx):
+    return table_row(TABLE4, "agitation-cell-small.json",
+                     differs_why="the default scene is a half-size cell (the DEM rows below come from it)")
+
+
+def table4_kernels(ctx):
+    n, bad, s = table_check(TABLE4, "agitation-cell-kernels.json", skip=("L", "AR"))
+    ar = particle(s)[0]["aspect_ratio"]
+    dist = isinstance(ar, dict) and ar.get("form") == "gaussian"
+    if not dist or any(abs(ar[k] - v) > 1e-9 for k, v in GAUSSIAN_12_2.items()):
+        bad.append(f"AR {ar}")
+    ours = f"{n - len(bad)} of {n} equal, AR Gaussian {g(ar.get('mean'))}/{g(ar.get('sd'))}" if dist else "AR not Gaussian"
+    if bad:
+        ours += f"; differ: {', '.join(bad)}"
+    return row(ours, "agrees" if not bad else "partly", scene("agitation-cell-kernels.json"))
+
+
+# ---------------------------------------------------------------- Fig. 3 (three-point bending)
+
+def fig3(ctx):
+    test = ROOT / "tests" / "dem" / "test_breakage.cpp"
+    src = test.read_text(encoding="utf-8") if test.is_file() else ""
+    if "bending moment and shear at every plane match beam theory" not in src:
+        raise Missing("no three-point bending oracle in tests/dem/test_breakage.cpp")
+    tol = re.search(r"//\s*(\d+(?:\.\d+)?) % of the largest moment", src)
+    return row(f"M and V within {tol.group(1) if tol else '?'} % of beam theory at every plane (asserted by ctest)",
+               "agrees", test)
+
+
+# ---------------------------------------------------------------- Figs. 5-7 (chalk compression)
+
+CHALK = "dem-chalk-compression.md"
+BREAKABLE = ("2D", "D", "R", "R/2")
+
+
+def chalk_loads(ctx):
+    rows = md_table(ctx.results / CHALK, "spacing", needs=("70 mm",))
+    return {r["spacing"]: r for r in rows}
+
+
+def fig5a_unbreakable(ctx):
+    loads = chalk_loads(ctx)
+    u, _ = mean_sd(loads["unbreakable"]["70 mm"])
+    b, _ = mean_sd(loads["R"]["70 mm"])
+    ratio = u / b
+    return row(f"unbreakable {g(u)} N against {g(b)} N at spacing R (70 mm): {g(ratio)}×",
+               "agrees" if ratio > 2 else "disagrees", ctx.results / CHALK)
+
+
+def fig5a_spacing(ctx):
+    loads = chalk_loads(ctx)
+    cols = [c for c in loads["R"] if c.endswith(" mm")]
+    worst = None
+    for c in cols:
+        pairs = [mean_sd(loads[s][c]) for s in BREAKABLE if s in loads]
+        spread = max(m for m, _ in pairs) - min(m for m, _ in pairs)
+        sd = sum(s for _, s in pairs) / len(pairs)
+        if worst is None or spread / sd > worst[0]:
+            worst = (spread / sd, c, spread, sd)
+    ratio, col, spread, sd = worst
+    ours = f"means of spacings 2D–R/2 span at most {g(ratio, 2)} seed sd ({g(spread)} N at {col})"
+    return row(ours, "agrees" if ratio <= K else "disagrees", ctx.results / CHALK,
+               "" if ratio <= K else "the load moves with the plane spacing by more than the seeds")
+
+
+def fig5b(ctx):
+    col = "distance of the mean distribution from R/2's"
+    rows = {r["spacing"]: r for r in md_table(ctx.results / CHALK, "spacing", needs=(col,))}
+    dist = {s: num(rows[s][col]) for s in BREAKABLE}
+    hist = {r["spacing"]: r for r in md_table(ctx.results / CHALK, "spacing", needs=("mode",))}
+    floor = 0.5 * sum(mean_sd(v)[1] for k, v in hist["R/2"].items() if re.match(r"\d\.\d-\d\.\d", k))
+    ours = ", ".join(f"{s} {dist[s]:.2f}" for s in ("2D", "D", "R")) + f" from R/2's (one-sd floor {floor:.2f})"
+    if dist["D"] <= floor:
+        return row(ours, "agrees", ctx.results / CHALK)
+    falling = dist["2D"] > dist["D"] > dist["R"]
+    return row(ours, "partly" if falling else "disagrees", ctx.results / CHALK,
+               "converges as the spacing shrinks, but not yet collapsed at D (cuts quantised by the plane positions)")
+
+
+def fig6(ctx):
+    m, sd = mean_sd(chalk_loads(ctx)["R"]["70 mm"])
+    return row(pm(m, sd, "N, sd over seeds, spacing R"), compare(m, 1025, sd), ctx.results / CHALK,
+               "lid speed not given by the paper (0.05 m/s assumed)")
+
+
+def fig7(ctx):
+    hist = {r["spacing"]: r for r in md_table(ctx.results / CHALK, "spacing", needs=("mode",))}
+    mode = num(hist["R"]["mode"])
+    ok = abs(mode - 0.5) <= 0.05 + 1e-9
+    return row(f"mode in the bin {mode - 0.05:.1f}–{mode + 0.05:.1f} (spacing R, mean over the seeds)",
+               "agrees" if ok else "disagrees", ctx.results / CHALK)
+
+
+# ---------------------------------------------------------------- Figs. 10, 20 and section 3.2 (default scene)
+
+def fines(ctx):
+    """Fines after one revolution at the default scene's break-test interval k."""
+    path = ctx.results / "dem-breakage-test-interval.md"
+    k = str(read_json(scene("agitation-cell-small.json"))["breakage"]["test_every"])
+    vals = [100 * num(r["fines"]) for r in md_table(path, "seed", needs=("fines", "k")) if r["k"] == k]
+    if not vals:
+        raise Missing(f"no k = {k} rows")
+    ours = f"{min(vals):.2f}–{max(vals):.2f} % after 1 revolution ({len(vals)} seeds, default scene)"
+    return row(ours, "agrees" if max(vals) < 3.0 else "disagrees", path)
+
+
+def fig20_sd_seeds(ctx):
+    path = ctx.results / "dem-timestep.json"
+    d = read_json(path)
+    vals = [r["daughter_sd"] for r in d["runs"] if r["fraction"] == d["recommended"]]
+    if not vals:
+        raise Missing("no runs at the recommended time step")
+    m, sd = stats(vals)
+    verdict = compare(m, 0.11, sd)
+    return row(pm(m, sd, f"sd over {len(vals)} seeds, default scene"), verdict, path,
+               "" if verdict == "agrees" else
+               "wider on the half-size AR 10 scene; an uncommitted full-size 12/2 run gave 0.106")
+
+
+# ---------------------------------------------------------------- Fig. 21b (the paper's kernels in our PBM)
+
+FIG21B = "paper-fig21b.md"
+
+
+def fig21b_rows(ctx):
+    rows = md_table(ctx.results / FIG21B, "omega in W", needs=("a (fit)", "b (fit)", "W(750 s)"))
+    by = {}
+    for r in rows:
+        by.setdefault("rpm" if r["omega in W"].startswith("rpm") else "rad/s", []).append(r)
+    return by
+
+
+def fig21b_param(col, paper, why):
+    def ours(ctx):
+        by = fig21b_rows(ctx)
+        parts, ok = [], []
+        for reading, rows in sorted(by.items()):
+            vals = [num(r[col]) for r in rows]
+            parts.append(f"{min(vals):.2f}–{max(vals):.2f} (ω {reading})")
+            ok.append(any(abs(v - paper) <= REL * paper for v in vals))
+        verdict = "agrees" if all(ok) else ("partly" if any(ok) else "disagrees")
+        ours = ", ".join(parts) + "; the paper's kernels in needle-pbm"
+        return row(ours, verdict, ctx.results / FIG21B, "" if verdict == "agrees" else why)
+    return ours
+
+
+def fig21b_trend(ctx):
+    rows = [r for r in fig21b_rows(ctx).get("rad/s", []) if "shipped" in r["grid"]]
+    if len(rows) < 2:
+        raise Missing("fewer than two rad/s rows on the shipped grid")
+    rows.sort(key=lambda r: num(r["W(750 s)"]))
+    lo, hi = rows[0], rows[-1]
+    ch = {k: num(hi[k]) / num(lo[k]) - 1 for k in ("mean AR", "sd AR")}
+    ours = (f"W {lo['W(750 s)']} → {hi['W(750 s)']}: mean AR {100 * ch['mean AR']:+.0f} %, "
+            f"sd {100 * ch['sd AR']:+.0f} % (paper's kernels)")
+    both = ch["mean AR"] < 0 and ch["sd AR"] < 0
+    verdict = "agrees" if both and ch["sd AR"] < ch["mean AR"] else ("partly" if both else "disagrees")
+    return row(ours, verdict, ctx.results / FIG21B,
+               "" if verdict == "agrees" else "both fall, at about the same relative pace (b stays near 0.5)")
+
+
+# ---------------------------------------------------------------- kernels (one row per source)
+
+HISTORY = "HISTORY.md"
+HISTORY_COLS = ("breaks", "A", "p", "c", "daughters mean, sd")
+
+
+class Kernels:
+    """One source of fitted kernels: a paper-kernels-NAME.json, or HISTORY.md's default-scene runs."""
+
+    def __init__(self, name, path, results):
+        self.name, self.path, self.results = name, path, results
+
+    def data(self):
+        if self.path.name == HISTORY:
+            return history_kernels(self.results)
+        d = read_json(self.path)
+        if self.name == "default" and "daughters" not in d:  # kernel_study.py does not write them
+            try:
+                d["daughters"] = history_kernels(self.results)["daughters"]
+            except Exception:  # noqa: BLE001 -- then the daughter rows say "not yet reproduced"
+                pass
+        return d
+
+    def label(self, extra=""):
+        where = f"{self.name}, {HISTORY}" if self.path.name == HISTORY else self.name
+        return where + (f", {extra}" if extra else "")
+
+
+def history_kernels(results):
+    """The default scene's runs in HISTORY.md (latest last) in the layout of a paper-kernels file."""
+    path = results / HISTORY
+    runs = md_table(path, "date", needs=HISTORY_COLS)
+    last = runs[-1]
+    ml = {"events": int(num(last["breaks"])), "date": last["date"]}
+    for k in ("A", "p", "c"):
+        ml[k], ml[k + "_se"] = mean_sd(last[k])
+        ml[k + "_runs"] = [mean_sd(r[k])[0] for r in runs]
+    out = {"likelihood": ml}
+    parts = re.findall(NUMBER, last["daughters mean, sd"])
+    if len(parts) == 2:
+        out["daughters"] = {"mean": float(parts[0]), "sd": float(parts[1]), "from": str(path)}
+    return out
+
+
+def kernel_sources(results):
+    files = sorted(results.glob("paper-kernels-*.json"))
+    out = [Kernels(f.stem[len("paper-kernels-"):], f, results) for f in files]
+    if not any(k.name == "default" for k in out) and (results / HISTORY).is_file():
+        out.insert(0, Kernels("default", results / HISTORY, results))
+    return out
+
+
+def likelihood(src):
+    ml = src.data()["likelihood"]
+    for k in ("A", "p", "c"):
+        if ml.get(k) is None:
+            raise Missing(f"likelihood/{k} is null")
+    return ml
+
+
+def runs_span(ml, key):
+    runs = ml.get(key + "_runs")
+    return f"; {len(runs)} dated runs span {g(min(runs))} to {g(max(runs))}" if runs and len(runs) > 1 else ""
+
+
+def likelihood_param(key, paper, why):
+    def ours(ctx, src):
+        ml = likelihood(src)
+        v, se = ml[key], ml.get(key + "_se")
+        runs = ml.get(key + "_runs") or []
+        if len(runs) > 2 and src.path.name != HISTORY:  # seeds of one scene: the spread between them
+            v, se = stats(runs)
+            text = pm(v, se, f"mean ± sd over {len(runs)} seeds; " + src.label())
+        else:
+            text = pm(v, se, "SE; " + src.label(f"{ml.get('events', '?')} events") + runs_span(ml, key))
+        verdict = compare(v, paper, se)
+        return row(text, verdict, src.path, "" if verdict == "agrees" else why)
+    return ours
+
+
+def rate_rises_with_ar(ctx, src):
+    ml = likelihood(src)
+    c, se = ml["c"], ml.get("c_se") or 0.0
+    verdict = "agrees" if c - K * se > 0 else "disagrees"
+    return row(f"c = {pm(c, se, 'SE; ' + src.label())}", verdict, src.path,
+               "" if verdict == "agrees" else "our rate does not grow with AR on this scene (c not above 0)")
+
+
+def paper_method_p(ctx, src):
+    d = src.data()
+    if "paper_method" not in d:
+        raise Missing(f"no paper_method in {src.path.name}")
+    pmth = d["paper_method"]
+    parts = [f"{r} {pm(pmth[r]['p'], pmth[r].get('p_se'))}" for r in ("interval", "net", "cumulative")
+             if isinstance(pmth.get(r), dict) and pmth[r].get("p") is not None]
+    cum = pmth.get("cumulative") or {}
+    if cum.get("p") is None:
+        raise Missing("paper_method/cumulative/p missing")
+    verdict = compare(cum["p"], 0.5, cum.get("p_se"))
+    return row("; ".join(parts) + f" ({src.label()})", verdict, src.path,
+               "Eq. 12 read as cumulative breaks turns a rate W^p into W^(p+1)" if verdict == "agrees" else
+               "even Eq. 12's cumulative reading does not give 0.5 here")
+
+
+def rate_falls(ctx, src):
+    d = src.data()
+    a = d.get("anatomy")
+    if a:
+        slope = a["groups"]["all"]["slope_in_W"]
+        share = (a.get("burst") or {}).get("fraction_of_events_in_first_1pc_of_W")
+        ours = f"rate per particle ∝ W^{g(slope, 2)} (AR 6–10)"
+        ours += f"; {100 * share:.0f} % of breaks in the first 1 % of W" if share is not None else ""
+        falls = slope is not None and slope < 0
+    else:
+        ml = likelihood(src)
+        ours = f"rate per particle ∝ W^p, p = {pm(ml['p'], ml.get('p_se'))}"
+        falls = ml["p"] + K * (ml.get("p_se") or 0.0) < 0
+    return row(ours + f" ({src.label()})", "partly" if falls else "disagrees", src.path,
+               "the fall is reproduced; the first revolution's share is not computed" if falls else
+               "our rate per particle does not fall with W")
+
+
+def daughters(key, paper):
+    def why(v):
+        if key == "sd":
+            return f"{'wider' if v > paper else 'narrower'} daughter law than the paper's on this scene"
+        return "the daughters' mean is off the midpoint"
+
+    def ours(ctx, src):
+        d = src.data().get("daughters")
+        if not isinstance(d, dict) or d.get(key) is None:
+            raise Missing(f"{src.path.name} has no daughters/{key}")
+        se = d.get(key + "_se", (d.get("standard_errors") or {}).get(key))
+        verdict = compare(d[key], paper, se)
+        link = pathlib.Path(d["from"]) if d.get("from") else src.path
+        what = ("SE; " if se is not None else "") + src.label()
+        return row(pm(d[key], se, what), verdict, link,
+                   "" if verdict == "agrees" else why(d[key]))
+    return ours
+
+
+# ---------------------------------------------------------------- the claims
+
+P_WHY = ("our fit is of the rate per unit W, which falls with W (also at full size in an uncommitted run); "
+         "the paper's +0.5 is Eq. 12 read as cumulative breaks")
+CLAIMS = [
+    dict(where="Fig. 3", claim="bending moment (and shear) at every plane against beam theory",
+         paper="match well", ours=fig3, needs="the three-point bending oracle in tests/dem/test_breakage.cpp"),
+    dict(where="Table 1", claim="chalk-compression parameters (15 values)", paper="L 80 mm, D 10 mm, E 527.6 MPa, …",
+         ours=table1, needs="data/scenes/chalk-compression.json"),
+    dict(where="Fig. 5a", claim="unbreakable sticks load the lid far more than breakable ones",
+         paper="significantly larger", ours=fig5a_unbreakable, needs="bench/dem/chalk_study.py results"),
+    dict(where="Fig. 5a", claim="breakable loads insensitive to the plane spacing", paper="identical",
+         ours=fig5a_spacing, needs="bench/dem/chalk_study.py results"),
+    dict(where="Fig. 5b", claim="daughter distributions collapse at plane spacing ≤ D", paper="collapse at ≤ D",
+         ours=fig5b, needs="bench/dem/chalk_study.py results"),
+    dict(where="Fig. 6", claim="lid load at 70 mm", paper="≈ 1025 N", ours=fig6,
+         needs="bench/dem/chalk_study.py results"),
+    dict(where="Fig. 7", claim="mode of daughter/initial length", paper="0.5", ours=fig7,
+         needs="bench/dem/chalk_study.py results"),
+    dict(where="§3.2", claim="more than one plane over strength at once", paper="< 1 % of breaks",
+         ours=None, needs="needs needle-dem to count steps with several planes over strength"),
+    dict(where="Table 4", claim="base-case parameters (19 values), paper's cell", paper="16,200 needles, D_c 0.20 m, …",
+         ours=table4_full, needs="data/scenes/agitation-cell.json"),
+    dict(where="Table 4", claim="the same, in the default scene our DEM rows use", paper="as above",
+         ours=table4_small, needs="data/scenes/agitation-cell-small.json"),
+    dict(where="Table 4, §5.5", claim="kernel case: Table 4 cell, AR Gaussian mean 12, sd 2", paper="12 / 2",
+         ours=table4_kernels, needs="data/scenes/agitation-cell-kernels.json"),
+    dict(where="Fig. 9b", claim="smaller particles near the blade and the base", paper="maps", ours=None,
+         needs="needs blade-frame field maps of AR at 4D and 20D from the snapshots"),
+    dict(where="Fig. 9c", claim="most breaks near the blade tips at the wall", paper="maps", ours=None,
+         needs="needs blade-frame maps of /events positions (full-size cell)"),
+    dict(where="Fig. 9c", claim="more breaks at 20D than at 4D above the base", paper="upper > lower", ours=None,
+         needs="needs blade-frame maps of /events positions (full-size cell)"),
+    dict(where="Fig. 9c", claim="breakage falls with time, most in the first revolution", paper="falls",
+         ours=rate_falls, per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json (bench/paper/kernel_study.py)"),
+    dict(where="Fig. 10, §3.2", claim="fines (capping mass loss), AR ≥ 10", paper="< 3 % of the initial mass",
+         ours=fines, needs="bench/dem/breakage_test_interval.py results"),
+    dict(where="Fig. 10", claim="fines rise fast, then level off", paper="curve", ours=None,
+         needs="needs the /fines series against W in a results file"),
+    dict(where="Fig. 11a", claim="unbreakable stress distribution a function of AR only (Table 5 sizes)",
+         paper="identical per AR", ours=None, needs="needs the particle-stress observable in needle-dem"),
+    dict(where="Fig. 11a", claim="stress falls as AR falls (AR 10, 8, 6, 4)", paper="falls", ours=None,
+         needs="needs the particle-stress observable in needle-dem"),
+    dict(where="Fig. 11b", claim="breakable stress distributions same across sizes, fall with revolutions",
+         paper="identical, falling", ours=None, needs="needs the particle-stress observable in needle-dem"),
+    dict(where="Table 5", claim="L/D combinations for AR 4, 6, 8, 10", paper="D 2.0, 2.5, 3.0 mm", ours=None,
+         needs="needs the Table 5 scenes (unbreakable) and the particle-stress observable"),
+    dict(where="Fig. 12", claim="mean and sd of AR against W the same for L/D 20/2, 25/2.5, 30/3 mm",
+         paper="identical", ours=None, needs="needs the AR 10 size family at full size"),
+    dict(where="Fig. 13", claim="AR 6, 8, 10 beds reach the same mean and sd of AR", paper="collapse", ours=None,
+         needs="needs the initial-AR family (data/workflows/sweep-paper.yaml) run and committed"),
+    dict(where="Fig. 14a", claim="Gaussian starts mean 8, 10, 12 (sd 2) end the same, log-normal", paper="collapse",
+         ours=None, needs="needs the initial-mean family at full size, 10 revolutions"),
+    dict(where="Fig. 14b", claim="Gaussian starts sd 1, 1.5, 2 (mean 10) end the same, log-normal", paper="collapse",
+         ours=None, needs="needs the initial-sd family at full size, 10 revolutions"),
+    dict(where="Fig. 15", claim="more breakage at larger E/σ_Y (2, 10, 20)", paper="mean AR lower", ours=None,
+         needs="needs the E/σ_Y family (sweep-paper.yaml) at full size"),
+    dict(where="Fig. 16", claim="more breakage at larger σ_lid/σ_Y (3.29, 4.38, 6.57e-4)", paper="mean AR lower",
+         ours=None, needs="needs the σ_lid/σ_Y family (sweep-paper.yaml) at full size"),
+    dict(where="Fig. 17", claim="breakage per revolution independent of ω (30, 45, 60 rpm)", paper="independent",
+         ours=None, needs="needs the speed family (sweep-paper.yaml) at full size"),
+    dict(where="Fig. 18a", claim="specific rate rises with parent AR (6–10)", paper="rises (c = 0.5)",
+         ours=rate_rises_with_ar, per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json"),
+    dict(where="Fig. 18b", claim="A in S_i exp(−c AR) = A W^p", paper="0.055",
+         ours=likelihood_param("A", 0.055, "A's scale is tied to p and c, which differ"), per_kernels=True,
+         needs="needs bench/results/paper-kernels-NAME.json"),
+    dict(where="Fig. 18b", claim="p, by the likelihood fit", paper="0.5", ours=likelihood_param("p", 0.5, P_WHY),
+         per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json"),
+    dict(where="Fig. 18b", claim="p, by the paper's method (Eq. 12, three readings)", paper="0.5", ours=paper_method_p,
+         per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json"),
+    dict(where="Fig. 18b", claim="c in exp(−c AR)", paper="0.5",
+         ours=likelihood_param("c", 0.5, "our rate grows less with AR than the paper's; cause not settled"),
+         per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json"),
+    dict(where="Fig. 18b", claim="mean particle stress σ_p/σ_Y falls with W", paper="dotted curve", ours=None,
+         needs="needs the particle-stress observable in needle-dem"),
+    dict(where="Fig. 19a", claim="scaled rate vs mean AR independent of the initial mean (8, 10, 12)",
+         paper="independent", ours=None, needs="needs the initial-mean family at full size"),
+    dict(where="Fig. 19b", claim="scaled rate vs mean AR independent of the initial sd (1, 1.5, 2)",
+         paper="independent", ours=None, needs="needs the initial-sd family at full size"),
+    dict(where="Fig. 20", claim="daughter fraction Gaussian, mean", paper="0.5", ours=daughters("mean", 0.5),
+         per_kernels=True, needs="needs a daughters fit in bench/results/paper-kernels-NAME.json"),
+    dict(where="Fig. 20", claim="daughter fraction Gaussian, sd", paper="0.11", ours=daughters("sd", 0.11),
+         per_kernels=True, needs="needs a daughters fit in bench/results/paper-kernels-NAME.json"),
+    dict(where="Fig. 20", claim="daughter fraction sd, over seeds", paper="0.11", ours=fig20_sd_seeds,
+         needs="bench/dem/timestep_study.py results"),
+    dict(where="Fig. 20", claim="daughter law the same for every parent AR", paper="self-similar", ours=None,
+         needs="needs the fraction histogram per parent class (kernels.h5 /daughters) in a results file"),
+    dict(where="Fig. 20", claim="daughter law insensitive to materials and operation", paper="insensitive", ours=None,
+         needs="needs the sweep-paper families' daughter fits"),
+    dict(where="Fig. 21a", claim="in-sample PBM matches the DEM at four times", paper="match well", ours=None,
+         needs="needs the report's DEM–PBM distances (summary.json) committed to bench/results"),
+    dict(where="Fig. 21b", claim="log-normal a at 750 s", paper="3.60",
+         ours=fig21b_param("a (fit)", 3.60, "no reading gives 3.60: its median e^3.6 = 37 exceeds the start's mean AR 12"),
+         needs="bench/paper/fig21b_readings.py results"),
+    dict(where="Fig. 21b", claim="log-normal b at 750 s", paper="0.30",
+         ours=fig21b_param("b (fit)", 0.30, "only with ω counted in rpm (W 9.55× larger), where breakage has stopped"),
+         needs="bench/paper/fig21b_readings.py results"),
+    dict(where="Fig. 21b, §6", claim="with more work the mean and sd fall, the sd faster", paper="sd faster",
+         ours=fig21b_trend, needs="bench/paper/fig21b_readings.py results"),
+]
+
+
+# ---------------------------------------------------------------- the page
+
+class Ctx:
+    def __init__(self, results, out):
+        self.results, self.out = results, out
+
+    def link(self, path):
+        if path is None:
+            return ""
+        rel = os.path.relpath(pathlib.Path(path).resolve(), self.out.resolve().parent)
+        return f"[{pathlib.Path(path).name}]({rel})"
+
+
+def evaluate(ctx, claim, src=None):
+    """One table row for a claim (and a kernels source); anything missing gives "not yet reproduced"."""
+    base = {k: claim[k] for k in ("where", "claim", "paper")}
+    if src is not None:
+        base["claim"] += f" (`{src.name}`)"
+    if claim["ours"] is None:
+        return dict(base, ours="–", verdict="not yet reproduced", why=claim["needs"], link="")
+    try:
+        r = claim["ours"](ctx, src) if src is not None else claim["ours"](ctx)
+    except Exception as e:  # noqa: BLE001 -- any unreadable file or key makes the row "not yet reproduced"
+        why = claim["needs"] if claim["needs"].startswith("needs") else f"needs {claim['needs']}"
+        file = f"{src.path.name} " if src is not None else ""
+        what = str(e) if isinstance(e, Missing) else f"{file}unreadable: {type(e).__name__} {e}"
+        return dict(base, ours="–", verdict="not yet reproduced", why=f"{why} ({what})", link="")
+    return dict(base, ours=r["ours"], verdict=r["verdict"], why=r["why"], link=ctx.link(r["link"]))
+
+
+def rows(ctx):
+    out, sources = [], kernel_sources(ctx.results)
+    for c in CLAIMS:
+        if not c.get("per_kernels"):
+            out.append(evaluate(ctx, c))
+        elif sources:
+            out += [evaluate(ctx, c, k) for k in sources]
+        else:
+            out.append(evaluate(ctx, dict(c, ours=None)))
+    return out
+
+
+def cell(text):
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def method_check(ctx):
+    """The histogram fit's recovery of the paper's kernels from synthetic data (a check of our method)."""
+    try:
+        rows_ = md_table(ctx.results / "histogram-fit.md", "parameter", needs=("within 2 SE",))
+    except Exception:  # noqa: BLE001
+        return None
+    got = ", ".join(f"{r['parameter']} {r['within 2 SE']}" for r in rows_)
+    return (f"- Method check, not a claim of the paper: fitted back through the PBM from synthetic histograms made with "
+            f"the paper's kernels, each parameter falls within 2 SE of its truth in {got} seeds "
+            f"({ctx.link(ctx.results / 'histogram-fit.md')}).")
+
+
+def intro():
+    return [
+        "# The paper's claims against needlebreak's numbers", "",
+        "Every quantitative claim of Kumar, Ketterhagen, Sarkar, Curtis and Wassgren, *Breakage modeling of "
+        "needle-shaped particles using the discrete element method*, Chem. Eng. Sci.: X 3 (2019) 100027 "
+        "(Figs. 3, 5–7, 9–21, Tables 1, 4, 5), beside what this repository has measured: one row per claim, "
+        "and per source of kernels for the kernel claims. Generated, not edited by hand: "
+        f"`{COMMAND}` reads our numbers from the committed results files and scenes linked in the last column. "
+        "Verdicts are stated against the seed-to-seed spread where there is one (agrees: within "
+        f"{K:g} spreads, the sd over seeds or the fit's standard error, plus half a unit of the paper's last "
+        f"printed digit), otherwise within {100 * REL:g} % of the paper's value; claims not measured yet stay in "
+        "the table with what they need.", "",
+        "| where | claim | paper | ours | verdict | explanation | source |",
+        "|---|---|---|---|---|---|---|",
+    ]
+
+
+def notes(ctx):
+    sources = ", ".join(s.label() for s in kernel_sources(ctx.results)) or "none"
+    out = [
+        "## Notes", "",
+        "- Kernel rows (Figs. 9c, 18, 20) come one per `bench/results/paper-kernels-NAME.json` (written by "
+        "`bench/paper/kernel_study.py`) and, while there is no `paper-kernels-default.json`, from the latest "
+        f"default-scene run in `HISTORY.md`; here: {sources}. Their ± is the fit's standard error, which does "
+        "not cover the spread between trajectories of one small scene (the span over HISTORY.md's runs is "
+        "given where known).",
+        "- p: the likelihood fit is of the rate per unit W, which falls as W grows (as Fig. 9c says breakage "
+        "does); the paper's Eq. 12 read as cumulative breaks since breakage began turns a rate W^p into W^(p+1) "
+        "(a synthetic oracle shows the shift), so the paper's +0.5 is what that reading gives from data whose "
+        "rate falls as W^-0.5.",
+        "- W = ω t σ_lid/σ_Y with ω in rad/s; the paper does not state the unit (rpm would make W 9.55× larger), "
+        "nor ω and σ_lid of its base case (45 rpm and 219 Pa assumed).",
+        "- Fig. 15's text says the mean AR *increases* with E/σ_Y; its next sentence, the abstract and the "
+        "conclusions say breakage increases, which is the claim listed. Table 5's lengths and diameters read "
+        "\"·10^3 m\"; 10^-3 m is meant.",
+        "- Fig. 3's row reads the oracle's tolerance from the test source; the page does not run the test.",
+    ]
+    check = method_check(ctx)
+    return out + ([check] if check else [])
+
+
+def page(ctx):
+    table = rows(ctx)
+    counts = {v: sum(r["verdict"] == v for r in table) for v in VERDICTS}
+    lines = intro()
+    columns = ("where", "claim", "paper", "ours", "verdict", "why", "link")
+    lines += ["| " + " | ".join(cell(r[k]) for k in columns) + " |" for r in table]
+    lines += ["", f"{len(table)} rows: " + ", ".join(f"{counts[v]} {v}" for v in VERDICTS) + ".", ""]
+    return "\n".join(lines + notes(ctx)) + "\n", counts
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--results", default=str(ROOT / "bench" / "results"), help="folder of the results files")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "paper-comparison.md"), help="the page to write")
+    args = ap.parse_args()
+    ctx = Ctx(pathlib.Path(args.results), pathlib.Path(args.out))
+    text, counts = page(ctx)
+    ctx.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = ctx.out.with_name(ctx.out.name + ".partial")
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(ctx.out)
+    print(f"{ctx.out}: " + ", ".join(f"{n} {v}" for v, n in counts.items()))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,104 @@
+"""bench/paper/paper_comparison.py on copies of bench/results: the page is written, every row of its
+table has a verdict, and a missing or broken results file gives "not yet reproduced", not a crash.
+
+Each case copies bench/results into a temporary folder, changes the copy (a file removed, a
+paper-kernels file added or broken), runs the generator on it and reads the page it wrote.
+
+Standard library only; run from anywhere: python3 tests/docs/test_paper_comparison.py
+"""
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+SCRIPT = ROOT / "bench" / "paper" / "paper_comparison.py"
+RESULTS = ROOT / "bench" / "results"
+VERDICTS = {"agrees", "partly", "disagrees", "not yet reproduced"}
+HEADER = ["where", "claim", "paper", "ours", "verdict", "explanation", "source"]
+
+EXAMPLE = {  # the layout bench/paper/kernel_study.py writes, with made-up numbers
+    "likelihood": {"A": 2.0, "p": -0.4, "c": 0.0, "A_se": 0.8, "p_se": 0.04, "c_se": 0.03, "events": 400},
+    "paper_method": {r: {"A": 0.05, "p": p, "c": 0.1, "A_se": 0.01, "p_se": 0.05, "c_se": 0.05}
+                     for r, p in (("interval", -0.4), ("net", -0.3), ("cumulative", 0.55))},
+    "anatomy": {"groups": {"all": {"slope_in_W": -0.4}}, "burst": {"fraction_of_events_in_first_1pc_of_W": 0.1}},
+}
+
+
+def table(page):
+    """The rows of the page's claims table as dicts keyed by HEADER."""
+    lines = [l for l in page.splitlines() if l.startswith("| ")]
+    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    assert head == HEADER, head
+    return [dict(zip(HEADER, (c.strip() for c in l.strip("|").split(" | ")))) for l in lines[1:]]
+
+
+class PaperComparison(unittest.TestCase):
+    def setUp(self):
+        self.tmp = Path(tempfile.mkdtemp(prefix="paper-comparison-"))
+        self.results = self.tmp / "results"
+        shutil.copytree(RESULTS, self.results)
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp)
+
+    def run_generator(self):
+        out = self.tmp / "docs" / "paper-comparison.md"
+        p = subprocess.run([sys.executable, str(SCRIPT), "--results", str(self.results), "--out", str(out)],
+                           capture_output=True, text=True, timeout=60)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertTrue(out.is_file())
+        return out.read_text(encoding="utf-8")
+
+    def rows_of(self, page, where, claim_start):
+        return [r for r in table(page) if r["where"] == where and r["claim"].startswith(claim_start)]
+
+    def test_page_and_verdicts(self):
+        page = self.run_generator()
+        self.assertTrue(page.startswith("# "))
+        self.assertIn("bench/paper/paper_comparison.py --results bench/results --out docs/paper-comparison.md", page)
+        rows = table(page)
+        self.assertGreaterEqual(len(rows), 40)
+        for r in rows:
+            self.assertIn(r["verdict"], VERDICTS, r)
+            if r["verdict"] == "not yet reproduced":
+                self.assertIn("needs", r["explanation"], r)
+            else:
+                self.assertTrue(r["source"].startswith("["), r)
+        figures = {r["where"].split(",")[0] for r in rows}
+        for f in ["Fig. 3", "Table 1", "Table 4", "Table 5"] + [f"Fig. {n}" for n in (6, 7, 10, 12, 13, 15, 16, 17, 20)]:
+            self.assertIn(f, figures)
+
+    def test_missing_file_is_not_yet_reproduced(self):
+        (self.results / "dem-chalk-compression.md").unlink()
+        (self.results / "paper-fig21b.md").unlink()
+        page = self.run_generator()
+        for where, claim in (("Fig. 6", "lid load"), ("Fig. 7", "mode"), ("Fig. 21b", "log-normal a")):
+            rows = self.rows_of(page, where, claim)
+            self.assertEqual(len(rows), 1, (where, claim))
+            self.assertEqual(rows[0]["verdict"], "not yet reproduced")
+
+    def test_kernel_files_one_row_each(self):
+        (self.results / "paper-kernels-example.json").write_text(json.dumps(EXAMPLE))
+        (self.results / "paper-kernels-broken.json").write_text("{")
+        page = self.run_generator()
+        rows = self.rows_of(page, "Fig. 18b", "p, by the paper's method")
+        by = {r["claim"].rsplit("`", 2)[1]: r for r in rows}
+        self.assertEqual(by["example"]["verdict"], "agrees")
+        self.assertEqual(by["broken"]["verdict"], "not yet reproduced")
+        p_rows = {r["claim"].rsplit("`", 2)[1]: r for r in self.rows_of(page, "Fig. 18b", "p, by the likelihood")}
+        self.assertEqual(p_rows["example"]["verdict"], "disagrees")
+
+    def test_empty_results(self):
+        shutil.rmtree(self.results)
+        self.results.mkdir()
+        rows = table(self.run_generator())
+        measured = [r for r in rows if r["verdict"] != "not yet reproduced"]
+        self.assertTrue(all(r["where"].startswith(("Fig. 3", "Table")) for r in measured), measured)
+
+
+if __name__ == "__main__":
+    unittest.main()
