@@ -19,6 +19,7 @@ exposures exact from the event log (each particle's birth and death W).
 import argparse
 import json
 import pathlib
+import shlex
 import subprocess
 import sys
 import tempfile
@@ -106,6 +107,33 @@ def slope(events, exposure, centres):
     return float(coef[1])
 
 
+MATURE_AGE = 1e-3  # W since birth (about a third of a revolution at any cell size) past the re-breaks
+
+
+def rate_by_class(records, select, W_end, age_min=0.0):
+    """Events and exposure per integer AR class over the whole run, counting each particle from
+    age_min after its birth on, and the c of rate ∝ exp(c AR) by least squares on ln rate
+    weighted by events (a diagnostic)."""
+    ev, ex = {}, {}
+    for ar, g, wb, wd, n in records:
+        if not select(ar, g):
+            continue
+        k = int(np.floor(ar + 0.5))
+        end = W_end if wd is None else wd
+        ex[k] = ex.get(k, 0.0) + n * max(0.0, end - wb - age_min)
+        if wd is not None and wd - wb >= age_min:
+            ev[k] = ev.get(k, 0.0) + n
+    classes = sorted(k for k in ex if ex[k] > 0)
+    x = np.array([k for k in classes if ev.get(k, 0) > 0], dtype=float)
+    c = None
+    if len(x) >= 3:
+        y = np.log([ev[k] / ex[k] for k in x.astype(int)])
+        w = np.sqrt([ev[k] for k in x.astype(int)])
+        coef, *_ = np.linalg.lstsq(np.vstack([np.ones_like(x), x]).T * w[:, None], y * w, rcond=None)
+        c = float(coef[1])
+    return {"classes": classes, "events": [ev.get(k, 0.0) for k in classes], "exposure": [ex[k] for k in classes], "c": c}
+
+
 def anatomy(dem, lo, hi):
     records, W_end, _ = lifetimes(dem)
     inside = lambda ar: lo - 0.5 <= ar < hi + 0.5  # noqa: E731
@@ -131,6 +159,10 @@ def anatomy(dem, lo, hi):
     out["burst"] = {"fraction_of_events_in_first_1pc_of_W": n_burst / max(len(all_ev), 1),
                     "rate_first_1pc_over_rest": float((ev[0] / ex[0]) / (ev[1] / ex[1])) if ex[0] > 0 and ev[1] > 0 else None}
     out["centres"] = centres.tolist()
+    out["by_class"] = {"originals": rate_by_class(records, lambda ar, g: g == 0, W_end),
+                       "daughters_mature": rate_by_class(records, lambda ar, g: g >= 1, W_end, MATURE_AGE),
+                       "daughters_young": rate_by_class(records, lambda ar, g: g >= 1, W_end),
+                       "mature_age": MATURE_AGE}
     return out
 
 
@@ -142,7 +174,9 @@ def figure_methods(cells, fits, path, title):
             m = c["parent_ar"] == ar
             ax.plot(c["work"][m], c["S"][m] * np.exp(-f["c"] * ar), ".", ms=4, label=f"AR {ar:g}")
         W = np.linspace(max(c["work"].min(), 1e-9), c["work"].max(), 200)
-        ax.plot(W, f["A"] * W ** f["p"], "k-", label=f"fit {f['A']:.3g} W^{f['p']:.2f}, c {f['c']:.2f}")
+        ax.plot(W, f["A"] * W ** f["p"], "k-", label=f"power fit {f['A']:.3g} W^{f['p']:.2f}, c {f['c']:.2f}")
+        col = f["collapse"]
+        ax.plot(W, col["A"] * W ** col["p"], "k--", label=f"ln-S fit {col['A']:.3g} W^{col['p']:.2f}")
         ax.set_xlabel("W = ω t σ_lid/σ_Y")
         ax.set_ylabel("S_i exp(-c AR_i)")
         ax.set_title(f"Eq. 12, reading: {r}")
@@ -214,12 +248,15 @@ def summary_rows(runs):
         "daughter mean": lambda r: r["daughters"]["mean"], "daughter sd": lambda r: r["daughters"]["sd"],
     }
     for rd in READINGS:
-        get[f"paper method ({rd}) p"] = lambda r, rd=rd: r["paper_method"][rd]["p"]
+        get[f"paper method ({rd}) p, power fit"] = lambda r, rd=rd: r["paper_method"][rd]["p"]
+        get[f"paper method ({rd}) p, ln-S fit"] = lambda r, rd=rd: r["paper_method"][rd]["collapse"]["p"]
         get[f"paper method ({rd}) c"] = lambda r, rd=rd: r["paper_method"][rd]["c"]
     get["originals' rate, slope in W"] = lambda r: r["anatomy"]["groups"]["originals"]["slope_in_W"] or np.nan
     get["daughters' rate, slope in age"] = lambda r: r["anatomy"]["daughters_by_age"]["slope_in_age"] or np.nan
     get["daughters' rate / originals' rate"] = lambda r: (r["anatomy"]["groups"]["daughters"]["rate"] or np.nan) / (
         r["anatomy"]["groups"]["originals"]["rate"] or np.nan)
+    get["c among originals (rate by class)"] = lambda r: r["anatomy"]["by_class"]["originals"]["c"] or np.nan
+    get["c among daughters past age 1e-3"] = lambda r: r["anatomy"]["by_class"]["daughters_mature"]["c"] or np.nan
     get["breaks in the first 1 % of W"] = lambda r: r["anatomy"]["burst"]["fraction_of_events_in_first_1pc_of_W"]
     return [(name,) + spread(runs, f) for name, f in get.items()]
 
@@ -257,6 +294,19 @@ def markdown(result, stem, title):
               f"Burst: {100 * b['fraction_of_events_in_first_1pc_of_W']:.1f} % of all breaks fall in the first 1 % of the "
               f"run's W, at {fmt(b['rate_first_1pc_over_rest'])} times the later rate (all classes).", "",
               f"![anatomy]({stem}-anatomy.svg)", ""]
+    bc = a["by_class"]
+    lines += ["### The rate by class (whole run; daughters counted from age 1e-3 on)", "",
+              "| AR class | originals: breaks / particle-W | daughters past age 1e-3 | all daughters |", "|---|---|---|---|"]
+    for k in sorted(set(bc["originals"]["classes"]) | set(bc["daughters_mature"]["classes"])):
+        def cell(t):
+            if k not in t["classes"]:
+                return "–"
+            i = t["classes"].index(k)
+            e, x = t["events"][i], t["exposure"][i]
+            return f"{e / x:.3g} ({int(e)})" if x > 0 else "–"
+        lines.append(f"| {k} | {cell(bc['originals'])} | {cell(bc['daughters_mature'])} | {cell(bc['daughters_young'])} |")
+    lines += ["", f"c from these: originals {fmt(bc['originals']['c'])}, daughters past age 1e-3 {fmt(bc['daughters_mature']['c'])}, "
+              f"all daughters {fmt(bc['daughters_young']['c'])}.", ""]
     return "\n".join(lines)
 
 
@@ -267,6 +317,8 @@ def main():
     ap.add_argument("--name", required=True, help="stem of the results files")
     ap.add_argument("--out", default="bench/results")
     ap.add_argument("--title", default=None)
+    ap.add_argument("--variant", action="store_true",
+                    help="a variant of a study (e.g. another break-test interval): docs/paper-comparison.md leaves it out")
     args = ap.parse_args()
     exe = str(pathlib.Path(args.build) / "coupling" / "needle-extract")
     title = args.title or args.name
@@ -280,8 +332,8 @@ def main():
     figure_methods(first_cells, runs[0]["paper_method"], out / f"{stem}-methods.svg", title)
     figure_anatomy(runs[0]["anatomy"], out / f"{stem}-anatomy.svg", title)
     result = dict(runs[0])
-    result.update({"runs": runs, "summary": summary_rows(runs), "paper": PAPER, "title": title,
-                   "command": "/usr/bin/python3 " + " ".join(sys.argv)})
+    result.update({"role": "variant" if args.variant else "study", "runs": runs, "summary": summary_rows(runs), "paper": PAPER, "title": title,
+                   "command": "/usr/bin/python3 " + shlex.join(sys.argv)})
     for k in ("A", "p", "c"):  # the spread between runs, for the paper-comparison page
         result["likelihood"][k + "_runs"] = [r["likelihood"][k] for r in runs]
     (out / f"{stem}.json").write_text(json.dumps(result, indent=1) + "\n")

@@ -441,12 +441,29 @@ def history_kernels(results):
     return out
 
 
+def role(path):
+    """A kernel_study file's role ("study" or "variant"); an unreadable file counts as a study, so its
+    rows say why they are not reproduced."""
+    try:
+        return read_json(path).get("role", "study")
+    except Exception:  # noqa: BLE001
+        return "study"
+
+
 def kernel_sources(results):
-    files = sorted(results.glob("paper-kernels-*.json"))
+    files = sorted(f for f in results.glob("paper-kernels-*.json") if role(f) != "variant")
     out = [Kernels(f.stem[len("paper-kernels-"):], f, results) for f in files]
     if not any(k.name == "default" for k in out) and (results / HISTORY).is_file():
         out.insert(0, Kernels("default", results / HISTORY, results))
     return out
+
+
+def seed_summary(src, name):
+    """(mean, sd, n) of one quantity over a kernel_study file's seeds, or None with fewer than 3."""
+    for row_ in src.data().get("summary") or []:
+        if row_[0] == name and len(row_[3]) >= 3:
+            return row_[1], row_[2], len(row_[3])
+    return None
 
 
 def likelihood(src):
@@ -490,14 +507,26 @@ def paper_method_p(ctx, src):
     if "paper_method" not in d:
         raise Missing(f"no paper_method in {src.path.name}")
     pmth = d["paper_method"]
-    parts = [f"{r} {pm(pmth[r]['p'], pmth[r].get('p_se'))}" for r in ("interval", "net", "cumulative")
-             if isinstance(pmth.get(r), dict) and pmth[r].get("p") is not None]
     cum = pmth.get("cumulative") or {}
     if cum.get("p") is None:
         raise Missing("paper_method/cumulative/p missing")
-    verdict = compare(cum["p"], 0.5, cum.get("p_se"))
-    return row("; ".join(parts) + f" ({src.label()})", verdict, src.path,
-               "Eq. 12 read as cumulative breaks turns a rate W^p into W^(p+1)" if verdict == "agrees" else
+    parts, verdict_on = [], (cum["p"], cum.get("p_se"))
+    for r in ("interval", "cumulative"):
+        power, lns = seed_summary(src, f"paper method ({r}) p, power fit"), seed_summary(src, f"paper method ({r}) p, ln-S fit")
+        if power and lns:
+            parts.append(f"{r}: power fit {pm(power[0], power[1])}, ln-S fit {pm(lns[0], lns[1])}")
+            if r == "cumulative":
+                verdict_on = power[:2]
+        elif isinstance(pmth.get(r), dict):
+            col = pmth[r].get("collapse") or {}
+            parts.append(f"{r}: power fit {pm(pmth[r]['p'], pmth[r].get('p_se'))}"
+                         + (f", ln-S fit {pm(col['p'], col.get('p_se'))}" if col.get("p") is not None else ""))
+    seeds = seed_summary(src, "paper method (cumulative) p, power fit")
+    what = f"mean ± sd over {seeds[2]} seeds; " if seeds else "SE; "
+    verdict = compare(verdict_on[0], 0.5, verdict_on[1])
+    return row("; ".join(parts) + f" ({what}{src.label()})", verdict, src.path,
+               "read per interval the paper's method gives p < 0 like ours; read as cumulative breaks (a rate W^p becomes "
+               "W^(p+1)) it gives the paper's +0.5" if verdict == "agrees" else
                "even Eq. 12's cumulative reading does not give 0.5 here")
 
 
@@ -522,26 +551,30 @@ def rate_falls(ctx, src):
 def daughters(key, paper):
     def why(v):
         if key == "sd":
-            return f"{'wider' if v > paper else 'narrower'} daughter law than the paper's on this scene"
+            return (f"{'wider' if v > paper else 'narrower'} daughter law than the paper's on this scene"
+                    + ("; the Gaussian 12/2 beds give 0.11-0.13" if v > 0.14 else ""))
         return "the daughters' mean is off the midpoint"
 
     def ours(ctx, src):
         d = src.data().get("daughters")
         if not isinstance(d, dict) or d.get(key) is None:
             raise Missing(f"{src.path.name} has no daughters/{key}")
-        se = d.get(key + "_se", (d.get("standard_errors") or {}).get(key))
-        verdict = compare(d[key], paper, se)
-        link = pathlib.Path(d["from"]) if d.get("from") else src.path
+        v, se = d[key], d.get(key + "_se", (d.get("standard_errors") or {}).get(key))
         what = ("SE; " if se is not None else "") + src.label()
-        return row(pm(d[key], se, what), verdict, link,
-                   "" if verdict == "agrees" else why(d[key]))
+        seeds = seed_summary(src, f"daughter {key}")
+        if seeds:
+            v, se = seeds[:2]
+            what = f"mean ± sd over {seeds[2]} seeds; " + src.label()
+        verdict = compare(v, paper, se)
+        link = pathlib.Path(d["from"]) if d.get("from") else src.path
+        return row(pm(v, se, what), verdict, link, "" if verdict == "agrees" else why(v))
     return ours
 
 
 # ---------------------------------------------------------------- the claims
 
-P_WHY = ("our fit is of the rate per unit W, which falls with W (also at full size in an uncommitted run); "
-         "the paper's +0.5 is Eq. 12 read as cumulative breaks")
+P_WHY = ("our rate per unit W falls with W in every bed and variant (originals alone too); "
+         "the paper's +0.5 is what Eq. 12 read as cumulative breaks gives from such data (row below)")
 CLAIMS = [
     dict(where="Fig. 3", claim="bending moment (and shear) at every plane against beam theory",
          paper="match well", ours=fig3, needs="the three-point bending oracle in tests/dem/test_breakage.cpp"),
@@ -609,7 +642,8 @@ CLAIMS = [
     dict(where="Fig. 18b", claim="p, by the paper's method (Eq. 12, three readings)", paper="0.5", ours=paper_method_p,
          per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 18b", claim="c in exp(−c AR)", paper="0.5",
-         ours=likelihood_param("c", 0.5, "our rate grows less with AR than the paper's; cause not settled"),
+         ours=likelihood_param("c", 0.5, "mono AR 10: the classes below 10 hold only fresh daughters, which break again at once "
+                                         "(rate ∝ age^-1); a Gaussian bed gives 0.3, its originals alone 0.41"),
          per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 18b", claim="mean particle stress σ_p/σ_Y falls with W", paper="dotted curve", ours=None,
          needs="needs the particle-stress observable in needle-dem"),
