@@ -166,6 +166,70 @@ def anatomy(dem, lo, hi):
     return out
 
 
+def daughters_by_parent(dem, lo, hi):
+    """Fig. 20: the daughter/parent length fraction (both daughters) per integer parent class,
+    with each class's sd and its standard error, against the pooled sd."""
+    with h5py.File(dem, "r") as f:
+        par, cut = f["events"]["parent_ar"][...], f["events"]["cut_fraction"][...]
+    out = {"classes": [], "pooled_sd": float(np.std(np.concatenate([cut, 1 - cut]))) if len(cut) else None}
+    for k in range(int(lo), int(hi) + 1):
+        m = (par >= k - 0.5) & (par < k + 0.5)
+        y = np.concatenate([cut[m], 1 - cut[m]])
+        n = int(m.sum())
+        if n >= 5:
+            sd = float(np.std(y))
+            out["classes"].append({"parent_ar": k, "events": n, "sd": sd, "sd_se": sd / np.sqrt(2 * n),
+                                   "histogram": np.histogram(y, bins=np.linspace(0, 1, 12))[0].tolist()})
+    sds = [c["sd"] for c in out["classes"]]
+    ses = [c["sd_se"] for c in out["classes"]]
+    if len(sds) >= 2:  # chi-square of the classes' sd about their weighted mean: ~ dof if one law
+        w = 1 / np.square(ses)
+        mean = float(np.sum(w * sds) / np.sum(w))
+        out["sd_weighted_mean"] = mean
+        out["chi2"] = float(np.sum(w * np.square(np.array(sds) - mean)))
+        out["dof"] = len(sds) - 1
+    return out
+
+
+def fines(dem):
+    """Fig. 10: the capping losses as a fraction of the initial mass against W."""
+    with h5py.File(dem, "r") as f:
+        if "fines" not in f:
+            return None
+        return {"work": f["fines"]["work"][...].tolist(), "mass_fraction": f["fines"]["mass_fraction"][...].tolist()}
+
+
+def figure_daughters_fines(runs, path, title):
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    d = runs[0]["daughters_by_parent"]
+    edges = np.linspace(0, 1, 12)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    for c in d["classes"]:
+        h = np.array(c["histogram"], dtype=float)
+        axes[0].plot(centres, h / (h.sum() * np.diff(edges)), "o-", ms=3, label=f"parent AR {c['parent_ar']} ({c['events']})")
+    x = np.linspace(0, 1, 200)
+    g = runs[0]["daughters"]
+    axes[0].plot(x, np.exp(-0.5 * ((x - 0.5) / 0.11) ** 2) / (0.11 * np.sqrt(2 * np.pi)), "k--", label="paper: 0.5, sd 0.11")
+    axes[0].plot(x, np.exp(-0.5 * ((x - g["mean"]) / g["sd"]) ** 2) / (g["sd"] * np.sqrt(2 * np.pi)), "k-",
+                 label=f"ours: {g['mean']:.3f}, sd {g['sd']:.3f}")
+    axes[0].set_xlabel("daughter length / parent length (both daughters)")
+    axes[0].set_ylabel("probability density")
+    axes[0].set_title("Fig. 20: daughters by parent class (first run)")
+    axes[0].legend(fontsize=7)
+    for k, r in enumerate(runs):
+        fn = r.get("fines")
+        if fn:
+            axes[1].plot(fn["work"], 100 * np.array(fn["mass_fraction"]), "-", label=f"run {k + 1}")
+    axes[1].set_xlabel("W since breakage began")
+    axes[1].set_ylabel("fines: capping losses, % of the initial mass")
+    axes[1].set_title("Fig. 10: fines against W")
+    axes[1].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
 def figure_methods(cells, fits, path, title):
     fig, axes = plt.subplots(1, len(READINGS), figsize=(13, 4))
     for ax, r in zip(axes, READINGS):
@@ -231,7 +295,8 @@ def study(exe, dem):
     ml["events"] = k["rate"]["fit"]["events"]
     d = k["daughters"]
     daughters = {"mean": d["mean"], "sd": d["sd"], "mean_se": d["standard_errors"]["mean"], "sd_se": d["standard_errors"]["sd"]}
-    return {"dem": str(dem), "likelihood": ml, "daughters": daughters, "paper_method": fits, "anatomy": anatomy(dem, 6, 10)}, cells
+    return {"dem": str(dem), "likelihood": ml, "daughters": daughters, "paper_method": fits, "anatomy": anatomy(dem, 6, 10),
+            "daughters_by_parent": daughters_by_parent(dem, 6, 10), "fines": fines(dem)}, cells
 
 
 def spread(runs, get):
@@ -294,6 +359,17 @@ def markdown(result, stem, title):
               f"Burst: {100 * b['fraction_of_events_in_first_1pc_of_W']:.1f} % of all breaks fall in the first 1 % of the "
               f"run's W, at {fmt(b['rate_first_1pc_over_rest'])} times the later rate (all classes).", "",
               f"![anatomy]({stem}-anatomy.svg)", ""]
+    dp = first["daughters_by_parent"]
+    lines += ["### Daughters by parent class (Fig. 20) and fines (Fig. 10)", "",
+              "| parent AR | events | sd of the fraction |", "|---|---|---|"]
+    lines += [f"| {c['parent_ar']} | {c['events']} | {c['sd']:.3f} ± {c['sd_se']:.3f} |" for c in dp["classes"]]
+    if "chi2" in dp:
+        lines += ["", f"One law for every parent class? The classes' sd about their weighted mean {dp['sd_weighted_mean']:.3f}: "
+                  f"χ² = {dp['chi2']:.1f} on {dp['dof']} degrees of freedom."]
+    fn = first.get("fines")
+    if fn and fn["work"]:
+        lines += ["", f"Fines at the end: {100 * fn['mass_fraction'][-1]:.2f} % of the initial mass at W = {fn['work'][-1]:.3g}."]
+    lines += ["", f"![daughters and fines]({stem}-daughters-fines.svg)", ""]
     bc = a["by_class"]
     lines += ["### The rate by class (whole run; daughters counted from age 1e-3 on)", "",
               "| AR class | originals: breaks / particle-W | daughters past age 1e-3 | all daughters |", "|---|---|---|---|"]
@@ -331,6 +407,7 @@ def main():
     stem = f"paper-kernels-{args.name}"
     figure_methods(first_cells, runs[0]["paper_method"], out / f"{stem}-methods.svg", title)
     figure_anatomy(runs[0]["anatomy"], out / f"{stem}-anatomy.svg", title)
+    figure_daughters_fines(runs, out / f"{stem}-daughters-fines.svg", title)
     result = dict(runs[0])
     result.update({"role": "variant" if args.variant else "study", "runs": runs, "summary": summary_rows(runs), "paper": PAPER, "title": title,
                    "command": "/usr/bin/python3 " + shlex.join(sys.argv)})

@@ -571,6 +571,31 @@ def daughters(key, paper):
     return ours
 
 
+def fines_curve(ctx, src):
+    """Fig. 10's shape: the share of the run's final fines reached in the first quarter of its W."""
+    fn = (src.data().get("runs") or [{}])[0].get("fines")
+    if not fn or len(fn.get("work", [])) < 4 or not fn["mass_fraction"][-1] > 0:
+        raise Missing(f"no fines series in {src.path.name}")
+    W, m = fn["work"], fn["mass_fraction"]
+    quarter = next(v for w, v in zip(W, m) if w >= 0.25 * W[-1])
+    share = quarter / m[-1]
+    verdict = "agrees" if share > 0.25 else "disagrees"  # a straight line would reach 25 %
+    return row(f"{100 * m[-1]:.2f} % at W = {g(W[-1], 2)}; {100 * share:.0f} % of it in the first quarter of W ({src.label()})",
+               verdict, src.path, "" if verdict == "agrees" else "our fines grow no faster early than late")
+
+
+def daughters_per_parent(ctx, src):
+    """Fig. 20's self-similarity: the parent classes' sd of the fraction against one common sd (χ²)."""
+    dp = (src.data().get("runs") or [{}])[0].get("daughters_by_parent") or {}
+    if "chi2" not in dp:
+        raise Missing(f"no daughters_by_parent in {src.path.name}")
+    sds = ", ".join(f"AR {c['parent_ar']}: {c['sd']:.3f}" for c in dp["classes"])
+    ok = dp["chi2"] <= dp["dof"] + 2 * math.sqrt(2 * dp["dof"])  # within 2 sd of a chi-square's mean
+    return row(f"sd by parent class {sds}; χ² {dp['chi2']:.1f} on {dp['dof']} dof ({src.label()}, first seed)",
+               "agrees" if ok else "disagrees", src.path,
+               "" if ok else "the daughter law's width changes with the parent class")
+
+
 # ---------------------------------------------------------------- the claims
 
 P_WHY = ("our rate per unit W falls with W in every bed and variant (originals alone too); "
@@ -608,8 +633,8 @@ CLAIMS = [
          ours=rate_falls, per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json (bench/paper/kernel_study.py)"),
     dict(where="Fig. 10, §3.2", claim="fines (capping mass loss), AR ≥ 10", paper="< 3 % of the initial mass",
          ours=fines, needs="bench/dem/breakage_test_interval.py results"),
-    dict(where="Fig. 10", claim="fines rise fast, then level off", paper="curve", ours=None,
-         needs="needs the /fines series against W in a results file"),
+    dict(where="Fig. 10", claim="fines rise fast, then level off", paper="curve", ours=fines_curve, per_kernels=True,
+         needs="needs the /fines series in bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 11a", claim="unbreakable stress distribution a function of AR only (Table 5 sizes)",
          paper="identical per AR", ours=None, needs="needs the particle-stress observable in needle-dem"),
     dict(where="Fig. 11a", claim="stress falls as AR falls (AR 10, 8, 6, 4)", paper="falls", ours=None,
@@ -657,8 +682,8 @@ CLAIMS = [
          per_kernels=True, needs="needs a daughters fit in bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 20", claim="daughter fraction sd, over seeds", paper="0.11", ours=fig20_sd_seeds,
          needs="bench/dem/timestep_study.py results"),
-    dict(where="Fig. 20", claim="daughter law the same for every parent AR", paper="self-similar", ours=None,
-         needs="needs the fraction histogram per parent class (kernels.h5 /daughters) in a results file"),
+    dict(where="Fig. 20", claim="daughter law the same for every parent AR (6-10)", paper="self-similar",
+         ours=daughters_per_parent, per_kernels=True, needs="needs daughters_by_parent in bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 20", claim="daughter law insensitive to materials and operation", paper="insensitive", ours=None,
          needs="needs the sweep-paper families' daughter fits"),
     dict(where="Fig. 21a", claim="in-sample PBM matches the DEM at four times", paper="match well", ours=None,
