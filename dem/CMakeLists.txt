@@ -20,7 +20,8 @@ add_library(needle_dem STATIC
   output/Frames.cpp
   output/RunFolder.cpp
   breakage/InternalLoads.cpp
-  breakage/Breakage.cpp)
+  breakage/Breakage.cpp
+  breakage/StressRecord.cpp)
 target_link_libraries(needle_dem PUBLIC needle_common OpenMP::OpenMP_CXX)
 # The contact loops call sqrt and divide in loops the compiler vectorises only if neither may set
 # errno or raise a floating-point trap; nothing here reads errno or traps. No fused multiply-add:

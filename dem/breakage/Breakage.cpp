@@ -21,12 +21,28 @@ BreakageOptions BreakageOptions::fromScene(const Scene& scene) {
   o.histogram_edges = scene.output.histogram_edges;
   if (scene.breakage.is_null()) return o;
   const JsonInput j(scene.breakage, scene.path.string(), "/breakage");
-  j.allowOnly({"plane_spacing_radii", "plane_spacing", "check_both_sides", "test_every", "notes"});
+  j.allowOnly({"plane_spacing_radii", "plane_spacing", "check_both_sides", "test_every", "stress_every", "stress_reference",
+               "stress_edges", "notes"});
   if (j.has("plane_spacing_radii") && j.has("plane_spacing")) j.fail("give the plane spacing once, in radii or in m");
   if (auto v = j.find("plane_spacing_radii")) o.spacing_radii = v->positive();
   if (auto v = j.find("plane_spacing")) o.spacing = v->positive();
   if (auto v = j.find("check_both_sides")) o.check_both_sides = v->boolean();
   if (auto v = j.find("test_every")) o.test_every = v->integerAtLeast(1);
+  if (auto v = j.find("stress_every")) o.stress.every = v->integerAtLeast(1);
+  if (auto v = j.find("stress_reference")) o.stress.reference = v->positive();
+  if (auto v = j.find("stress_edges")) {
+    o.stress.edges = v->numbers();
+    if (o.stress.edges.size() < 2) v->fail("needs at least 2 edges");
+    for (std::size_t k = 1; k < o.stress.edges.size(); ++k)
+      if (!(o.stress.edges[k] > o.stress.edges[k - 1])) v->at(k).fail("edges must increase strictly");
+  }
+  if ((j.has("stress_reference") || j.has("stress_edges")) && o.stress.every == 0)
+    j.fail("stress_reference and stress_edges need stress_every (the steps between records)");
+  if (o.stress.every > 0 && o.stress.every % o.test_every != 0)
+    j.fail("stress_every (" + std::to_string(o.stress.every) + ") must be a multiple of test_every (" +
+           std::to_string(o.test_every) + "): the contacts are recorded only on the steps tested");
+  if (o.stress.every > 0 && o.stress.edges.empty())
+    for (int k = 0; k <= 150; ++k) o.stress.edges.push_back(0.01 * k);  // 0 to 1.5 of the reference
   return o;
 }
 
@@ -48,6 +64,7 @@ BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(Break
   updateSegments(p);
   sim.setPlaneSegments(&segments_);
   sim.setBreakTestEvery(opt_.test_every);
+  if (opt_.stress.every > 0) stress_.emplace(opt_.stress);
   if (opt_.histogram_edges.empty()) {
     double ar_max = 1;
     for (std::size_t i = 0; i < p.size(); ++i) ar_max = std::max(ar_max, p.aspectRatio(i));
@@ -250,7 +267,27 @@ void BreakageEffect::afterForces(Simulation& sim) {
   planes_swept_ += swept;
   contacts_listed_ += needing;
   particle_steps_ += static_cast<long long>(n);
+  if (stress_ && stress_->due(sim.step())) recordStress(sim);  // before the breaks change the particles
   if (!breaks.empty()) applyBreaks(sim, std::move(breaks));
+}
+
+void BreakageEffect::recordStress(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  ContactsByParticle contacts;
+  gatherContacts(sim, wall_contacts_, contacts);
+  std::vector<double> ratios, planes;
+  std::vector<PlaneLoad> loads;
+  std::vector<std::pair<double, std::uint32_t>> scratch;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (segments_[i].count == 0 || !(tensile_of_[i] > 0)) continue;
+    breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i), planes);
+    loads.resize(planes.size());
+    internalLoads(state(sim, i), contacts.of(i), planes, false, loads, scratch);
+    double sigma = 0;
+    for (const PlaneLoad& L : loads) sigma = std::max(sigma, L.sigma);
+    ratios.push_back(sigma / (stress_->reference() > 0 ? stress_->reference() : tensile_of_[i]));
+  }
+  stress_->add(sim.time(), sim.work(), ratios);
 }
 
 void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
@@ -459,6 +496,7 @@ void BreakageEffect::write(const h5::Group& root) const {
   const std::size_t C = opt_.histogram_edges.size() - 1;
   h.matrix("counts", counts_, counts_.size() / std::max<std::size_t>(C, 1), C, "1", "particles per class (time x class)");
   fines_.write(root.subgroup("fines"));
+  if (stress_) stress_->write(root.subgroup("particle_stress"));
 }
 
 void BreakageEffect::save(ArchiveWriter& a) const {
@@ -474,6 +512,7 @@ void BreakageEffect::save(ArchiveWriter& a) const {
   histo_time_.save(a);
   a.put(counts_);
   fines_.save(a);
+  if (stress_) stress_->save(a);  // (the same scene, so the same options, reads it back)
 }
 
 void BreakageEffect::load(ArchiveReader& a, const Simulation& sim) {
@@ -489,6 +528,7 @@ void BreakageEffect::load(ArchiveReader& a, const Simulation& sim) {
   histo_time_.load(a);
   a.get(counts_);
   fines_.load(a);
+  if (stress_) stress_->load(a);
   updateSegments(sim.particles());  // the checkpoint's particles, loaded before the effects
 }
 

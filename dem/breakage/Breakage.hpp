@@ -6,10 +6,12 @@
 #pragma once
 #include <nlohmann/json.hpp>
 
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "dem/breakage/InternalLoads.hpp"
+#include "dem/breakage/StressRecord.hpp"
 #include "dem/math/CacheAligned.hpp"
 #include "dem/output/ColumnTable.hpp"
 #include "dem/sim/Simulation.hpp"
@@ -25,6 +27,7 @@ struct BreakageOptions {
   // is found up to k − 1 steps late (bench/results/dem-breakage-test-interval.md).
   long test_every = 1;
   std::vector<double> histogram_edges;  // aspect-ratio classes; empty: 0.5 .. (max AR + 0.5) in steps of 1
+  StressRecordOptions stress;           // the particles' largest stress (every 0: not recorded)
   static BreakageOptions fromScene(const Scene& scene);
 };
 
@@ -50,6 +53,7 @@ class BreakageEffect final : public StepHook {
   std::vector<PlaneLoad> loads(const Simulation& sim, std::size_t i, bool minus_side = false) const;
   const std::vector<BreakEvent>& events() const { return events_; }
   double finesMass() const { return fines_mass_; }
+  const std::optional<StressRecord>& stressRecord() const { return stress_; }
   long long planesEvaluated() const { return planes_evaluated_; }
   struct Break {
     std::size_t particle;
@@ -91,6 +95,9 @@ class BreakageEffect final : public StepHook {
   RigidState state(const Simulation& sim, std::size_t i) const;
   double spacingOf(const Particles& p, std::size_t i) const;  // plane spacing, m
   void split(Simulation& sim, const Break& b, long long id1, long long id2);
+  // Each breakable particle's largest tensile stress over its planes, over the reference (the
+  // scene's, or its tensile strength), from this step's contacts: the stress record's row.
+  void recordStress(const Simulation& sim);
 
   BreakageOptions opt_;
   Vec3 gravity_;
@@ -102,6 +109,7 @@ class BreakageEffect final : public StepHook {
   AlignedVector<double> resultant_;           // per particle, this step: n × kResultantStride
   std::vector<std::uint64_t> needs_contacts_;  // per particle, this step: not settled by the first bound
   std::vector<BreakEvent> events_;
+  std::optional<StressRecord> stress_;
   double fines_mass_ = 0, initial_mass_ = 0, enabled_time_ = -1;
   long long next_id_ = 0, planes_evaluated_ = 0, planes_swept_ = 0, particle_steps_ = 0, contacts_listed_ = 0;
   ColumnTable histo_time_{std::vector<Column>{{"time", "s", ""}, {"work", "1", ""}, {"mean_ar", "1", "number-mean aspect ratio"},

@@ -4,6 +4,7 @@
 // degenerate contacts), and no cost when breakage is off.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <numbers>
 #include <random>
 
@@ -52,9 +53,10 @@ nlohmann::json threePointBending(double strength, double force, double rate) {
   return j;
 }
 
-Simulation benchSim(double strength, long test_every = 1) {
+Simulation benchSim(double strength, long test_every = 1, nlohmann::json breakage = nlohmann::json::object()) {
   nlohmann::json j = threePointBending(strength, 0, 0);
-  if (test_every != 1) j["breakage"] = {{"test_every", test_every}};
+  if (test_every != 1) breakage["test_every"] = test_every;
+  if (!breakage.empty()) j["breakage"] = breakage;
   Simulation sim(makeScene(j));
   place(sim.particles(), 0, {0, 0, 0}, {1, 0, 0});
   restart(sim);
@@ -454,6 +456,43 @@ TEST_CASE("three-point bending: bending moment and shear at every plane match be
     if (std::abs(x) > 1e-3) CHECK(pl.V == Approx(load / 2).epsilon(0.01));
     CHECK(std::abs(pl.N) < 0.01 * load);
   }
+}
+
+TEST_CASE("three-point bending: the stress record's largest stress is beam theory's at mid-span", "[dem][breakage][oracle]") {
+  const double R = 5e-3, reference = 1e6, F = 10.0;
+  Simulation sim = benchSim(1e12, 4, {{"stress_every", 400}, {"stress_reference", reference}, {"stress_edges", {0, 0.5, 1, 2}}});
+  sim.wall("loader")->setServo(F, 2e-3, {0, 0, -1});
+  for (int s = 0; s < 60000; ++s) sim.advance();
+  const double load = sim.wall("loader")->force().z;
+  double xl = 0, xr = 0;
+  for (const auto& w : sim.wallContactRecord()) {
+    if (w.point.x < -0.01) xl = w.point.x;
+    if (w.point.x > 0.01) xr = w.point.x;
+  }
+  const auto file = std::filesystem::temp_directory_path() / "needle-stress-record.h5";
+  {
+    needle::h5::Writer w(file);
+    breakage(sim).write(w.root());
+    w.commit();
+  }
+  REQUIRE(breakage(sim).stressRecord().has_value());
+  // M = F S / 4 at mid-span, σ = M R / I = F S / (π R³) with S = xr − xl (the scene has no
+  // gravity; the rod's inertia and the roller contacts' spread are left to the tolerance).
+  const double sigma = load * (xr - xl) / (kPi * R * R * R);
+  const needle::h5::Reader f(file);
+  const std::vector<double> max_ratio = f.doubles("/particle_stress/max_ratio");
+  CHECK(f.matrix("/particle_stress/counts").cols == 3);
+  REQUIRE(max_ratio.size() == 60000 / 400);
+  INFO("recorded " << max_ratio.back() * reference << " Pa, beam theory " << sigma << " Pa");
+  CHECK(max_ratio.back() * reference == Approx(sigma).epsilon(0.005));
+}
+
+TEST_CASE("the stress record refuses an interval that is not a multiple of the break test's", "[dem][breakage]") {
+  nlohmann::json j = threePointBending(1e6, 0, 0);
+  j["breakage"] = {{"test_every", 8}, {"stress_every", 12}};
+  CHECK_THROWS_WITH(Simulation(makeScene(j)), Catch::Contains("stress_every") && Catch::Contains("multiple of test_every"));
+  j["breakage"] = {{"stress_reference", 1e6}};
+  CHECK_THROWS_WITH(Simulation(makeScene(j)), Catch::Contains("need stress_every"));
 }
 
 TEST_CASE("three-point bending: it breaks at mid-span at the analytic breaking load", "[dem][breakage][oracle]") {
