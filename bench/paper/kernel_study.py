@@ -191,6 +191,35 @@ def daughters_by_parent(dem, lo, hi):
     return out
 
 
+def particle_stress(dem, records_W_end=None):
+    """Fig. 18b's dotted curve: the mean (and upper tail) of the particles' largest stress over
+    σ_Y against W, from /particle_stress (needle-dem with breakage.stress_every), and the break
+    rate per particle in the same W windows: does the rate follow the stress?"""
+    with h5py.File(dem, "r") as f:
+        if "particle_stress" not in f:
+            return None
+        g = f["particle_stress"]
+        W, mean, n = g["work"][...], g["mean_ratio"][...], g["n_particles"][...]
+        counts, edges = g["counts"][...], g["edges"][...]
+        ew = f["events"]["work"][...]
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    above_09 = counts[:, centres >= 0.9].sum(axis=1) / np.maximum(n, 1)
+    # Break rate per particle per unit W between consecutive records (all classes).
+    rate = []
+    for k in range(1, len(W)):
+        dW = W[k] - W[k - 1]
+        events = np.sum((ew > W[k - 1]) & (ew <= W[k]))
+        rate.append(events / (0.5 * (n[k] + n[k - 1]) * dW) if dW > 0 else np.nan)
+    # The rate's exponent in the mean stress, over windows of 10 records (one holds few breaks).
+    k = 10
+    mm = np.array([mean[1:][i:i + k].mean() for i in range(0, len(rate) - k + 1, k)])
+    rr = np.array([np.nanmean(rate[i:i + k]) for i in range(0, len(rate) - k + 1, k)])
+    ok = (rr > 0) & (mm > 0)
+    exponent = float(np.polyfit(np.log(mm[ok]), np.log(rr[ok]), 1)[0]) if ok.sum() >= 3 else None
+    return {"work": W.tolist(), "mean_ratio": mean.tolist(), "share_above_0.9": above_09.tolist(),
+            "rate_between_records": rate, "rate_exponent_in_mean_stress": exponent}
+
+
 def fines(dem):
     """Fig. 10: the capping losses as a fraction of the initial mass against W."""
     with h5py.File(dem, "r") as f:
@@ -224,6 +253,31 @@ def figure_daughters_fines(runs, path, title):
     axes[1].set_ylabel("fines: capping losses, % of the initial mass")
     axes[1].set_title("Fig. 10: fines against W")
     axes[1].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def figure_stress(ps, path, title):
+    """Fig. 18b's dotted curve, and the break rate against the mean stress."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    W = np.array(ps["work"])
+    axes[0].plot(W, ps["mean_ratio"], "b:", lw=2, label="mean σ_p/σ_Y")
+    axes[0].plot(W, ps["share_above_0.9"], "r-", lw=1, label="share of particles above 0.9 σ_Y")
+    axes[0].set_xlabel("W since breakage began")
+    axes[0].set_ylabel("σ_p/σ_Y (largest tensile stress over a particle's planes)")
+    axes[0].set_title("Fig. 18b's dotted curve")
+    axes[0].legend(fontsize=8)
+    # Rate against the mean stress, in windows of 10 records (one record has few breaks).
+    m, r = np.array(ps["mean_ratio"][1:]), np.array(ps["rate_between_records"])
+    k = 10
+    mm = [m[i:i + k].mean() for i in range(0, len(m) - k + 1, k)]
+    rr = [np.nanmean(r[i:i + k]) for i in range(0, len(r) - k + 1, k)]
+    axes[1].loglog(mm, rr, "o-")
+    axes[1].set_xlabel("mean σ_p/σ_Y")
+    axes[1].set_ylabel("breaks per particle per unit W")
+    axes[1].set_title("the break rate against the bed's mean stress")
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path)
@@ -296,7 +350,8 @@ def study(exe, dem):
     d = k["daughters"]
     daughters = {"mean": d["mean"], "sd": d["sd"], "mean_se": d["standard_errors"]["mean"], "sd_se": d["standard_errors"]["sd"]}
     return {"dem": str(dem), "likelihood": ml, "daughters": daughters, "paper_method": fits, "anatomy": anatomy(dem, 6, 10),
-            "daughters_by_parent": daughters_by_parent(dem, 6, 10), "fines": fines(dem)}, cells
+            "daughters_by_parent": daughters_by_parent(dem, 6, 10), "fines": fines(dem),
+            "particle_stress": particle_stress(dem)}, cells
 
 
 def spread(runs, get):
@@ -370,6 +425,16 @@ def markdown(result, stem, title):
     if fn and fn["work"]:
         lines += ["", f"Fines at the end: {100 * fn['mass_fraction'][-1]:.2f} % of the initial mass at W = {fn['work'][-1]:.3g}."]
     lines += ["", f"![daughters and fines]({stem}-daughters-fines.svg)", ""]
+    ps = first.get("particle_stress")
+    if ps:
+        W, mr = ps["work"], ps["mean_ratio"]
+        q = max(1, len(W) // 10)
+        lines += ["### The particles' stress (Fig. 18b's dotted curve)", "",
+                  f"Mean σ_p/σ_Y {mr[0]:.3f} at W = {W[0]:.2g}, {np.mean(mr[:q]):.3f} over the first tenth of the run, "
+                  f"{np.mean(mr[-q:]):.3f} over the last; particles above 0.9 σ_Y: {100 * np.mean(ps['share_above_0.9'][:q]):.2f} % "
+                  f"then {100 * np.mean(ps['share_above_0.9'][-q:]):.2f} %. The break rate per particle goes as the mean "
+                  f"stress to the power {fmt(ps['rate_exponent_in_mean_stress'])} (windows of 10 records).", "",
+                  f"![stress]({stem}-stress.svg)", ""]
     bc = a["by_class"]
     lines += ["### The rate by class (whole run; daughters counted from age 1e-3 on)", "",
               "| AR class | originals: breaks / particle-W | daughters past age 1e-3 | all daughters |", "|---|---|---|---|"]
@@ -408,6 +473,8 @@ def main():
     figure_methods(first_cells, runs[0]["paper_method"], out / f"{stem}-methods.svg", title)
     figure_anatomy(runs[0]["anatomy"], out / f"{stem}-anatomy.svg", title)
     figure_daughters_fines(runs, out / f"{stem}-daughters-fines.svg", title)
+    if runs[0].get("particle_stress"):
+        figure_stress(runs[0]["particle_stress"], out / f"{stem}-stress.svg", title)
     result = dict(runs[0])
     result.update({"role": "variant" if args.variant else "study", "runs": runs, "summary": summary_rows(runs), "paper": PAPER, "title": title,
                    "command": "/usr/bin/python3 " + shlex.join(sys.argv)})

@@ -596,6 +596,26 @@ def daughters_per_parent(ctx, src):
                "" if ok else "the daughter law's width changes with the parent class")
 
 
+def stress_falls(ctx):
+    """Fig. 18b's dotted curve from any kernel_study file whose run recorded the particles' stress."""
+    for f in sorted(ctx.results.glob("paper-kernels-*.json")):
+        try:
+            ps = (read_json(f).get("runs") or [{}])[0].get("particle_stress")
+        except Exception:  # noqa: BLE001
+            continue
+        if not ps or len(ps.get("mean_ratio", [])) < 20:
+            continue
+        m = ps["mean_ratio"]
+        q = len(m) // 10
+        first, last = sum(m[:q]) / q, sum(m[-q:]) / q
+        k = ps.get("rate_exponent_in_mean_stress")
+        text = (f"mean σ_p/σ_Y {first:.3f} (first tenth of W) → {last:.3f} (last tenth)"
+                + (f"; the break rate ∝ (mean stress)^{k:.1f}" if k is not None else "") + f" ({f.stem[len('paper-kernels-'):]})")
+        verdict = "agrees" if last < first else "disagrees"
+        return row(text, verdict, f, "" if verdict == "agrees" else "our bed's stress does not fall")
+    raise Missing("no paper-kernels file with particle_stress")
+
+
 # ---------------------------------------------------------------- the claims
 
 P_WHY = ("our rate per unit W falls with W in every bed and variant (originals alone too); "
@@ -636,11 +656,11 @@ CLAIMS = [
     dict(where="Fig. 10", claim="fines rise fast, then level off", paper="curve", ours=fines_curve, per_kernels=True,
          needs="needs the /fines series in bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 11a", claim="unbreakable stress distribution a function of AR only (Table 5 sizes)",
-         paper="identical per AR", ours=None, needs="needs the particle-stress observable in needle-dem"),
+         paper="identical per AR", ours=None, needs="needs the Table 5 runs with breakage.stress_every (unbreakable: a high tensile_strength and stress_reference)"),
     dict(where="Fig. 11a", claim="stress falls as AR falls (AR 10, 8, 6, 4)", paper="falls", ours=None,
-         needs="needs the particle-stress observable in needle-dem"),
+         needs="needs the Table 5 runs with breakage.stress_every (unbreakable: a high tensile_strength and stress_reference)"),
     dict(where="Fig. 11b", claim="breakable stress distributions same across sizes, fall with revolutions",
-         paper="identical, falling", ours=None, needs="needs the particle-stress observable in needle-dem"),
+         paper="identical, falling", ours=None, needs="needs the Table 5 runs with breakage.stress_every (unbreakable: a high tensile_strength and stress_reference)"),
     dict(where="Table 5", claim="L/D combinations for AR 4, 6, 8, 10", paper="D 2.0, 2.5, 3.0 mm", ours=None,
          needs="needs the Table 5 scenes (unbreakable) and the particle-stress observable"),
     dict(where="Fig. 12", claim="mean and sd of AR against W the same for L/D 20/2, 25/2.5, 30/3 mm",
@@ -670,8 +690,8 @@ CLAIMS = [
          ours=likelihood_param("c", 0.5, "mono AR 10: the classes below 10 hold only fresh daughters, which break again at once "
                                          "(rate ∝ age^-1); a Gaussian bed gives 0.3, its originals alone 0.41"),
          per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json"),
-    dict(where="Fig. 18b", claim="mean particle stress σ_p/σ_Y falls with W", paper="dotted curve", ours=None,
-         needs="needs the particle-stress observable in needle-dem"),
+    dict(where="Fig. 18b", claim="mean particle stress σ_p/σ_Y falls with W", paper="dotted curve", ours=stress_falls,
+         needs="needs a run with breakage.stress_every through bench/paper/kernel_study.py"),
     dict(where="Fig. 19a", claim="scaled rate vs mean AR independent of the initial mean (8, 10, 12)",
          paper="independent", ours=None, needs="needs the initial-mean family at full size"),
     dict(where="Fig. 19b", claim="scaled rate vs mean AR independent of the initial sd (1, 1.5, 2)",
