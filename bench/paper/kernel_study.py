@@ -414,6 +414,12 @@ def markdown(result, stem, title):
               f"Burst: {100 * b['fraction_of_events_in_first_1pc_of_W']:.1f} % of all breaks fall in the first 1 % of the "
               f"run's W, at {fmt(b['rate_first_1pc_over_rest'])} times the later rate (all classes).", "",
               f"![anatomy]({stem}-anatomy.svg)", ""]
+    if result.get("in_sample"):
+        ins = result["in_sample"]
+        lines += ["### The in-sample PBM against the DEM (Fig. 21a)", "",
+                  f"Over the {ins['rows']} histogram times of the run, the PBM with these kernels differs from the DEM by at most "
+                  f"{ins['max_total_variation']:.3f} in total variation, {ins['max_wasserstein1']:.3f} in W1 (AR units) and "
+                  f"{ins['max_mean_ar_difference']:.3f} in mean AR (`{ins['report']}`).", ""]
     dp = first["daughters_by_parent"]
     lines += ["### Daughters by parent class (Fig. 20) and fines (Fig. 10)", "",
               "| parent AR | events | sd of the fraction |", "|---|---|---|"]
@@ -458,6 +464,8 @@ def main():
     ap.add_argument("--name", required=True, help="stem of the results files")
     ap.add_argument("--out", default="bench/results")
     ap.add_argument("--title", default=None)
+    ap.add_argument("--report", action="append", default=[],
+                    help="report/summary.json of the first run's pipeline (needle-report): its DEM-PBM distances are kept")
     ap.add_argument("--variant", action="store_true",
                     help="a variant of a study (e.g. another break-test interval): docs/paper-comparison.md leaves it out")
     args = ap.parse_args()
@@ -478,6 +486,12 @@ def main():
     result = dict(runs[0])
     result.update({"role": "variant" if args.variant else "study", "runs": runs, "summary": summary_rows(runs), "paper": PAPER, "title": title,
                    "command": "/usr/bin/python3 " + shlex.join(sys.argv)})
+    if args.report:  # Fig. 21a: the in-sample PBM against the DEM it was fitted to
+        d = json.loads(pathlib.Path(args.report[0]).read_text())["distances"]["all"]
+        result["in_sample"] = {"report": args.report[0], "rows": len(d),
+                               "max_total_variation": max(r["total_variation"] for r in d),
+                               "max_wasserstein1": max(r["wasserstein1"] for r in d),
+                               "max_mean_ar_difference": max(abs(r["dem_mean_ar"] - r["pbm_mean_ar"]) for r in d)}
     for k in ("A", "p", "c"):  # the spread between runs, for the paper-comparison page
         result["likelihood"][k + "_runs"] = [r["likelihood"][k] for r in runs]
     (out / f"{stem}.json").write_text(json.dumps(result, indent=1) + "\n")

@@ -616,6 +616,32 @@ def stress_falls(ctx):
     raise Missing("no paper-kernels file with particle_stress")
 
 
+def family(name):
+    """A family of bench/paper/families.py (paper-families.json): one seed per variant on the
+    half-size cell, judged against twice the base case's seed sd."""
+    def ours(ctx):
+        path = ctx.results / "paper-families.json"
+        c = next((c for c in read_json(path)["claims"] if c["family"] == name), None)
+        if not c or "ours" not in c:
+            raise Missing(f"no family {name} in {path.name}")
+        why = "" if c["verdict"] == "agrees" else "half-size cell, 3 revolutions, one seed per variant"
+        return row(c["ours"] + " (half-size cell, one seed each)", c["verdict"], path, why)
+    return ours
+
+
+TV_MATCH = 0.05  # "match well": the two distributions share at least 95 % of their mass at every time
+
+
+def in_sample(ctx, src):
+    ins = src.data().get("in_sample")
+    if not ins:
+        raise Missing(f"no in_sample distances in {src.path.name} (kernel_study.py --report)")
+    ok = ins["max_total_variation"] <= TV_MATCH
+    return row(f"at {ins['rows']} times: total variation ≤ {ins['max_total_variation']:.3f}, W1 ≤ {ins['max_wasserstein1']:.3f}, "
+               f"mean AR within {ins['max_mean_ar_difference']:.3f} ({src.label()})", "agrees" if ok else "disagrees", src.path,
+               "" if ok else f"total variation above {TV_MATCH}")
+
+
 # ---------------------------------------------------------------- the claims
 
 P_WHY = ("our rate per unit W falls with W in every bed and variant (originals alone too); "
@@ -665,18 +691,18 @@ CLAIMS = [
          needs="needs the Table 5 scenes (unbreakable) and the particle-stress observable"),
     dict(where="Fig. 12", claim="mean and sd of AR against W the same for L/D 20/2, 25/2.5, 30/3 mm",
          paper="identical", ours=None, needs="needs the AR 10 size family at full size"),
-    dict(where="Fig. 13", claim="AR 6, 8, 10 beds reach the same mean and sd of AR", paper="collapse", ours=None,
+    dict(where="Fig. 13", claim="AR 6, 8, 10 beds reach the same mean and sd of AR", paper="collapse", ours=family("initial_ar"),
          needs="needs the initial-AR family (data/workflows/sweep-paper.yaml) run and committed"),
     dict(where="Fig. 14a", claim="Gaussian starts mean 8, 10, 12 (sd 2) end the same, log-normal", paper="collapse",
          ours=None, needs="needs the initial-mean family at full size, 10 revolutions"),
     dict(where="Fig. 14b", claim="Gaussian starts sd 1, 1.5, 2 (mean 10) end the same, log-normal", paper="collapse",
          ours=None, needs="needs the initial-sd family at full size, 10 revolutions"),
-    dict(where="Fig. 15", claim="more breakage at larger E/σ_Y (2, 10, 20)", paper="mean AR lower", ours=None,
+    dict(where="Fig. 15", claim="more breakage at larger E/σ_Y (2, 10, 20)", paper="mean AR lower", ours=family("modulus"),
          needs="needs the E/σ_Y family (sweep-paper.yaml) at full size"),
     dict(where="Fig. 16", claim="more breakage at larger σ_lid/σ_Y (3.29, 4.38, 6.57e-4)", paper="mean AR lower",
-         ours=None, needs="needs the σ_lid/σ_Y family (sweep-paper.yaml) at full size"),
+         ours=family("lid"), needs="needs the σ_lid/σ_Y family (sweep-paper.yaml) at full size"),
     dict(where="Fig. 17", claim="breakage per revolution independent of ω (30, 45, 60 rpm)", paper="independent",
-         ours=None, needs="needs the speed family (sweep-paper.yaml) at full size"),
+         ours=family("speed"), needs="needs the speed family (sweep-paper.yaml) at full size"),
     dict(where="Fig. 18a", claim="specific rate rises with parent AR (6–10)", paper="rises (c = 0.5)",
          ours=rate_rises_with_ar, per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 18b", claim="A in S_i exp(−c AR) = A W^p", paper="0.055",
@@ -706,8 +732,8 @@ CLAIMS = [
          ours=daughters_per_parent, per_kernels=True, needs="needs daughters_by_parent in bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 20", claim="daughter law insensitive to materials and operation", paper="insensitive", ours=None,
          needs="needs the sweep-paper families' daughter fits"),
-    dict(where="Fig. 21a", claim="in-sample PBM matches the DEM at four times", paper="match well", ours=None,
-         needs="needs the report's DEM–PBM distances (summary.json) committed to bench/results"),
+    dict(where="Fig. 21a", claim="in-sample PBM matches the DEM", paper="match well", ours=in_sample, per_kernels=True,
+         needs="needs kernel_study.py --report on the run's pipeline"),
     dict(where="Fig. 21b", claim="log-normal a at 750 s", paper="3.60",
          ours=fig21b_param("a (fit)", 3.60, "no reading gives 3.60: its median e^3.6 = 37 exceeds the start's mean AR 12"),
          needs="bench/paper/fig21b_readings.py results"),
