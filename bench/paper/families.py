@@ -9,7 +9,7 @@ seed-to-seed spread of the base case.
 The sweep is data/workflows/sweep-paper.yaml (half-size cell, one seed per variant); --seeds are
 runs of the base scene with other seeds (the time-step study's, at the shipped time step), whose
 spread in the final mean and sd of AR is the yardstick: a difference between variants counts
-where it exceeds twice that sd. Writes paper-families.md, .json and .svg into --out.
+where it exceeds twice that sd ("same" claims: agrees within twice, partly within three times). Writes paper-families.md, .json and .svg into --out.
 """
 import argparse
 import json
@@ -68,11 +68,12 @@ def verdict(test, runs, names, y):
     s = [runs[n]["sd_ar"][-1] for n in names]
     tol_m, tol_s = 2 * y["sd_of_final_mean"], 2 * y["sd_of_final_sd"]
     spread_m, spread_s = max(m) - min(m), max(s) - min(s)
-    if test == "same":
+    if test == "same":  # within twice the seed sd: agrees; within three times: partly
         ok = spread_m <= tol_m and spread_s <= tol_s
+        near = spread_m <= 1.5 * tol_m and spread_s <= 1.5 * tol_s
         text = (f"final mean AR {', '.join(f'{v:.2f}' for v in m)} (spread {spread_m:.2f}), sd "
                 f"{', '.join(f'{v:.2f}' for v in s)} (spread {spread_s:.2f}); twice the seed sd: {tol_m:.2f}, {tol_s:.2f}")
-        return ("agrees" if ok else "disagrees"), text
+        return ("agrees" if ok else "partly" if near else "disagrees"), text
     steps = [m[k] - m[k + 1] for k in range(len(m) - 1)]
     ok = all(d > tol_m for d in steps)
     some = all(d > 0 for d in steps)

@@ -616,6 +616,13 @@ def stress_falls(ctx):
     raise Missing("no paper-kernels file with particle_stress")
 
 
+FAMILY_WHY = {
+    "initial_ar": "3 revolutions on the half-size cell are too little work: the AR 6 bed has hardly broken (83 breaks); "
+                  "the paper's beds had 10 at full size",
+    "speed": "the spread is 2.2 seed sd with 3 seeds for the yardstick: more seeds needed to tell",
+}
+
+
 def family(name):
     """A family of bench/paper/families.py (paper-families.json): one seed per variant on the
     half-size cell, judged against twice the base case's seed sd."""
@@ -624,7 +631,7 @@ def family(name):
         c = next((c for c in read_json(path)["claims"] if c["family"] == name), None)
         if not c or "ours" not in c:
             raise Missing(f"no family {name} in {path.name}")
-        why = "" if c["verdict"] == "agrees" else "half-size cell, 3 revolutions, one seed per variant"
+        why = "" if c["verdict"] == "agrees" else FAMILY_WHY.get(name, "half-size cell, 3 revolutions, one seed per variant")
         return row(c["ours"] + " (half-size cell, one seed each)", c["verdict"], path, why)
     return ours
 
