@@ -1,15 +1,16 @@
 #!/usr/bin/python3
 """The paper's parametric families (Figs. 13, 15-17) from a sweep's DEM runs, judged against the
-seed-to-seed spread of the base case.
+seed-to-seed spread.
 
-  /usr/bin/python3 bench/paper/families.py --sweep run/sweep-paper \
-      --seeds run/timestep-study/f0.2-s1 run/timestep-study/f0.2-s2 run/timestep-study/f0.2-s3 \
+  /usr/bin/python3 bench/paper/families.py --sweep run/sweep-paper run/sweep-paper-s2 run/sweep-paper-s3 \
       --out bench/results
 
-The sweep is data/workflows/sweep-paper.yaml (half-size cell, one seed per variant); --seeds are
-runs of the base scene with other seeds (the time-step study's, at the shipped time step), whose
-spread in the final mean and sd of AR is the yardstick: a difference between variants counts
-where it exceeds twice that sd ("same" claims: agrees within twice, partly within three times). Writes paper-families.md, .json and .svg into --out.
+Each --sweep is one seed of data/workflows/sweep-paper.yaml (half-size cell; seeds 2 and 3 with
+data/workflows/seed2.yaml, seed3.yaml). Each variant's final mean and sd of AR are averaged over
+the seeds; the yardstick is the seed sd pooled over the variants (or, with one sweep, that of
+the base scene's runs given by --seeds): a difference between variants counts where it exceeds
+twice the sd of a difference of two seed means ("same" claims: agrees within twice, partly within
+three times). Writes paper-families.md, .json and .svg into --out.
 """
 import argparse
 import json
@@ -56,11 +57,40 @@ def ratio(scene):
 
 
 def yardstick(seed_runs):
+    """The base scene's seed spread from separate runs (used with a single sweep)."""
     finals = [histories(pathlib.Path(d) / "dem.h5") for d in seed_runs]
     m = [f["mean_ar"][-1] for f in finals]
     s = [f["sd_ar"][-1] for f in finals]
-    return {"runs": [str(d) for d in seed_runs], "final_mean_ar": m, "final_sd_ar": s,
-            "sd_of_final_mean": float(np.std(m, ddof=1)), "sd_of_final_sd": float(np.std(s, ddof=1))}
+    k = np.sqrt(2.0)  # a difference of two single runs
+    return {"from": "the base scene's runs " + ", ".join(str(d) for d in seed_runs) + ", for a difference of two runs",
+            "final_mean_ar": m, "final_sd_ar": s, "seed_sd_final_mean": float(np.std(m, ddof=1)),
+            "seed_sd_final_sd": float(np.std(s, ddof=1)),
+            "sd_of_final_mean": float(k * np.std(m, ddof=1)), "sd_of_final_sd": float(k * np.std(s, ddof=1))}
+
+
+def pooled(seeded):
+    """The seed sd pooled over the variants, and each variant's mean over its seeds, as the
+    sd of a difference of two seed means: sqrt(2/n) times the pooled sd."""
+    var_m, var_s, n_min = [], [], min(len(v) for v in seeded.values())
+    for runs in seeded.values():
+        var_m.append(np.var([r["mean_ar"][-1] for r in runs], ddof=1))
+        var_s.append(np.var([r["sd_ar"][-1] for r in runs], ddof=1))
+    sd_m, sd_s = float(np.sqrt(np.mean(var_m))), float(np.sqrt(np.mean(var_s)))
+    k = np.sqrt(2.0 / n_min)
+    return {"from": f"the seeds' sd pooled over {len(seeded)} variants ({n_min} seeds each), for a difference of means",
+            "seed_sd_final_mean": sd_m, "seed_sd_final_sd": sd_s,
+            "sd_of_final_mean": float(k * sd_m), "sd_of_final_sd": float(k * sd_s)}
+
+
+def averaged(runs):
+    """A variant over its seeds: the histories of the first, the finals averaged."""
+    out = dict(runs[0])
+    out["mean_ar_final_seeds"] = [r["mean_ar"][-1] for r in runs]
+    out["sd_ar_final_seeds"] = [r["sd_ar"][-1] for r in runs]
+    out["mean_ar"] = runs[0]["mean_ar"][:-1] + [float(np.mean(out["mean_ar_final_seeds"]))]
+    out["sd_ar"] = runs[0]["sd_ar"][:-1] + [float(np.mean(out["sd_ar_final_seeds"]))]
+    out["events_seeds"] = [r["events"] for r in runs]
+    return out
 
 
 def verdict(test, runs, names, y):
@@ -82,7 +112,7 @@ def verdict(test, runs, names, y):
     return ("agrees" if ok else "partly" if some else "disagrees"), text
 
 
-def figure(runs, spec, path):
+def figure(runs, spec, path):  # noqa: C901
     fig, axes = plt.subplots(1, len(CLAIMS), figsize=(4.2 * len(CLAIMS), 3.8))
     for ax, (family, names, claim, _) in zip(axes, CLAIMS):
         for n in names:
@@ -92,7 +122,7 @@ def figure(runs, spec, path):
         ax.set_ylabel("mean AR")
         ax.set_title(claim.split(":")[0] + ": " + family.replace("_", " "), fontsize=10)
         ax.legend(fontsize=7)
-    fig.suptitle("The paper's families on the half-size cell (one seed each)")
+    fig.suptitle("The paper's families on the half-size cell (first seed's curves; the table averages the seeds)")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
@@ -100,23 +130,32 @@ def figure(runs, spec, path):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sweep", required=True, help="the sweep's folder (one sub-folder with dem.h5 per variant)")
+    ap.add_argument("--sweep", required=True, nargs="+", help="the sweeps' folders, one per seed (a sub-folder with dem.h5 per variant)")
     ap.add_argument("--config", default="data/workflows/sweep-paper.yaml")
-    ap.add_argument("--seeds", nargs="+", required=True, help="run folders of the base scene with other seeds")
+    ap.add_argument("--seeds", nargs="+", default=[], help="with one sweep: run folders of the base scene with other seeds")
     ap.add_argument("--out", default="bench/results")
     args = ap.parse_args()
     import yaml  # Debian's python3-yaml, as snakemake needs it
 
     spec = yaml.safe_load(pathlib.Path(args.config).read_text())
-    sweep = pathlib.Path(args.sweep)
-    runs = {n: histories(sweep / n / "dem.h5") for n in spec["variants"] if (sweep / n / "dem.h5").is_file()}
-    y = yardstick(args.seeds)
+    seeded = {}
+    for n in spec["variants"]:
+        found = [histories(pathlib.Path(sw) / n / "dem.h5") for sw in args.sweep if (pathlib.Path(sw) / n / "dem.h5").is_file()]
+        if len(found) == len(args.sweep):
+            seeded[n] = found
+    runs = {n: averaged(v) for n, v in seeded.items()}
+    if len(args.sweep) > 1:
+        y = pooled(seeded)
+    elif args.seeds:
+        y = yardstick(args.seeds)
+    else:
+        ap.error("one sweep needs --seeds (runs of the base scene with other seeds) for the yardstick")
     out = pathlib.Path(args.out)
     results = {"command": "/usr/bin/python3 " + shlex.join(sys.argv), "yardstick": y, "runs": runs, "claims": []}
     lines = ["# The paper's parametric families on the half-size cell", "", f"`{results['command']}`", "",
-             f"Sweep `{args.config}` (one seed per variant, {args.sweep}); yardstick: the base scene's seeds 1–3, whose "
-             f"final mean AR has sd {y['sd_of_final_mean']:.3f} and final sd of AR sd {y['sd_of_final_sd']:.3f}. A difference "
-             "counts where it exceeds twice that.", "",
+             f"Sweep `{args.config}`, {len(args.sweep)} seed(s) per variant ({', '.join(args.sweep)}); yardstick: "
+             f"{y['from']}: {y['sd_of_final_mean']:.3f} in the final mean AR, {y['sd_of_final_sd']:.3f} in the final sd of AR. "
+             "A difference counts where it exceeds twice that.", "",
              "| claim | ours | verdict |", "|---|---|---|"]
     for family, names, claim, test in CLAIMS:
         if not all(n in runs for n in names):
@@ -126,10 +165,13 @@ def main():
         v, text = verdict(test, runs, names, y)
         results["claims"].append({"family": family, "claim": claim, "verdict": v, "ours": text, "variants": names})
         lines.append(f"| {claim} | {text} | {v} |")
-    lines += ["", "| variant | breaks | final mean AR | final sd of AR | revolutions |", "|---|---|---|---|---|"]
+    lines += ["", "| variant | breaks (per seed) | final mean AR (per seed) | final sd of AR (per seed) | revolutions |",
+              "|---|---|---|---|---|"]
     for n, r in runs.items():
-        lines.append(f"| {spec['variants'][n]['label']} | {r['events']} | {r['mean_ar'][-1]:.3f} | {r['sd_ar'][-1]:.3f} | "
-                     f"{r['revolutions'][-1]:.2f} |")
+        per = lambda v: ", ".join(f"{x:.2f}" for x in v)  # noqa: E731
+        lines.append(f"| {spec['variants'][n]['label']} | {', '.join(str(e) for e in r['events_seeds'])} | "
+                     f"{r['mean_ar'][-1]:.3f} ({per(r['mean_ar_final_seeds'])}) | {r['sd_ar'][-1]:.3f} "
+                     f"({per(r['sd_ar_final_seeds'])}) | {r['revolutions'][-1]:.2f} |")
     lines += ["", "![families](paper-families.svg)", ""]
     if all(all(n in runs for n in c[1]) for c in CLAIMS):
         figure(runs, spec, out / "paper-families.svg")

@@ -619,7 +619,6 @@ def stress_falls(ctx):
 FAMILY_WHY = {
     "initial_ar": "3 revolutions on the half-size cell are too little work: the AR 6 bed has hardly broken (83 breaks); "
                   "the paper's beds had 10 at full size",
-    "speed": "the spread is 2.2 seed sd with 3 seeds for the yardstick: more seeds needed to tell",
 }
 
 

@@ -6,6 +6,8 @@
 #   variants:   name -> {label, set: {JSON pointer into the base scene: value}}; a pointer that
 #               does not exist in the base scene is refused (workflows/scene-variant)
 #   families:   name -> {title, variants: [...]}: one panel of the summary figure each
+#   set_all:    {JSON pointer: value} applied to every variant before its own set (a seed, say:
+#               add a second --configfile with out and set_all, as data/workflows/seed2.yaml)
 #   optional:   band_members, band_seed, threads (of each DEM), build, python, dem_flags,
 #               extract_flags, pbm_flags, report_flags, resources: {dem|small: {mem_mb, runtime}}
 description: "Tiny scene (data/workflows/tiny-scene.json) at 45 and 60 rpm"
