@@ -56,6 +56,19 @@ class DryRuns(unittest.TestCase):
             self.assertEqual(job_counts(r.stdout), expected(config), name)
             self.assertIn("workflows/Makefile", r.stdout)
 
+    def test_a_seed_config_sets_the_seed_of_every_variant_before_its_own_set(self):
+        seed = os.path.join(support.ROOT, "data", "workflows", "seed2.yaml")
+        out = os.path.join(self.tmp, "sweep")
+        cmd = [SNAKEMAKE, "-s", SNAKEFILE, "--configfile", CONFIGS["sweep-paper"], seed, "--config", f"out={out}", "--nolock",
+               "-n", "-p", "--cores", "2"]
+        r = support.run(cmd, timeout=100)
+        self.assertEqual(r.returncode, 0, r.stderr[-3000:])
+        variants = [line for line in r.stdout.splitlines() if "scene-variant" in line]
+        self.assertEqual(len(variants), expected(CONFIGS["sweep-paper"])["scene"])
+        for line in variants:
+            self.assertIn("--set=/seed=2", line)
+        self.assertTrue(any("--set=/seed=2 --set=/phases/2/walls/impeller/rotate/rpm=30" in v for v in variants))
+
     def test_the_slurm_profile_dry_run_lists_the_same_jobs_with_their_resources(self):
         for name, config in CONFIGS.items():
             r = self.snakemake(config, "-n", "--profile", PROFILE, "--cores", "16")
