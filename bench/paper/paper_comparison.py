@@ -635,6 +635,24 @@ def family(name):
     return ours
 
 
+def fig11(key):
+    """Fig. 11a's claims from bench/paper/fig11_stress.py (paper-fig11.json)."""
+    def ours(ctx):
+        path = ctx.results / "paper-fig11.json"
+        d = read_json(path)
+        v = d["claims"].get(key)
+        if v is None:
+            raise Missing(f"{path.name} cannot judge {key} (too few runs)")
+        if key == "same_per_ar":
+            worst = max(x["pair_tv_max"] for x in d["per_ar"].values())
+            seed = max(d["seed_tv_max"].values())
+            text = f"largest total variation between (L, D) pairs of one AR {worst:.3f}, between seeds {seed:.3f}"
+        else:
+            text = "mean σ_p/σ_Y " + ", ".join(f"AR {a}: {m:.4f}" for a, m in d["mean_ratio_by_ar"].items())
+        return row(text + " (half-size cell)", v, path, "" if v == "agrees" else "see paper-fig11.md")
+    return ours
+
+
 TV_MATCH = 0.05  # "match well": the two distributions share at least 95 % of their mass at every time
 
 
@@ -688,8 +706,8 @@ CLAIMS = [
     dict(where="Fig. 10", claim="fines rise fast, then level off", paper="curve", ours=fines_curve, per_kernels=True,
          needs="needs the /fines series in bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 11a", claim="unbreakable stress distribution a function of AR only (Table 5 sizes)",
-         paper="identical per AR", ours=None, needs="needs the Table 5 runs with breakage.stress_every (unbreakable: a high tensile_strength and stress_reference)"),
-    dict(where="Fig. 11a", claim="stress falls as AR falls (AR 10, 8, 6, 4)", paper="falls", ours=None,
+         paper="identical per AR", ours=fig11("same_per_ar"), needs="needs the Table 5 runs with breakage.stress_every (unbreakable: a high tensile_strength and stress_reference)"),
+    dict(where="Fig. 11a", claim="stress falls as AR falls (AR 10, 8, 6, 4)", paper="falls", ours=fig11("falls_with_ar"),
          needs="needs the Table 5 runs with breakage.stress_every (unbreakable: a high tensile_strength and stress_reference)"),
     dict(where="Fig. 11b", claim="breakable stress distributions same across sizes, fall with revolutions",
          paper="identical, falling", ours=None, needs="needs the Table 5 runs with breakage.stress_every (unbreakable: a high tensile_strength and stress_reference)"),
