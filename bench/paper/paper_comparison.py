@@ -653,6 +653,33 @@ def fig11(key):
     return ours
 
 
+def fig14(fam):
+    """Fig. 14's collapse claims from bench/paper/fig14_19.py (paper-fig14-19.json)."""
+    def ours(ctx):
+        path = ctx.results / "paper-fig14-19.json"
+        c = read_json(path)["claims"].get(fam)
+        if not c or c.get("verdict") is None:
+            raise Missing(f"no family {fam} in {path.name}")
+        text = (f"final mean AR {', '.join(f'{x:.2f}' for x in c['final_mean_ar'])} from "
+                f"{', '.join(f'{x:.2f}' for x in c['initial_mean_ar'])}; sd {', '.join(f'{x:.2f}' for x in c['final_sd_ar'])} "
+                f"(half-size cell, 3 revolutions, one seed each)")
+        why = "" if c["verdict"] == "agrees" else "3 revolutions on the half-size cell: the starts have not met yet"
+        return row(text, c["verdict"], path, why)
+    return ours
+
+
+def fig19(fam):
+    def ours(ctx):
+        path = ctx.results / "paper-fig14-19.json"
+        d = read_json(path)
+        names = {"mean": ["m8", "m10", "m12"], "sd": ["sd1", "sd15", "m10"]}[fam]
+        if not all(n in d["runs"] for n in names):
+            raise Missing(f"runs missing in {path.name}")
+        slopes = ", ".join(f"{n}: {d['runs'][n]['rate_slope_in_mean_ar']:.2f}" for n in names)
+        raise Missing(f"drawn, not yet tested: d ln(S scaled)/d(mean AR) {slopes}")
+    return ours
+
+
 TV_MATCH = 0.05  # "match well": the two distributions share at least 95 % of their mass at every time
 
 
@@ -718,9 +745,9 @@ CLAIMS = [
     dict(where="Fig. 13", claim="AR 6, 8, 10 beds reach the same mean and sd of AR", paper="collapse", ours=family("initial_ar"),
          needs="needs the initial-AR family (data/workflows/sweep-paper.yaml) run and committed"),
     dict(where="Fig. 14a", claim="Gaussian starts mean 8, 10, 12 (sd 2) end the same, log-normal", paper="collapse",
-         ours=None, needs="needs the initial-mean family at full size, 10 revolutions"),
+         ours=fig14("mean"), needs="needs the initial-mean family at full size, 10 revolutions"),
     dict(where="Fig. 14b", claim="Gaussian starts sd 1, 1.5, 2 (mean 10) end the same, log-normal", paper="collapse",
-         ours=None, needs="needs the initial-sd family at full size, 10 revolutions"),
+         ours=fig14("sd"), needs="needs the initial-sd family at full size, 10 revolutions"),
     dict(where="Fig. 15", claim="more breakage at larger E/σ_Y (2, 10, 20)", paper="mean AR lower", ours=family("modulus"),
          needs="needs the E/σ_Y family (sweep-paper.yaml) at full size"),
     dict(where="Fig. 16", claim="more breakage at larger σ_lid/σ_Y (3.29, 4.38, 6.57e-4)", paper="mean AR lower",
@@ -743,9 +770,9 @@ CLAIMS = [
     dict(where="Fig. 18b", claim="mean particle stress σ_p/σ_Y falls with W", paper="dotted curve", ours=stress_falls,
          needs="needs a run with breakage.stress_every through bench/paper/kernel_study.py"),
     dict(where="Fig. 19a", claim="scaled rate vs mean AR independent of the initial mean (8, 10, 12)",
-         paper="independent", ours=None, needs="needs the initial-mean family at full size"),
+         paper="independent", ours=fig19("mean"), needs="needs a test of the collapse (bench/paper/fig14_19.py draws it)"),
     dict(where="Fig. 19b", claim="scaled rate vs mean AR independent of the initial sd (1, 1.5, 2)",
-         paper="independent", ours=None, needs="needs the initial-sd family at full size"),
+         paper="independent", ours=fig19("sd"), needs="needs a test of the collapse (bench/paper/fig14_19.py draws it)"),
     dict(where="Fig. 20", claim="daughter fraction Gaussian, mean", paper="0.5", ours=daughters("mean", 0.5),
          per_kernels=True, needs="needs a daughters fit in bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 20", claim="daughter fraction Gaussian, sd", paper="0.11", ours=daughters("sd", 0.11),
