@@ -680,6 +680,28 @@ def fig19(fam):
     return ours
 
 
+def fig9(what):
+    """Fig. 9's claims from bench/results/paper-fig9.json (bench/paper/fig9_maps.py, lower slab)."""
+    def ours(ctx):
+        path = ctx.results / "paper-fig9.json"
+        maps = [m for m in read_json(path)["maps"] if m["height_D"] == 4.0]
+        if what == "ar":
+            ar = [m for m in maps if m["quantity"] == "mean_aspect_ratio"]
+            front = ", ".join(f"{m['mean_ar_front']:.1f} / {m['mean_ar_not_front']:.1f}" for m in ar)
+            ok = all(m["mean_ar_front"] < m["mean_ar_not_front"] for m in ar)
+            text = f"4 D above the base, mean AR in front of a blade / elsewhere, revolutions 1-3: {front}"
+        else:
+            ev = [m for m in maps if m["quantity"] != "mean_aspect_ratio"]
+            front = ", ".join(f"{100 * m['front_fraction']:.0f} %" for m in ev)
+            wall = ", ".join(f"{100 * m['wall_fraction']:.0f} %" for m in ev)
+            ok = all(m["front_fraction"] > 2 * m["front_fraction_uniform"] and m["wall_fraction"] > m["wall_fraction_uniform"]
+                     for m in ev)
+            text = f"4 D above the base, breaks within 30° in front of a blade {front} (17 % if uniform), near the wall {wall} (33 %)"
+        return row(text + " (default scene, half-size cell)", "agrees" if ok else "disagrees", path.with_suffix(".md"),
+                   "" if ok else "not where the paper sees it")
+    return ours
+
+
 TV_MATCH = 0.05  # "match well": the two distributions share at least 95 % of their mass at every time
 
 
@@ -720,12 +742,12 @@ CLAIMS = [
          ours=table4_small, needs="data/scenes/agitation-cell-small.json"),
     dict(where="Table 4, §5.5", claim="kernel case: Table 4 cell, AR Gaussian mean 12, sd 2", paper="12 / 2",
          ours=table4_kernels, needs="data/scenes/agitation-cell-kernels.json"),
-    dict(where="Fig. 9b", claim="smaller particles near the blade and the base", paper="maps", ours=None,
+    dict(where="Fig. 9b", claim="smaller particles near the blade and the base", paper="maps", ours=fig9("ar"),
          needs="needs blade-frame field maps of AR at 4D and 20D from the snapshots"),
-    dict(where="Fig. 9c", claim="most breaks near the blade tips at the wall", paper="maps", ours=None,
+    dict(where="Fig. 9c", claim="most breaks near the blade tips at the wall", paper="maps", ours=fig9("events"),
          needs="needs blade-frame maps of /events positions (full-size cell)"),
     dict(where="Fig. 9c", claim="more breaks at 20D than at 4D above the base", paper="upper > lower", ours=None,
-         needs="needs blade-frame maps of /events positions (full-size cell)"),
+         needs="needs the full-size cell: 20 D lies above the half-size bed (bench/paper/fig9_maps.py on a full-size run)"),
     dict(where="Fig. 9c", claim="breakage falls with time, most in the first revolution", paper="falls",
          ours=rate_falls, per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json (bench/paper/kernel_study.py)"),
     dict(where="Fig. 10, §3.2", claim="fines (capping mass loss), AR ≥ 10", paper="< 3 % of the initial mass",
