@@ -12,7 +12,7 @@
 #include "common/errors/InputError.hpp"
 #include "common/json/JsonInput.hpp"
 #include "dem/contact/CapsuleContacts.hpp"
-#include "dem/sim/Parallel.hpp"
+#include "dem/parallel/Parallel.hpp"
 
 namespace needle::dem {
 

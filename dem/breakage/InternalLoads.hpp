@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "dem/breakage/PlaneSegments.hpp"
+#include "dem/contact/PlaneSegments.hpp"
 #include "dem/math/Vec3.hpp"
 
 namespace needle::dem {

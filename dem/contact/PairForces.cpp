@@ -1,5 +1,5 @@
 // See PairForces.hpp.
-#include "dem/sim/Parallel.hpp"
+#include "dem/parallel/Parallel.hpp"
 #include "dem/contact/PairForces.hpp"
 
 #include <omp.h>
@@ -17,7 +17,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "dem/breakage/PlaneSegments.hpp"
+#include "dem/contact/PlaneSegments.hpp"
 #include "dem/contact/CapsuleContacts.hpp"
 #include "dem/contact/HertzMindlin.hpp"
 #include "dem/geometry/SegmentDistance.hpp"

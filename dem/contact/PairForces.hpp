@@ -5,14 +5,14 @@
 #include <cstdint>
 #include <vector>
 
-#include "dem/breakage/PlaneSegments.hpp"
+#include "dem/contact/PlaneSegments.hpp"
 #include "dem/contact/HertzMindlin.hpp"
 #include "dem/contact/Materials.hpp"
 #include "dem/math/CacheAligned.hpp"
 #include "dem/math/Capacity.hpp"
 #include "dem/neighbor/NeighborList.hpp"
-#include "dem/particles/ThreadRanges.hpp"
-#include "dem/particles/ThreadShares.hpp"
+#include "dem/parallel/ThreadRanges.hpp"
+#include "dem/parallel/ThreadShares.hpp"
 
 namespace needle::dem {
 

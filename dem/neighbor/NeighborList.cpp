@@ -10,7 +10,7 @@
 
 #include "common/errors/InputError.hpp"
 #include "dem/geometry/SegmentDistance.hpp"
-#include "dem/sim/Parallel.hpp"
+#include "dem/parallel/Parallel.hpp"
 
 namespace needle::dem {
 

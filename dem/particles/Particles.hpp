@@ -10,7 +10,7 @@
 #include "dem/math/Vec3.hpp"
 #include "dem/math/Capacity.hpp"
 #include "dem/math/StaggeredColumns.hpp"
-#include "dem/particles/ThreadRanges.hpp"
+#include "dem/parallel/ThreadRanges.hpp"
 
 namespace needle::dem {
 

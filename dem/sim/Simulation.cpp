@@ -1,5 +1,5 @@
 // See Simulation.hpp.
-#include "dem/sim/Parallel.hpp"
+#include "dem/parallel/Parallel.hpp"
 #include "dem/sim/Simulation.hpp"
 
 #include <spdlog/spdlog.h>
@@ -14,7 +14,7 @@
 #include "dem/breakage/Breakage.hpp"
 #include "dem/scene/Insertion.hpp"
 #include "dem/scene/RunEstimate.hpp"
-#include "dem/sim/SpinBarrier.hpp"
+#include "dem/parallel/SpinBarrier.hpp"
 #include "dem/sim/VelocityVerlet.hpp"
 #include "dem/walls/MeshWall.hpp"
 #include "dem/walls/PrimitiveWalls.hpp"

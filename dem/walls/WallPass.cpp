@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-#include "dem/sim/Parallel.hpp"
+#include "dem/parallel/Parallel.hpp"
 
 namespace needle::dem {
 

@@ -20,9 +20,9 @@
 #include "dem/contact/CapsuleContacts.hpp"
 #include "dem/walls/EndHistories.hpp"
 #include "dem/output/Frames.hpp"
-#include "dem/particles/ThreadShares.hpp"
+#include "dem/parallel/ThreadShares.hpp"
 #include "dem/sim/Runner.hpp"
-#include "dem/sim/SpinBarrier.hpp"
+#include "dem/parallel/SpinBarrier.hpp"
 #include "support/RunCommand.hpp"
 
 namespace fs = std::filesystem;

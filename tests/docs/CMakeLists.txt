@@ -11,3 +11,8 @@ add_test(NAME docs:scene-reference
 add_test(NAME docs:paper-comparison
          COMMAND ${NEEDLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_paper_comparison.py
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# dem/'s folders include downwards only, in the layer order docs/design.md states.
+add_test(NAME docs:dem-layers
+         COMMAND ${NEEDLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_layers.py
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
