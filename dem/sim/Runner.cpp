@@ -233,306 +233,35 @@ std::string formatSeconds(double s) {
 
 }  // namespace
 
-RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& provenance) {
-  const OutputSpec& os = scene.output;
-  RunFolder::Options fo;
-  fo.restart = o.restart;
-  fo.replace = o.replace;
-  fo.frames = o.frames && os.frames_every > 0;
-  fo.snapshots = os.snapshot_every > 0;
-  const RunFolder folder(o.out.empty() ? scene.output.folder : o.out, fo, o.inputs);
-  const std::filesystem::path& out = folder.path();
-  const std::string scene_sha = sha256Hex(Provenance::canonical(scene.json));
-  Simulation sim(scene);
-  Recorder rec;
-  rec.walls.assign(sim.walls().size(), wallTable());
-  State st;
-  if (o.restart) {
-    loadCheckpoint(*o.restart, sim, st, rec, scene_sha);
-    std::vector<std::string> listed = rec.snapshot_file;
-    for (const auto& f : rec.frames) listed.push_back(f.file);
-    folder.adoptCheckpointFiles(listed);
-    spdlog::info("resumed from {} at t = {} s (step {}, phase {})", o.restart->string(), sim.time(), sim.step(),
-                 scene.phases[std::min(st.phase, scene.phases.size() - 1)].name);
-    // A phase under way goes on as it was: with breakage on if it had it (the phase start,
-    // which sets this, is not run again).
-    if (st.phase_begun) sim.setBreakageOn(st.breakage);
-  }
-  Wall* lid = sim.wallWithRole("lid");
-  Wall* impeller = sim.wallWithRole("impeller");
-  Vec3 impeller_axis{0, 0, 1};
-  for (const auto& ws : scene.walls)
-    if (ws.role == "impeller") impeller_axis = ws.axis;
-  double sigma_y = 0;
-  for (const auto& m : scene.materials.materials) sigma_y = std::max(sigma_y, m.tensile_strength);
+namespace {
 
-  spdlog::info("{}: {} particles ({}), {} walls; effects: {}", scene.path.string(), sim.particles().size(),
-               sim.particles().allSpheres() ? "spheres" : "spherocylinders", sim.walls().size(), [&] {
-                 std::string e;
-                 for (const auto& x : sim.builtEffects()) e += (e.empty() ? "" : ", ") + x;
-                 return e;
-               }());
-  spdlog::info("memory: about {:.3g} MiB for the particles at the start ({:.0f} bytes each); this machine has {:.3g} GiB",
-               kBytesPerParticle * sim.particles().size() / (1024.0 * 1024.0), kBytesPerParticle,
-               availableMemoryBytes() / (1024.0 * 1024.0 * 1024.0));
-  spdlog::info("time step {:.4g} s = {:.1f} % of the Rayleigh time; neighbour skin {:.3g} m{}; {} thread(s)", sim.dt(),
-               100 * sim.dt() / sim.rayleighTime(), sim.neighbors().skin(),
-               sim.adaptiveSkin() ? fmt::format(" (adaptive, {:.3g} to {:.3g} m)", sim.adaptiveSkin()->least, sim.adaptiveSkin()->most)
-                                  : std::string(),
-               omp_get_max_threads());
+// What the run holds at its end (vector capacities), so the per-particle cost including the
+// contacts can be read off any run (at most 1 KiB per particle is the design target).
+struct MemoryUse {
+  std::size_t n = 1, kernel = 0, walls = 0;
+  double per_particle = 0;
+};
 
-  g_stop = 0;
-  struct sigaction sa {}, old_term {}, old_int {}, old_hup {};
-  sa.sa_handler = requestStop;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGTERM, &sa, &old_term);
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGHUP, &sa, &old_hup);  // a closed terminal stops the run as SIGTERM does
-  struct Restore {
-    struct sigaction t, i, h;
-    ~Restore() {
-      sigaction(SIGTERM, &t, nullptr);
-      sigaction(SIGINT, &i, nullptr);
-      sigaction(SIGHUP, &h, nullptr);
-    }
-  } restore{old_term, old_int, old_hup};
+MemoryUse memoryUse(Simulation& sim) {
+  MemoryUse m;
+  for (const auto& wl : sim.walls()) m.walls += wl->bytes();
+  m.n = std::max<std::size_t>(sim.particles().size(), 1);
+  m.kernel = sim.kernel().bytes();
+  m.per_particle = static_cast<double>(sim.particles().bytes() + sim.neighbors().bytes() + m.kernel + m.walls) / m.n;
+  return m;
+}
 
-  auto sampleSeries = [&] {
-    if (rec.series.rows() > 0 && rec.series.column("step").back() == static_cast<double>(sim.step())) return;  // one row a step
-    std::size_t n = sim.particles().size();
-    double lid_pos = 0, lid_f = 0, torque = 0, imp_work = 0;
-    if (lid) {
-      lid_pos = -lid->position();  // a lid's normal points into the bed, down
-      lid_f = norm(lid->force());
-    }
-    if (impeller) {
-      torque = dot(impeller->torque(), impeller_axis);
-      imp_work = impeller->work();
-    }
-    rec.series.append({sim.time(), sim.work(), sim.kineticEnergy(), lid_pos, lid_f, torque, imp_work, static_cast<double>(n),
-                       static_cast<double>(sim.pairContacts()), static_cast<double>(sim.wallContacts()),
-                       n ? 2.0 * sim.pairContacts() / n : 0.0, sim.neighbors().skin(), static_cast<double>(sim.step()),
-                       static_cast<double>(std::min(st.phase, scene.phases.size() - 1))});
-    for (std::size_t k = 0; k < sim.walls().size(); ++k) {
-      const Wall& w = *sim.walls()[k];
-      rec.walls[k].append({w.force().x, w.force().y, w.force().z, w.torque().x, w.torque().y, w.torque().z, w.position(), w.work()});
-    }
-  };
+void writeMemory(const h5::Group& mem, Simulation& sim) {
+  const MemoryUse m = memoryUse(sim);
+  mem.attribute("particles_bytes", static_cast<long long>(sim.particles().bytes()));
+  mem.attribute("neighbor_list_bytes", static_cast<long long>(sim.neighbors().bytes()));
+  mem.attribute("pair_kernel_bytes", static_cast<long long>(m.kernel));
+  mem.attribute("walls_bytes", static_cast<long long>(m.walls));
+  mem.attribute("pairs", static_cast<long long>(sim.neighbors().pairs()));
+  mem.attribute("bytes_per_particle", m.per_particle);
+}
 
-  // A blown-up state stops the run: the failing state goes to failed-state.h5 (for h5py), the
-  // last checkpoint (from a checked state) stays.
-  long last_checkpoint_step = -1;  // the last checkpoint this run wrote
-  auto checkState = [&] {
-    const auto fault = findStateFault(sim.particles(), sim.dt());
-    if (!fault) return;
-    writeSnapshot(out / "failed-state.h5", sim);
-    const bool kept = last_checkpoint_step >= 0 || (o.restart && folder.resumesInPlace());
-    throw ComputationError(fmt::format(
-        "{}: the run blew up at t = {:.6g} s (step {}, phase \"{}\"): {}. The time step ({:.3g} s, {:.0f} % of the "
-        "Rayleigh time) may be too large for these contacts, or a wall moves too fast. The failing state is in {}; {}",
-        scene.path.string(), sim.time(), sim.step(), scene.phases[std::min(st.phase, scene.phases.size() - 1)].name,
-        describe(*fault), sim.dt(), 100 * sim.dt() / sim.rayleighTime(), (out / "failed-state.h5").string(),
-        kept ? "the last good state is the checkpoint " + folder.checkpoint().string() +
-                   (last_checkpoint_step >= 0 ? fmt::format(" (step {})", last_checkpoint_step) : std::string(" (the restart's)"))
-             : std::string("no checkpoint was written yet (output.checkpoint_minutes, checkpoint_every)")));
-  };
-
-  auto outputs = [&](bool force) {
-    const auto t0 = Clock::now();
-    const long s = sim.step();
-    const bool series = force || s % os.series_every == 0;
-    const bool frames = o.frames && os.frames_every > 0 && (force || s % os.frames_every == 0);
-    const bool snapshot = os.snapshot_every > 0 && (force || s % os.snapshot_every == 0);
-    const bool histogram = os.histogram_every > 0 && (force || s % os.histogram_every == 0);
-    if (series || frames || snapshot || histogram) sim.finishStep();
-    if (series) checkState();
-    if (series) sampleSeries();
-    if (histogram)
-      for (auto& h : sim.hooks()) h->sample(sim);
-    if (frames) {
-      char name[64];
-      std::snprintf(name, sizeof name, "frames/frame_%09ld.vtp", s);
-      if (rec.frames.empty() || rec.frames.back().file != name) {
-        writeVtpFrame(out / name, sim.particles(), sim.time());
-        rec.frames.push_back({sim.time(), name});
-      }
-    }
-    if (snapshot) {
-      char name[64];
-      std::snprintf(name, sizeof name, "snapshots/snapshot_%09ld.h5", s);
-      if (rec.snapshot_file.empty() || rec.snapshot_file.back() != name) {
-        writeSnapshot(out / name, sim);
-        rec.snapshot_time.push_back(sim.time());
-        rec.snapshot_step.push_back(s);
-        rec.snapshot_file.push_back(name);
-      }
-    }
-    sim.timings().output += std::chrono::duration<double>(Clock::now() - t0).count();
-  };
-
-  RunSummary summary;
-  summary.checkpoint = folder.checkpoint();
-  const auto wall_start = Clock::now();
-  auto last_progress = wall_start, last_checkpoint = wall_start;
-  const long step_at_start = sim.step();
-  if (!o.restart) outputs(true);
-  // Between the steps that nothing reads (most), a step's closing half kick is done with the
-  // next step's first half (Simulation::deferClosingKick), one pass over the particles where
-  // there were two (bench/results/HISTORY.md, "Changes kept"); each read below finishes the
-  // step first.
-  sim.deferClosingKick(true);
-  while (st.phase < scene.phases.size()) {
-    const PhaseSpec& ph = scene.phases[st.phase];
-    if (!st.phase_begun) {
-      st.phase_begun = true;
-      st.phase_start_time = sim.time();
-      st.phase_start_step = sim.step();
-      st.revolutions = 0;
-      st.phase_wall_start = std::chrono::duration<double>(Clock::now() - wall_start).count();
-      for (const auto& [name, act] : ph.walls) {
-        Wall* w = sim.wall(name);
-        if (act.stop) {
-          w->setRotation(0);
-          w->setVelocity({});
-          if (w == lid) st.servo_stress = 0;
-        }
-        if (act.rotate_rad_s) w->setRotation(*act.rotate_rad_s);
-        if (act.velocity) w->setVelocity(*act.velocity);
-        if (act.servo_stress || act.servo_force) {
-          const double force = act.servo_force ? *act.servo_force : *act.servo_stress * act.servo_area;
-          w->setServo(force, act.servo_max_speed, act.servo_direction);
-          if (w == lid) st.servo_stress = act.servo_stress ? *act.servo_stress : 0.0;
-        }
-      }
-      st.breakage = ph.breakage;
-      sim.setBreakageOn(ph.breakage);
-      if (ph.breakage)
-        for (auto& h : sim.hooks()) h->sample(sim);  // the distribution as breakage starts (W = 0)
-      spdlog::info("phase {}/{} \"{}\" begins at t = {:.6g} s", st.phase + 1, scene.phases.size(), ph.name, sim.time());
-      if (ph.breakage && sim.breakTestEvery() > 1)
-        spdlog::info("breakage tested every {} steps ({:.3g} s; breakage.test_every)", sim.breakTestEvery(),
-                     static_cast<double>(sim.breakTestEvery()) * sim.dt());
-    }
-    // Work clock: W advances while breakage is on, at the impeller's rate and the lid stress.
-    auto workClock = [&] {
-      if (st.breakage && impeller && sigma_y > 0)
-        sim.setWork(sim.work() + std::abs(impeller->rotationRate()) * st.servo_stress / sigma_y * sim.dt());
-    };
-    // What is done between the steps (on one thread: Simulation::advanceWhile): outputs, the
-    // phase's end, progress, checkpoints; false to stop stepping.
-    bool interrupted = false;
-    workClock();
-    sim.advanceWhile([&] {
-      bool done = false;
-      outputs(false);
-      const double t_phase = sim.time() - st.phase_start_time;
-      const long s_phase = sim.step() - st.phase_start_step;
-      if (impeller) st.revolutions += std::abs(impeller->rotationRate()) * sim.dt() / (2 * std::numbers::pi);
-      if (ph.duration && t_phase >= *ph.duration - 0.5 * sim.dt()) done = true;
-      if (ph.steps && s_phase >= *ph.steps) done = true;
-      if (ph.max_time && t_phase >= *ph.max_time) {
-        done = true;
-        spdlog::warn("phase \"{}\" reached its max_time {} s before its condition", ph.name, *ph.max_time);
-      }
-      if (s_phase % ph.check_every == 0 && (!ph.min_time || t_phase >= *ph.min_time)) {
-        if (ph.kinetic_energy_below) {
-          sim.finishStep();
-          if (sim.kineticEnergy() < *ph.kinetic_energy_below) done = true;
-        }
-        if (ph.lid_force_reaches && lid && norm(lid->force()) >= *ph.lid_force_reaches) done = true;
-        if (ph.revolutions && st.revolutions >= *ph.revolutions) done = true;
-      }
-      const auto now = Clock::now();
-      if (std::chrono::duration<double>(now - last_progress).count() >= os.progress_seconds) {
-        sim.finishStep();  // (it may print the kinetic energy)
-        last_progress = now;
-        const double elapsed = std::chrono::duration<double>(now - wall_start).count();
-        const double rate = (sim.step() - step_at_start) / elapsed;
-        double fraction = -1;
-        if (ph.steps) fraction = static_cast<double>(s_phase) / *ph.steps;
-        else if (ph.duration) fraction = t_phase / *ph.duration;
-        else if (ph.revolutions) fraction = st.revolutions / *ph.revolutions;
-        const double in_phase = elapsed - st.phase_wall_start;
-        std::string eta = fraction > 0 ? ", phase ETA " + formatSeconds((1 - fraction) / fraction * in_phase) : "";
-        if (ph.kinetic_energy_below) eta += fmt::format(", KE {:.3g} J (target {:.3g})", sim.kineticEnergy(), *ph.kinetic_energy_below);
-        spdlog::info("[{}] t = {:.6g} s, step {}{}, {:.3g} steps/s ({:.3g} particle-steps/s){}", ph.name, sim.time(), sim.step(),
-                     fraction >= 0 ? fmt::format(" ({:.0f} % of phase)", 100 * std::min(1.0, fraction)) : "", rate,
-                     rate * sim.particles().size(), eta);
-      }
-      const bool checkpoint_due =
-          (os.checkpoint_every > 0 && sim.step() % os.checkpoint_every == 0) ||
-          (os.checkpoint_minutes > 0 && std::chrono::duration<double>(now - last_checkpoint).count() >= 60 * os.checkpoint_minutes);
-      const bool stop = g_stop.load() != 0 || (o.stop_after_steps && sim.step() - step_at_start >= *o.stop_after_steps);
-      if (done || checkpoint_due || stop) sim.finishStep();
-      if (done) {
-        if (sim.step() % os.series_every != 0) sampleSeries();  // every phase ends on a series row
-        const double wall_now = std::chrono::duration<double>(Clock::now() - wall_start).count();
-        const double secs = wall_now - st.phase_wall_start;
-        const long steps = sim.step() - st.phase_start_step;
-        rec.phases.append({static_cast<double>(st.phase), st.phase_start_time, sim.time(), static_cast<double>(steps), secs,
-                           secs > 0 ? steps * static_cast<double>(sim.particles().size()) / secs : 0.0});
-        spdlog::info("phase \"{}\" ended at t = {:.6g} s after {} steps in {:.3g} s of wall time", ph.name, sim.time(), steps, secs);
-        st.phase += 1;
-        st.phase_begun = false;
-      }
-      if (checkpoint_due || stop) {
-        // The phase's wall clock as seconds before this run's start, so that a resumed run
-        // reports the phase's whole wall time (its own clock starts at zero).
-        State saved = st;
-        saved.phase_wall_start -= std::chrono::duration<double>(Clock::now() - wall_start).count();
-        checkState();
-        saveCheckpoint(summary.checkpoint, sim, saved, rec, scene_sha);
-        last_checkpoint = Clock::now();
-        last_checkpoint_step = sim.step();
-      }
-      if (stop) {
-        summary.interrupted = true;
-        summary.steps = sim.step();
-        summary.time = sim.time();
-        spdlog::warn("stopped at t = {:.6g} s (step {}); checkpoint written to {}; continue with --restart {}", sim.time(),
-                     sim.step(), summary.checkpoint.string(), summary.checkpoint.string());
-        interrupted = true;
-        return false;
-      }
-      if (done) return false;
-      workClock();
-      return true;
-    });
-    if (interrupted) return summary;
-  }
-  sim.finishStep();
-  sim.deferClosingKick(false);
-  outputs(true);
-
-  // frames.pvd, then dem.h5, written only now that the run is complete: a folder with dem.h5
-  // holds a whole run.
-  const auto t0 = Clock::now();
-  if (!rec.frames.empty()) writePvd(out / "frames.pvd", rec.frames);
-  h5::Writer w(out / "dem.h5");
-  w.root().attribute("schema", std::string("needlebreak.dem/1"));
-  rec.series.write(w.group("series"));
-  {
-    auto g = w.group("phases");
-    rec.phases.write(g);
-    std::vector<std::string> names;
-    for (const auto& ph : scene.phases) names.push_back(ph.name);
-    g.texts("name", names);
-  }
-  auto walls = w.group("walls");
-  for (std::size_t k = 0; k < sim.walls().size(); ++k) {
-    auto g = walls.subgroup(sim.walls()[k]->name());
-    g.attribute("type", scene.walls[k].type);
-    g.attribute("role", scene.walls[k].role.empty() ? std::string("none") : scene.walls[k].role);
-    rec.walls[k].write(g);
-  }
-  auto snaps = w.group("snapshots");
-  snaps.column("time", rec.snapshot_time, "s");
-  snaps.column("step", rec.snapshot_step, "1");
-  snaps.texts("file", rec.snapshot_file);
-  for (std::size_t k = 0; k < rec.snapshot_file.size(); ++k)
-    snaps.externalLink(std::filesystem::path(rec.snapshot_file[k]).stem().string(), rec.snapshot_file[k], "/particles");
-  for (auto& h : sim.hooks()) h->write(w.root());
-  auto tim = w.group("timings");
+void writeTimings(const h5::Group& tim, const Simulation& sim) {
   const Timings& T = sim.timings();
   for (const auto& [name, v] : {std::pair{"pair", T.pair}, {"neighbor", T.neighbor}, {"walls", T.walls}, {"integrate", T.integrate},
                                 {"body_forces", T.body}, {"breakage", T.breakage}, {"output", T.output}})
@@ -545,50 +274,438 @@ RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& p
   tim.attribute("break_untested_steps", static_cast<long long>(T.break_steps.untested));
   tim.attribute("break_untested_steps_seconds", T.break_steps.untested_time);
   if (T.break_steps.bothRan()) tim.attribute("break_tests_added", T.break_steps.added());
-  // Memory held at the end of the run (vector capacities), so the per-particle cost including
-  // contacts can be read off any run (issue 3: <= 1 KiB per particle).
-  std::size_t wall_bytes = 0;
-  for (const auto& wl : sim.walls()) wall_bytes += wl->bytes();
-  const std::size_t n_end = std::max<std::size_t>(sim.particles().size(), 1);
-  const std::size_t kernel_bytes = sim.kernel().bytes();
-  const double per_particle =
-      static_cast<double>(sim.particles().bytes() + sim.neighbors().bytes() + kernel_bytes + wall_bytes) / n_end;
-  auto mem = w.group("memory");
-  mem.attribute("particles_bytes", static_cast<long long>(sim.particles().bytes()));
-  mem.attribute("neighbor_list_bytes", static_cast<long long>(sim.neighbors().bytes()));
-  mem.attribute("pair_kernel_bytes", static_cast<long long>(kernel_bytes));
-  mem.attribute("walls_bytes", static_cast<long long>(wall_bytes));
-  mem.attribute("pairs", static_cast<long long>(sim.neighbors().pairs()));
-  mem.attribute("bytes_per_particle", per_particle);
-  w.group("scene").text("json", Provenance::canonical(scene.json));
-  provenance.write(w.group("provenance"));
-  w.root().attribute("time_step", sim.dt());
-  w.commit();
-  sim.timings().output += std::chrono::duration<double>(Clock::now() - t0).count();
-  folder.removeCheckpoint();  // a finished run needs no checkpoint
+}
 
-  const double total = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  spdlog::info("done: t = {:.6g} s in {} steps, {:.3g} s of wall time ({:.3g} particle-steps/s)", sim.time(), sim.step(), total,
-               (sim.step() - step_at_start) * static_cast<double>(sim.particles().size()) / total);
+// Keeps SIGTERM, SIGINT and SIGHUP (a closed terminal) as a request to stop at the next step,
+// and gives the old handlers back when the run ends.
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    g_stop = 0;
+    struct sigaction sa {};
+    sa.sa_handler = requestStop;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGTERM, &sa, &term_);
+    sigaction(SIGINT, &sa, &int_);
+    sigaction(SIGHUP, &sa, &hup_);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGTERM, &term_, nullptr);
+    sigaction(SIGINT, &int_, nullptr);
+    sigaction(SIGHUP, &hup_, nullptr);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+
+ private:
+  struct sigaction term_ {}, int_ {}, hup_ {};
+};
+
+// One run of a scene, in its parts: the phases and their end conditions, the work clock, the
+// records (series, frames, snapshots) and dem.h5, checkpoints, progress. The order of what is
+// done between two steps is the trajectory's: keep it.
+class SceneRun {
+ public:
+  SceneRun(const Scene& scene, const RunOptions& o, const Provenance& provenance);
+  RunSummary run();
+
+ private:
+  void logStart();
+  void sampleSeries();
+  void checkState();
+  void outputs(bool force);
+  void beginPhase(const PhaseSpec& ph);
+  void advanceWork();
+  bool phaseDone(const PhaseSpec& ph, double t_phase, long s_phase);
+  void progress(const PhaseSpec& ph, double t_phase, long s_phase);
+  void endPhase(const PhaseSpec& ph);
+  void checkpoint();
+  bool betweenSteps(const PhaseSpec& ph);  // false: stop stepping this phase
+  void writeDemH5();
+  void logEnd();
+
+  const Scene& scene_;
+  const RunOptions& o_;
+  const Provenance& provenance_;
+  const OutputSpec& os_;
+  RunFolder folder_;
+  std::string scene_sha_;
+  Simulation sim_;
+  Recorder rec_;
+  State st_;
+  Wall* lid_ = nullptr;
+  Wall* impeller_ = nullptr;
+  Vec3 impeller_axis_{0, 0, 1};
+  double sigma_y_ = 0;
+  RunSummary summary_;
+  long last_checkpoint_step_ = -1;  // the last checkpoint this run wrote
+  Clock::time_point wall_start_, last_progress_, last_checkpoint_;
+  long step_at_start_ = 0;
+  bool interrupted_ = false;
+};
+
+RunFolder::Options folderOptions(const Scene& scene, const RunOptions& o) {
+  RunFolder::Options fo;
+  fo.restart = o.restart;
+  fo.replace = o.replace;
+  fo.frames = o.frames && scene.output.frames_every > 0;
+  fo.snapshots = scene.output.snapshot_every > 0;
+  return fo;
+}
+
+SceneRun::SceneRun(const Scene& scene, const RunOptions& o, const Provenance& provenance)
+    : scene_(scene),
+      o_(o),
+      provenance_(provenance),
+      os_(scene.output),
+      folder_(o.out.empty() ? scene.output.folder : o.out, folderOptions(scene, o), o.inputs),
+      scene_sha_(sha256Hex(Provenance::canonical(scene.json))),
+      sim_(scene) {
+  rec_.walls.assign(sim_.walls().size(), wallTable());
+  if (o_.restart) {
+    loadCheckpoint(*o_.restart, sim_, st_, rec_, scene_sha_);
+    std::vector<std::string> listed = rec_.snapshot_file;
+    for (const auto& f : rec_.frames) listed.push_back(f.file);
+    folder_.adoptCheckpointFiles(listed);
+    spdlog::info("resumed from {} at t = {} s (step {}, phase {})", o_.restart->string(), sim_.time(), sim_.step(),
+                 scene_.phases[std::min(st_.phase, scene_.phases.size() - 1)].name);
+    // A phase under way goes on as it was: with breakage on if it had it (the phase start,
+    // which sets this, is not run again).
+    if (st_.phase_begun) sim_.setBreakageOn(st_.breakage);
+  }
+  lid_ = sim_.wallWithRole("lid");
+  impeller_ = sim_.wallWithRole("impeller");
+  for (const auto& ws : scene_.walls)
+    if (ws.role == "impeller") impeller_axis_ = ws.axis;
+  for (const auto& m : scene_.materials.materials) sigma_y_ = std::max(sigma_y_, m.tensile_strength);
+}
+
+void SceneRun::logStart() {
+  spdlog::info("{}: {} particles ({}), {} walls; effects: {}", scene_.path.string(), sim_.particles().size(),
+               sim_.particles().allSpheres() ? "spheres" : "spherocylinders", sim_.walls().size(), [&] {
+                 std::string e;
+                 for (const auto& x : sim_.builtEffects()) e += (e.empty() ? "" : ", ") + x;
+                 return e;
+               }());
+  spdlog::info("memory: about {:.3g} MiB for the particles at the start ({:.0f} bytes each); this machine has {:.3g} GiB",
+               kBytesPerParticle * sim_.particles().size() / (1024.0 * 1024.0), kBytesPerParticle,
+               availableMemoryBytes() / (1024.0 * 1024.0 * 1024.0));
+  spdlog::info("time step {:.4g} s = {:.1f} % of the Rayleigh time; neighbour skin {:.3g} m{}; {} thread(s)", sim_.dt(),
+               100 * sim_.dt() / sim_.rayleighTime(), sim_.neighbors().skin(),
+               sim_.adaptiveSkin()
+                   ? fmt::format(" (adaptive, {:.3g} to {:.3g} m)", sim_.adaptiveSkin()->least, sim_.adaptiveSkin()->most)
+                   : std::string(),
+               omp_get_max_threads());
+}
+
+// One row of /series and of each wall's table (one row a step).
+void SceneRun::sampleSeries() {
+  if (rec_.series.rows() > 0 && rec_.series.column("step").back() == static_cast<double>(sim_.step())) return;
+  std::size_t n = sim_.particles().size();
+  double lid_pos = 0, lid_f = 0, torque = 0, imp_work = 0;
+  if (lid_) {
+    lid_pos = -lid_->position();  // a lid's normal points into the bed, down
+    lid_f = norm(lid_->force());
+  }
+  if (impeller_) {
+    torque = dot(impeller_->torque(), impeller_axis_);
+    imp_work = impeller_->work();
+  }
+  rec_.series.append({sim_.time(), sim_.work(), sim_.kineticEnergy(), lid_pos, lid_f, torque, imp_work, static_cast<double>(n),
+                      static_cast<double>(sim_.pairContacts()), static_cast<double>(sim_.wallContacts()),
+                      n ? 2.0 * sim_.pairContacts() / n : 0.0, sim_.neighbors().skin(), static_cast<double>(sim_.step()),
+                      static_cast<double>(std::min(st_.phase, scene_.phases.size() - 1))});
+  for (std::size_t k = 0; k < sim_.walls().size(); ++k) {
+    const Wall& w = *sim_.walls()[k];
+    rec_.walls[k].append({w.force().x, w.force().y, w.force().z, w.torque().x, w.torque().y, w.torque().z, w.position(), w.work()});
+  }
+}
+
+// A blown-up state stops the run: the failing state goes to failed-state.h5 (for h5py), the
+// last checkpoint (from a checked state) stays.
+void SceneRun::checkState() {
+  const auto fault = findStateFault(sim_.particles(), sim_.dt());
+  if (!fault) return;
+  const std::filesystem::path& out = folder_.path();
+  writeSnapshot(out / "failed-state.h5", sim_);
+  const bool kept = last_checkpoint_step_ >= 0 || (o_.restart && folder_.resumesInPlace());
+  throw ComputationError(fmt::format(
+      "{}: the run blew up at t = {:.6g} s (step {}, phase \"{}\"): {}. The time step ({:.3g} s, {:.0f} % of the "
+      "Rayleigh time) may be too large for these contacts, or a wall moves too fast. The failing state is in {}; {}",
+      scene_.path.string(), sim_.time(), sim_.step(), scene_.phases[std::min(st_.phase, scene_.phases.size() - 1)].name,
+      describe(*fault), sim_.dt(), 100 * sim_.dt() / sim_.rayleighTime(), (out / "failed-state.h5").string(),
+      kept ? "the last good state is the checkpoint " + folder_.checkpoint().string() +
+                 (last_checkpoint_step_ >= 0 ? fmt::format(" (step {})", last_checkpoint_step_) : std::string(" (the restart's)"))
+           : std::string("no checkpoint was written yet (output.checkpoint_minutes, checkpoint_every)")));
+}
+
+// The records due at this step (all of them when forced): series, effects' samples, frames, snapshots.
+void SceneRun::outputs(bool force) {
+  const auto t0 = Clock::now();
+  const std::filesystem::path& out = folder_.path();
+  const long s = sim_.step();
+  const bool series = force || s % os_.series_every == 0;
+  const bool frames = o_.frames && os_.frames_every > 0 && (force || s % os_.frames_every == 0);
+  const bool snapshot = os_.snapshot_every > 0 && (force || s % os_.snapshot_every == 0);
+  const bool histogram = os_.histogram_every > 0 && (force || s % os_.histogram_every == 0);
+  if (series || frames || snapshot || histogram) sim_.finishStep();
+  if (series) checkState();
+  if (series) sampleSeries();
+  if (histogram)
+    for (auto& h : sim_.hooks()) h->sample(sim_);
+  if (frames) {
+    char name[64];
+    std::snprintf(name, sizeof name, "frames/frame_%09ld.vtp", s);
+    if (rec_.frames.empty() || rec_.frames.back().file != name) {
+      writeVtpFrame(out / name, sim_.particles(), sim_.time());
+      rec_.frames.push_back({sim_.time(), name});
+    }
+  }
+  if (snapshot) {
+    char name[64];
+    std::snprintf(name, sizeof name, "snapshots/snapshot_%09ld.h5", s);
+    if (rec_.snapshot_file.empty() || rec_.snapshot_file.back() != name) {
+      writeSnapshot(out / name, sim_);
+      rec_.snapshot_time.push_back(sim_.time());
+      rec_.snapshot_step.push_back(s);
+      rec_.snapshot_file.push_back(name);
+    }
+  }
+  sim_.timings().output += std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// A phase's start: its wall actions, breakage on or off, and the effects' first sample.
+void SceneRun::beginPhase(const PhaseSpec& ph) {
+  st_.phase_begun = true;
+  st_.phase_start_time = sim_.time();
+  st_.phase_start_step = sim_.step();
+  st_.revolutions = 0;
+  st_.phase_wall_start = std::chrono::duration<double>(Clock::now() - wall_start_).count();
+  for (const auto& [name, act] : ph.walls) {
+    Wall* w = sim_.wall(name);
+    if (act.stop) {
+      w->setRotation(0);
+      w->setVelocity({});
+      if (w == lid_) st_.servo_stress = 0;
+    }
+    if (act.rotate_rad_s) w->setRotation(*act.rotate_rad_s);
+    if (act.velocity) w->setVelocity(*act.velocity);
+    if (act.servo_stress || act.servo_force) {
+      const double force = act.servo_force ? *act.servo_force : *act.servo_stress * act.servo_area;
+      w->setServo(force, act.servo_max_speed, act.servo_direction);
+      if (w == lid_) st_.servo_stress = act.servo_stress ? *act.servo_stress : 0.0;
+    }
+  }
+  st_.breakage = ph.breakage;
+  sim_.setBreakageOn(ph.breakage);
+  if (ph.breakage)
+    for (auto& h : sim_.hooks()) h->sample(sim_);  // the distribution as breakage starts (W = 0)
+  spdlog::info("phase {}/{} \"{}\" begins at t = {:.6g} s", st_.phase + 1, scene_.phases.size(), ph.name, sim_.time());
+  if (ph.breakage && sim_.breakTestEvery() > 1)
+    spdlog::info("breakage tested every {} steps ({:.3g} s; breakage.test_every)", sim_.breakTestEvery(),
+                 static_cast<double>(sim_.breakTestEvery()) * sim_.dt());
+}
+
+// The work clock (Eq. 11): W advances while breakage is on, at the impeller's rate and the lid stress.
+void SceneRun::advanceWork() {
+  if (st_.breakage && impeller_ && sigma_y_ > 0)
+    sim_.setWork(sim_.work() + std::abs(impeller_->rotationRate()) * st_.servo_stress / sigma_y_ * sim_.dt());
+}
+
+// The phase's end conditions at this step.
+bool SceneRun::phaseDone(const PhaseSpec& ph, double t_phase, long s_phase) {
+  bool done = false;
+  if (ph.duration && t_phase >= *ph.duration - 0.5 * sim_.dt()) done = true;
+  if (ph.steps && s_phase >= *ph.steps) done = true;
+  if (ph.max_time && t_phase >= *ph.max_time) {
+    done = true;
+    spdlog::warn("phase \"{}\" reached its max_time {} s before its condition", ph.name, *ph.max_time);
+  }
+  if (s_phase % ph.check_every == 0 && (!ph.min_time || t_phase >= *ph.min_time)) {
+    if (ph.kinetic_energy_below) {
+      sim_.finishStep();
+      if (sim_.kineticEnergy() < *ph.kinetic_energy_below) done = true;
+    }
+    if (ph.lid_force_reaches && lid_ && norm(lid_->force()) >= *ph.lid_force_reaches) done = true;
+    if (ph.revolutions && st_.revolutions >= *ph.revolutions) done = true;
+  }
+  return done;
+}
+
+// A progress line every output.progress_seconds of wall time.
+void SceneRun::progress(const PhaseSpec& ph, double t_phase, long s_phase) {
+  const auto now = Clock::now();
+  if (std::chrono::duration<double>(now - last_progress_).count() < os_.progress_seconds) return;
+  sim_.finishStep();  // (it may print the kinetic energy)
+  last_progress_ = now;
+  const double elapsed = std::chrono::duration<double>(now - wall_start_).count();
+  const double rate = (sim_.step() - step_at_start_) / elapsed;
+  double fraction = -1;
+  if (ph.steps) fraction = static_cast<double>(s_phase) / *ph.steps;
+  else if (ph.duration) fraction = t_phase / *ph.duration;
+  else if (ph.revolutions) fraction = st_.revolutions / *ph.revolutions;
+  const double in_phase = elapsed - st_.phase_wall_start;
+  std::string eta = fraction > 0 ? ", phase ETA " + formatSeconds((1 - fraction) / fraction * in_phase) : "";
+  if (ph.kinetic_energy_below) eta += fmt::format(", KE {:.3g} J (target {:.3g})", sim_.kineticEnergy(), *ph.kinetic_energy_below);
+  spdlog::info("[{}] t = {:.6g} s, step {}{}, {:.3g} steps/s ({:.3g} particle-steps/s){}", ph.name, sim_.time(), sim_.step(),
+               fraction >= 0 ? fmt::format(" ({:.0f} % of phase)", 100 * std::min(1.0, fraction)) : "", rate,
+               rate * sim_.particles().size(), eta);
+}
+
+// A phase's end: its last series row and its row of /phases.
+void SceneRun::endPhase(const PhaseSpec& ph) {
+  if (sim_.step() % os_.series_every != 0) sampleSeries();  // every phase ends on a series row
+  const double wall_now = std::chrono::duration<double>(Clock::now() - wall_start_).count();
+  const double secs = wall_now - st_.phase_wall_start;
+  const long steps = sim_.step() - st_.phase_start_step;
+  rec_.phases.append({static_cast<double>(st_.phase), st_.phase_start_time, sim_.time(), static_cast<double>(steps), secs,
+                      secs > 0 ? steps * static_cast<double>(sim_.particles().size()) / secs : 0.0});
+  spdlog::info("phase \"{}\" ended at t = {:.6g} s after {} steps in {:.3g} s of wall time", ph.name, sim_.time(), steps, secs);
+  st_.phase += 1;
+  st_.phase_begun = false;
+}
+
+void SceneRun::checkpoint() {
+  // The phase's wall clock as seconds before this run's start, so that a resumed run reports
+  // the phase's whole wall time (its own clock starts at zero).
+  State saved = st_;
+  saved.phase_wall_start -= std::chrono::duration<double>(Clock::now() - wall_start_).count();
+  checkState();
+  saveCheckpoint(summary_.checkpoint, sim_, saved, rec_, scene_sha_);
+  last_checkpoint_ = Clock::now();
+  last_checkpoint_step_ = sim_.step();
+}
+
+// What is done between two steps (on one thread: Simulation::advanceWhile): outputs, the
+// phase's end, progress, checkpoints, a stop request; false to stop stepping.
+bool SceneRun::betweenSteps(const PhaseSpec& ph) {
+  outputs(false);
+  const double t_phase = sim_.time() - st_.phase_start_time;
+  const long s_phase = sim_.step() - st_.phase_start_step;
+  if (impeller_) st_.revolutions += std::abs(impeller_->rotationRate()) * sim_.dt() / (2 * std::numbers::pi);
+  const bool done = phaseDone(ph, t_phase, s_phase);
+  progress(ph, t_phase, s_phase);
+  const auto now = Clock::now();
+  const bool checkpoint_due =
+      (os_.checkpoint_every > 0 && sim_.step() % os_.checkpoint_every == 0) ||
+      (os_.checkpoint_minutes > 0 && std::chrono::duration<double>(now - last_checkpoint_).count() >= 60 * os_.checkpoint_minutes);
+  const bool stop = g_stop.load() != 0 || (o_.stop_after_steps && sim_.step() - step_at_start_ >= *o_.stop_after_steps);
+  if (done || checkpoint_due || stop) sim_.finishStep();
+  if (done) endPhase(ph);
+  if (checkpoint_due || stop) checkpoint();
+  if (stop) {
+    summary_.interrupted = true;
+    summary_.steps = sim_.step();
+    summary_.time = sim_.time();
+    spdlog::warn("stopped at t = {:.6g} s (step {}); checkpoint written to {}; continue with --restart {}", sim_.time(),
+                 sim_.step(), summary_.checkpoint.string(), summary_.checkpoint.string());
+    interrupted_ = true;
+    return false;
+  }
+  if (done) return false;
+  advanceWork();
+  return true;
+}
+
+RunSummary SceneRun::run() {
+  logStart();
+  const StopOnSignals signals;
+  summary_.checkpoint = folder_.checkpoint();
+  wall_start_ = Clock::now();
+  last_progress_ = last_checkpoint_ = wall_start_;
+  step_at_start_ = sim_.step();
+  if (!o_.restart) outputs(true);
+  // Between the steps that nothing reads (most), a step's closing half kick is done with the
+  // next step's first half (Simulation::deferClosingKick), one pass over the particles where
+  // there were two (bench/results/HISTORY.md, "Changes kept"); each read below finishes the
+  // step first.
+  sim_.deferClosingKick(true);
+  while (st_.phase < scene_.phases.size()) {
+    const PhaseSpec& ph = scene_.phases[st_.phase];
+    if (!st_.phase_begun) beginPhase(ph);
+    advanceWork();
+    sim_.advanceWhile([&] { return betweenSteps(ph); });
+    if (interrupted_) return summary_;
+  }
+  sim_.finishStep();
+  sim_.deferClosingKick(false);
+  outputs(true);
+  writeDemH5();
+  logEnd();
+  summary_.steps = sim_.step();
+  summary_.time = sim_.time();
+  summary_.dem_h5 = folder_.path() / "dem.h5";
+  return summary_;
+}
+
+// frames.pvd, then dem.h5, written only now that the run is complete: a folder with dem.h5
+// holds a whole run.
+void SceneRun::writeDemH5() {
+  const auto t0 = Clock::now();
+  const std::filesystem::path& out = folder_.path();
+  if (!rec_.frames.empty()) writePvd(out / "frames.pvd", rec_.frames);
+  h5::Writer w(out / "dem.h5");
+  w.root().attribute("schema", std::string("needlebreak.dem/1"));
+  rec_.series.write(w.group("series"));
+  {
+    auto g = w.group("phases");
+    rec_.phases.write(g);
+    std::vector<std::string> names;
+    for (const auto& ph : scene_.phases) names.push_back(ph.name);
+    g.texts("name", names);
+  }
+  auto walls = w.group("walls");
+  for (std::size_t k = 0; k < sim_.walls().size(); ++k) {
+    auto g = walls.subgroup(sim_.walls()[k]->name());
+    g.attribute("type", scene_.walls[k].type);
+    g.attribute("role", scene_.walls[k].role.empty() ? std::string("none") : scene_.walls[k].role);
+    rec_.walls[k].write(g);
+  }
+  auto snaps = w.group("snapshots");
+  snaps.column("time", rec_.snapshot_time, "s");
+  snaps.column("step", rec_.snapshot_step, "1");
+  snaps.texts("file", rec_.snapshot_file);
+  for (std::size_t k = 0; k < rec_.snapshot_file.size(); ++k)
+    snaps.externalLink(std::filesystem::path(rec_.snapshot_file[k]).stem().string(), rec_.snapshot_file[k], "/particles");
+  for (auto& h : sim_.hooks()) h->write(w.root());
+  writeTimings(w.group("timings"), sim_);
+  writeMemory(w.group("memory"), sim_);
+  w.group("scene").text("json", Provenance::canonical(scene_.json));
+  provenance_.write(w.group("provenance"));
+  w.root().attribute("time_step", sim_.dt());
+  w.commit();
+  sim_.timings().output += std::chrono::duration<double>(Clock::now() - t0).count();
+  folder_.removeCheckpoint();  // a finished run needs no checkpoint
+}
+
+void SceneRun::logEnd() {
+  const Timings& T = sim_.timings();
+  const double total = std::chrono::duration<double>(Clock::now() - wall_start_).count();
+  spdlog::info("done: t = {:.6g} s in {} steps, {:.3g} s of wall time ({:.3g} particle-steps/s)", sim_.time(), sim_.step(), total,
+               (sim_.step() - step_at_start_) * static_cast<double>(sim_.particles().size()) / total);
   const double tt = std::max(T.total(), 1e-30);
   spdlog::info("time: pair {:.3g} s ({:.0f} %), neighbour {:.3g} s ({:.0f} %, {} builds), walls {:.3g} s ({:.0f} %), integrate "
                "{:.3g} s ({:.0f} %, with the body forces and the list's move check), body forces {:.3g} s (outside steps), "
                "breakage {:.3g} s, output {:.3g} s",
-               T.pair, 100 * T.pair / tt, T.neighbor, 100 * T.neighbor / tt, sim.neighbors().builds(), T.walls,
+               T.pair, 100 * T.pair / tt, T.neighbor, 100 * T.neighbor / tt, sim_.neighbors().builds(), T.walls,
                100 * T.walls / tt, T.integrate, 100 * T.integrate / tt, T.body, T.breakage, T.output);
   if (const auto& b = T.break_steps; b.bothRan())
     spdlog::info("break tests: {} steps tested, {:.3g} ms each; {} not, {:.3g} ms each: testing every {} steps adds {:.1f} % to "
                  "a step of this run",
-                 b.tested, 1e3 * b.tested_time / b.tested, b.untested, 1e3 * b.untested_time / b.untested, sim.breakTestEvery(),
+                 b.tested, 1e3 * b.tested_time / b.tested, b.untested, 1e3 * b.untested_time / b.untested, sim_.breakTestEvery(),
                  100 * b.added());
+  const MemoryUse m = memoryUse(sim_);
   spdlog::info("memory: {:.0f} bytes per particle (particles {:.0f}, neighbour list {:.0f} with {:.2f} pairs per particle, "
                "pair kernel {:.0f}, walls {:.0f})",
-               per_particle, sim.particles().bytes() / double(n_end), sim.neighbors().bytes() / double(n_end),
-               sim.neighbors().pairs() / double(n_end), kernel_bytes / double(n_end), wall_bytes / double(n_end));
-  summary.steps = sim.step();
-  summary.time = sim.time();
-  summary.dem_h5 = out / "dem.h5";
-  return summary;
+               m.per_particle, sim_.particles().bytes() / double(m.n), sim_.neighbors().bytes() / double(m.n),
+               sim_.neighbors().pairs() / double(m.n), m.kernel / double(m.n), m.walls / double(m.n));
+}
+
+}  // namespace
+
+RunSummary runScene(const Scene& scene, const RunOptions& o, const Provenance& provenance) {
+  SceneRun run(scene, o, provenance);
+  return run.run();
 }
 
 }  // namespace needle::dem
