@@ -7,8 +7,9 @@ Gaussian initial AR of mean 8, 10, 12 (sd 2) and of sd 1, 1.5, 2 (mean 10) on th
 Fig. 14: the mean and sd of AR against W per start, and a log-normal (Eq. 13) fitted to each
 final distribution; do the starts approach one distribution? Judged against the spread between
 seeds of one start (--seeds: runs of one Gaussian start with other seeds). Fig. 19: the scaled
-rate S_i exp(-c AR_i) of parents AR 6, 8, 10 against the system's mean AR, from each run's
-kernels.h5 (needle-extract's tables, the kernel's c), and its slope in the mean AR per start.
+rate S_i exp(-0.5 AR_i) of parents AR 6, 8, 10 against the system's mean AR, from each run's
+kernels.h5 (needle-extract's per-interval S_work; one c for all starts, the paper's), and its
+slope in the mean AR per start.
 Writes paper-fig14-19.md, .json and .svg into --out.
 """
 import argparse
@@ -48,9 +49,13 @@ def lognormal(counts, edges):
     return {"a": a, "b": b, "total_variation": 0.5 * float(np.sum(np.abs(p - q / q.sum())))}
 
 
+C_COMMON = 0.5  # one scaling for every start, the paper's exp(-0.5 AR) (Fig. 19's axis)
+
+
 def scaled_rates(kernels_h5):
     with h5py.File(kernels_h5, "r") as f:
-        S = f["rates"]["S_scaled"][...]
+        pivots_ = f["classes"]["pivot"][...]
+        S = f["rates"]["S_work"][...] * np.exp(-C_COMMON * pivots_)[None, :]
         ev = f["rates"]["events"][...]
         mean_ar = f["intervals"]["mean_ar"][...]
         pivots = f["classes"]["pivot"][...]
@@ -77,24 +82,22 @@ def slope(rates):
 
 def figure(runs, spec, path):
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
-    for name in spec["variants"]:
-        if name not in runs:
-            continue
-        r = runs[name]
-        axes[0].plot(r["work"], r["mean_ar"], label=spec["variants"][name]["label"])
-        axes[1].plot(r["work"], r["sd_ar"], label=spec["variants"][name]["label"])
+    for k, name in enumerate(n for n in spec["variants"] if n in runs):
+        r, colour = runs[name], f"C{k}"
+        axes[0].plot(r["work"], r["mean_ar"], color=colour, label=spec["variants"][name]["label"])
+        axes[1].plot(r["work"], r["sd_ar"], color=colour, label=spec["variants"][name]["label"])
         for ar, mk in ((6, "o"), (8, "s"), (10, "^")):
             q = r["rates"][ar]
             m = np.array(q["events"]) > 0
-            axes[2].plot(np.array(q["mean_ar"])[m], np.array(q["S_scaled"])[m], mk, ms=3, alpha=0.6,
-                         label=f"{name}, parent AR {ar}" if ar == 8 else None)
+            axes[2].plot(np.array(q["mean_ar"])[m], np.array(q["S_scaled"])[m], mk, color=colour, ms=3, alpha=0.6,
+                         label=spec["variants"][name]["label"] if ar == 8 else None)
     axes[0].set_ylabel("mean AR")
     axes[1].set_ylabel("sd of AR")
     for ax in axes[:2]:
         ax.set_xlabel("W since breakage began")
         ax.legend(fontsize=7)
     axes[2].set_xlabel("system mean AR")
-    axes[2].set_ylabel("S_i exp(-c AR_i) per interval")
+    axes[2].set_ylabel("S_i exp(-0.5 AR_i) per interval")
     axes[2].set_yscale("log")
     axes[2].invert_xaxis()
     axes[2].legend(fontsize=6)
