@@ -630,8 +630,9 @@ def family(name):
         c = next((c for c in read_json(path)["claims"] if c["family"] == name), None)
         if not c or "ours" not in c:
             raise Missing(f"no family {name} in {path.name}")
-        why = "" if c["verdict"] == "agrees" else FAMILY_WHY.get(name, "half-size cell, 3 revolutions, one seed per variant")
-        return row(c["ours"] + " (half-size cell, one seed each)", c["verdict"], path, why)
+        seeds = len(next(iter(read_json(path)["runs"].values())).get("events_seeds", [1]))
+        why = "" if c["verdict"] == "agrees" else FAMILY_WHY.get(name, "half-size cell, 3 revolutions")
+        return row(c["ours"] + f" (half-size cell, mean of {seeds} seed(s) per variant)", c["verdict"], path, why)
     return ours
 
 
