@@ -65,4 +65,26 @@ inline Vec3 totalAngularMomentum(const Particles& p) {
   return L;
 }
 
+// A box of mixed rods falling under gravity onto a floor, inside four walls.
+inline nlohmann::json boxScene(long count, double aspect, long steps, double height = 0.08) {
+  Props m;
+  nlohmann::json j = sceneJson(m, 1e-3, aspect, count, {"gravity", "friction", "contact_damping"},
+                               {plane("floor", {0, 0, 0}, {0, 0, 1}), plane("x0", {-0.03, 0, 0}, {1, 0, 0}),
+                                plane("x1", {0.03, 0, 0}, {-1, 0, 0}), plane("y0", {0, -0.03, 0}, {0, 1, 0}),
+                                plane("y1", {0, 0.03, 0}, {0, -1, 0})},
+                               0.2);
+  j["particles"][0]["region"] = {{"box", {{"min", {-0.03, -0.03, 0.0}}, {"max", {0.03, 0.03, height}}}}};
+  j["phases"] = {{{"name", "fall"}, {"steps", steps}}};
+  return j;
+}
+
+// Every particle's position, velocity, angular velocity and first quaternion components, for
+// bit-for-bit comparisons of two runs.
+inline std::vector<double> state(const Particles& p) {
+  std::vector<double> s;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (double v : {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i], p.qw[i], p.qx[i]}) s.push_back(v);
+  return s;
+}
+
 }  // namespace needle::dem::test
