@@ -703,6 +703,41 @@ def fig9(what):
     return ours
 
 
+def fig12(ctx):
+    path = ctx.results / "paper-fig11b-12.json"
+    d = read_json(path)
+    m = ", ".join(f"{v:.2f}" for v in d["final_mean_ar"].values())
+    sd = ", ".join(f"{v:.2f}" for v in d["final_sd_ar"].values())
+    return row(f"final mean AR {m}, sd {sd} for D 2, 2.5, 3 mm; twice the seed sd of a difference {d['tolerance_mean']:.2f}, "
+               f"{d['tolerance_sd']:.2f} (half-size cell)", d["verdict_fig12"], path,
+               "" if d["verdict_fig12"] == "agrees" else "the sizes' AR histories differ beyond the seed spread")
+
+
+def fig11b(ctx):
+    path = ctx.results / "paper-fig11b-12.json"
+    d = read_json(path)
+    means = d["stress_mean_by_revolution"]
+    falls = all(all(b < a for a, b in zip(list(v.values()), list(v.values())[1:])) for v in means.values())
+    tv = ", ".join(f"{v:.3f}" for v in d["stress_tv_between_sizes"].values())
+    text = (f"mean σ_p/σ_Y after 0-3 revolutions: " + "; ".join(
+        f"{n}: {', '.join(f'{x:.3f}' for x in v.values())}" for n, v in means.items())
+            + f"; total variation between sizes {tv} (half-size cell)")
+    return row(text, "partly" if falls else "disagrees", path,
+               "falls with the revolutions; the sizes' agreement has no seed spread to judge it by yet" if falls
+               else "the stress does not fall with the revolutions")
+
+
+def table5(ctx):
+    """Table 5's (AR, D) pairs against those of data/workflows/sweep-stress.yaml."""
+    path = ROOT / "data" / "workflows" / "sweep-stress.yaml"
+    pairs = {(float(a), round(2000 * float(r), 2)) for a, r in re.findall(
+        r"/particles/0/aspect_ratio: ([0-9.]+), /particles/0/radius: ([0-9.]+)", path.read_text(encoding="utf-8"))}
+    want = {(float(a), d) for a in (4, 6, 8, 10) for d in (2.0, 2.5, 3.0)}
+    ok = want <= pairs
+    return row(f"{len(want & pairs)} of 12 (AR, D) pairs in the stress sweep, L = AR D", "agrees" if ok else "disagrees", path,
+               "" if ok else "pairs missing: " + ", ".join(f"AR {a:g} D {d:g}" for a, d in sorted(want - pairs)))
+
+
 TV_MATCH = 0.05  # "match well": the two distributions share at least 95 % of their mass at every time
 
 
@@ -760,11 +795,11 @@ CLAIMS = [
     dict(where="Fig. 11a", claim="stress falls as AR falls (AR 10, 8, 6, 4)", paper="falls", ours=fig11("falls_with_ar"),
          needs="needs the Table 5 runs with breakage.stress_every (unbreakable: a high tensile_strength and stress_reference)"),
     dict(where="Fig. 11b", claim="breakable stress distributions same across sizes, fall with revolutions",
-         paper="identical, falling", ours=None, needs="needs the Table 5 runs with breakage.stress_every (unbreakable: a high tensile_strength and stress_reference)"),
-    dict(where="Table 5", claim="L/D combinations for AR 4, 6, 8, 10", paper="D 2.0, 2.5, 3.0 mm", ours=None,
+         paper="identical, falling", ours=fig11b, needs="needs bench/paper/fig11b_12.py on the size sweep (data/workflows/sweep-sizes.yaml)"),
+    dict(where="Table 5", claim="L/D combinations for AR 4, 6, 8, 10", paper="D 2.0, 2.5, 3.0 mm", ours=table5,
          needs="needs the Table 5 scenes (unbreakable) and the particle-stress observable"),
     dict(where="Fig. 12", claim="mean and sd of AR against W the same for L/D 20/2, 25/2.5, 30/3 mm",
-         paper="identical", ours=None, needs="needs the AR 10 size family at full size"),
+         paper="identical", ours=fig12, needs="needs bench/paper/fig11b_12.py on the size sweep (data/workflows/sweep-sizes.yaml)"),
     dict(where="Fig. 13", claim="AR 6, 8, 10 beds reach the same mean and sd of AR", paper="collapse", ours=family("initial_ar"),
          needs="needs the initial-AR family (data/workflows/sweep-paper.yaml) run and committed"),
     dict(where="Fig. 14a", claim="Gaussian starts mean 8, 10, 12 (sd 2) end the same, log-normal", paper="collapse",
