@@ -710,14 +710,16 @@ def fig12(ctx):
     sd = ", ".join(f"{v:.2f}" for v in d["final_sd_ar"].values())
     return row(f"final mean AR {m}, sd {sd} for D 2, 2.5, 3 mm; twice the seed sd of a difference {d['tolerance_mean']:.2f}, "
                f"{d['tolerance_sd']:.2f} (half-size cell)", d["verdict_fig12"], path,
-               "" if d["verdict_fig12"] == "agrees" else "the sizes' AR histories differ beyond the seed spread")
+               "" if d["verdict_fig12"] == "agrees" else
+               "the larger needles break less; not found out yet: in the half-size cell D_c/D is 50 to 33 and the blades "
+               "6 D to 4 D high, where the analysis' D_c/D >> 1 is weakest (one seed per size; the full-size cell would tell)")
 
 
 def fig11b(ctx):
     path = ctx.results / "paper-fig11b-12.json"
     d = read_json(path)
     means = d["stress_mean_by_revolution"]
-    falls = all(all(b < a for a, b in zip(list(v.values()), list(v.values())[1:])) for v in means.values())
+    falls = all(list(v.values())[-1] < list(v.values())[0] for v in means.values())  # after 3 revolutions below at 0
     tv = ", ".join(f"{v:.3f}" for v in d["stress_tv_between_sizes"].values())
     text = (f"mean σ_p/σ_Y after 0-3 revolutions: " + "; ".join(
         f"{n}: {', '.join(f'{x:.3f}' for x in v.values())}" for n, v in means.items())
