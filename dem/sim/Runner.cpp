@@ -340,7 +340,7 @@ class SceneRun {
   RunSummary summary_;
   long last_checkpoint_step_ = -1;  // the last checkpoint this run wrote
   Clock::time_point wall_start_, last_progress_, last_checkpoint_;
-  long step_at_start_ = 0;
+  long step_at_start_ = 0, step_at_last_progress_ = 0;
   bool interrupted_ = false;
 };
 
@@ -537,9 +537,12 @@ void SceneRun::progress(const PhaseSpec& ph, double t_phase, long s_phase) {
   const auto now = Clock::now();
   if (std::chrono::duration<double>(now - last_progress_).count() < os_.progress_seconds) return;
   sim_.finishStep();  // (it may print the kinetic energy)
+  // The rate since the last line (the run's mean hides a slower phase behind a fast start).
+  const double since = std::chrono::duration<double>(now - last_progress_).count();
+  const double rate = (sim_.step() - step_at_last_progress_) / since;
   last_progress_ = now;
+  step_at_last_progress_ = sim_.step();
   const double elapsed = std::chrono::duration<double>(now - wall_start_).count();
-  const double rate = (sim_.step() - step_at_start_) / elapsed;
   double fraction = -1;
   if (ph.steps) fraction = static_cast<double>(s_phase) / *ph.steps;
   else if (ph.duration) fraction = t_phase / *ph.duration;
@@ -613,7 +616,7 @@ RunSummary SceneRun::run() {
   summary_.checkpoint = folder_.checkpoint();
   wall_start_ = Clock::now();
   last_progress_ = last_checkpoint_ = wall_start_;
-  step_at_start_ = sim_.step();
+  step_at_start_ = step_at_last_progress_ = sim_.step();
   if (!o_.restart) outputs(true);
   // Between the steps that nothing reads (most), a step's closing half kick is done with the
   // next step's first half (Simulation::deferClosingKick), one pass over the particles where
