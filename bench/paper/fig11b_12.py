@@ -21,21 +21,13 @@ import sys
 import h5py
 import matplotlib
 
+from families import ratio as lid_ratio  # σ_lid/σ_Y of a scene (bench/paper/families.py)
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 SIZES = {"d20": "D 2 mm", "d25": "D 2.5 mm", "d30": "D 3 mm"}
-
-
-def lid_ratio(scene):
-    """σ_lid/σ_Y: the lid servo's stress over the largest tensile strength."""
-    strength = max(m.get("tensile_strength", 0) for m in scene["materials"])
-    for ph in scene["phases"]:
-        servo = ph.get("walls", {}).get("lid", {}).get("servo")
-        if servo:
-            return servo["stress"] / strength
-    raise ValueError("no lid servo in the scene")
 
 
 def read(dem):
