@@ -15,13 +15,14 @@ add_library(needle_dem STATIC
   sim/Simulation.cpp
   sim/StateCheck.cpp
   sim/VelocityVerlet.cpp
-  sim/Runner.cpp
   output/ColumnTable.cpp
   output/Frames.cpp
   output/RunFolder.cpp
   breakage/InternalLoads.cpp
   breakage/Breakage.cpp
-  breakage/StressRecord.cpp)
+  breakage/StressRecord.cpp
+  effects/EffectRegistry.cpp
+  run/Runner.cpp)
 target_link_libraries(needle_dem PUBLIC needle_common OpenMP::OpenMP_CXX)
 # The contact loops call sqrt and divide in loops the compiler vectorises only if neither may set
 # errno or raise a floating-point trap; nothing here reads errno or traps. No fused multiply-add:

@@ -3,11 +3,14 @@
 LIGGGHTS sphere beds, with one thread and with two (a refactor must not move a trajectory).
 
   /usr/bin/python3 bench/dem/same_bits.py --build build --reference build-ref [--scenes ...] [--threads 1 2]
+      [--liggghts-beds ../shared/bench/liggghts]
   /usr/bin/python3 bench/dem/same_bits.py --compare A/dem.h5 B/dem.h5
 
 With --reference, each scene runs in a short variant (fewer particles, shorter phases, as
 tests/robustness/shipped_scenes.py makes them) with both builds and every thread count, and
-every dataset of the two dem.h5 must be equal bit for bit, except those that time or describe
+every dataset of the two dem.h5 must be equal bit for bit (with --liggghts-beds, also the shared
+LIGGGHTS sphere beds of 2,000 and 8,000 spheres and the 2,000-needle AR 10 bed of
+bench/dem/liggghts_compare.py, each for a few thousand steps), except those that time or describe
 the run: /timings, /provenance, /memory (capacities), the phases' wall times, the created-at
 and command-line attributes. --compare checks two existing files the same way. Exit status 1 on a difference.
 """
@@ -74,6 +77,24 @@ def short_scenes(names, tmp):
     return out
 
 
+def liggghts_beds(shared, tmp):
+    """The LIGGGHTS comparison's beds (bench/dem/liggghts_compare.py), shortened: (settle, timed) steps."""
+    sys.path.insert(0, str(ROOT / "bench" / "dem"))
+    from liggghts_compare import needle_scene
+
+    runs = str(pathlib.Path(shared) / "runs")
+    out = []
+    for stem, n, aspect, steps in (("liggghts-N2000", 2000, None, (3000, 1000)), ("liggghts-N8000", 8000, None, (1000, 500)),
+                                   ("liggghts-needles-AR10", 2000, 10, (3000, 500))):
+        scene = needle_scene(runs, n, "", *steps, aspect=aspect)
+        scene.pop("output")
+        scene["output"] = {"series_every": 100}
+        dst = pathlib.Path(tmp) / f"{stem}.json"
+        dst.write_text(json.dumps(scene))
+        out.append(dst)
+    return out
+
+
 def run(build, scene, threads, out):
     cmd = [str(pathlib.Path(build) / "dem" / "needle-dem"), "run", str(scene), "-o", str(out), "-t", str(threads),
            "--no-frames", "-q"]
@@ -88,6 +109,7 @@ def main():
     ap.add_argument("--scenes", nargs="*", default=None, help="scene files (default: data/scenes/*.json)")
     ap.add_argument("--threads", nargs="*", type=int, default=[1, 2])
     ap.add_argument("--compare", nargs=2, metavar="DEM_H5")
+    ap.add_argument("--liggghts-beds", metavar="SHARED_LIGGGHTS", help="also the LIGGGHTS beds (../shared/bench/liggghts)")
     args = ap.parse_args()
     if args.compare:
         diff = same(*args.compare)
@@ -98,7 +120,10 @@ def main():
     names = args.scenes if args.scenes else sorted(str(p) for p in (ROOT / "data" / "scenes").glob("*.json"))
     failed = 0
     with tempfile.TemporaryDirectory() as tmp:
-        for scene in short_scenes(names, tmp):
+        scenes = [] if args.scenes == [] else short_scenes(names, tmp)
+        if args.liggghts_beds:
+            scenes += liggghts_beds(args.liggghts_beds, tmp)
+        for scene in scenes:
             for t in args.threads:
                 a = run(args.reference, scene, t, pathlib.Path(tmp) / f"ref-{scene.stem}-{t}")
                 b = run(args.build, scene, t, pathlib.Path(tmp) / f"new-{scene.stem}-{t}")

@@ -41,7 +41,7 @@ How the impeller's angle is known (needle-dem's C++, read for this script)
 ----------------------------------------------------------------------------
 * The rate: a phase's wall action {"rotate": {"rpm": N}} or {"rad_s": w}, rpm converted as
   w = N 2 pi / 60 (dem/scene/Scene.cpp:225). At the start of each phase, for each wall the
-  phase names, "stop" first sets the rate to 0, then "rotate" sets it (dem/sim/Runner.cpp:392-399);
+  phase names, "stop" first sets the rate to 0, then "rotate" sets it (dem/run/Runner.cpp, SceneRun::beginPhase);
   a wall the phase does not name keeps its rate: the rotation carries across phases.
 * The angle: MeshWall starts at angle_ = 0 (dem/walls/MeshWall.hpp:62) and every step adds
   omega_ dt (dem/walls/MeshWall.cpp:261, MeshWall::advance), walls advancing in the same step as
@@ -196,7 +196,7 @@ class Run:
         self.sense = 1.0 if axis[2] > 0 else -1.0  # lab angle (anticlockwise about +z) per unit wall angle
         self.axis_point = np.array(w.get("axis_point", [0, 0, 0]), float)
         # Per recorded phase, the rate the wall turns at (carried over until a phase changes it,
-        # "stop" before "rotate"), as dem/sim/Runner.cpp sets it at each phase start.
+        # "stop" before "rotate"), as dem/run/Runner.cpp sets it at each phase start.
         n = min(len(phases), len(self.phase_start))
         if n == 0:
             raise Refused("dem.h5 /phases is empty")
@@ -232,7 +232,7 @@ class Run:
         return self.sense * (span * self.omega).sum(-1)
 
     def revs(self, t):
-        """Revolutions turned since breakage began (as dem/sim/Runner.cpp counts them: |omega|)."""
+        """Revolutions turned since breakage began (as dem/run/Runner.cpp counts them: |omega|)."""
         t = np.asarray(t, float)[..., None]
         span = np.clip(t - np.maximum(self.ps, self.t_break), 0, np.maximum(self.pe - np.maximum(self.ps, self.t_break), 0))
         return (span * np.abs(self.omega)).sum(-1) / TWO_PI

@@ -9,8 +9,10 @@
 #include "common/io/AtomicOutput.hpp"
 #include "common/log/Log.hpp"
 #include "dem/scene/RunEstimate.hpp"
-#include "dem/sim/Runner.hpp"
+#include "dem/effects/EffectRegistry.hpp"
+#include "dem/run/Runner.hpp"
 #include "dem/sim/Simulation.hpp"
+#include "dem/sim/WorkClock.hpp"
 
 using namespace needle;
 using namespace needle::dem;
@@ -59,7 +61,8 @@ int main(int argc, char** argv) {
   return guardedMain([&] {
     const Scene scene = Scene::load(scene_file);
     if (validate->parsed()) {
-      Simulation sim(scene);
+      const WorkClock work;  // (validation runs no step)
+      Simulation sim(scene, sceneEffects(work));  // effects too: each checks its own block
       std::cout << "ok: " << scene_file << " is valid: " << sim.particles().size() << " particles, " << sim.walls().size()
                 << " walls, " << scene.phases.size() << " phases, time step " << sim.dt() << " s, about "
                 << std::max(1.0, std::round(kBytesPerParticle * sim.particles().size() / (1024.0 * 1024.0)))

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <span>
 #include <unordered_map>
 #include <cmath>
@@ -46,7 +47,14 @@ BreakageOptions BreakageOptions::fromScene(const Scene& scene) {
   return o;
 }
 
-BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(BreakageOptions::fromScene(scene)) {
+double BreakSteps::added() const {
+  if (!bothRan()) return std::numeric_limits<double>::quiet_NaN();
+  const double all = (tested_time + untested_time) / static_cast<double>(tested + untested);
+  return all / (untested_time / static_cast<double>(untested)) - 1;
+}
+
+BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim, const WorkClock& work)
+    : opt_(BreakageOptions::fromScene(scene)), work_(work) {
   gravity_ = scene.has("gravity") ? scene.gravity : Vec3{};
   for (const auto& m : scene.materials.materials) {
     tensile_.push_back(m.tensile_strength);
@@ -63,7 +71,6 @@ BreakageEffect::BreakageEffect(const Scene& scene, Simulation& sim) : opt_(Break
   if (!any) spdlog::warn("breakage is named but no particle material has a tensile_strength: nothing can break");
   updateSegments(p);
   sim.setPlaneSegments(&segments_);
-  sim.setBreakTestEvery(opt_.test_every);
   if (opt_.stress.every > 0) stress_.emplace(opt_.stress);
   if (opt_.histogram_edges.empty()) {
     double ar_max = 1;
@@ -184,10 +191,28 @@ std::vector<PlaneLoad> BreakageEffect::loads(const Simulation& sim, std::size_t 
   return internalLoads(state(sim, i), c, breakagePlanes(p.radius[i], p.half[i], spacingOf(p, i)), minus_side);
 }
 
+void BreakageEffect::setOn(Simulation& sim, bool on) {
+  if (on && !on_ && opt_.test_every > 1)
+    spdlog::info("breakage tested every {} steps ({:.3g} s; breakage.test_every)", opt_.test_every,
+                 static_cast<double>(opt_.test_every) * sim.dt());
+  on_ = on;
+  sim.recordContacts(on);
+}
+
+void BreakageEffect::beforeForces(Simulation& sim) {
+  if (on_) sim.recordContacts(sim.step() % opt_.test_every == 0);
+}
+
+void BreakageEffect::stepTimed(const Simulation& sim, double seconds) {
+  const bool tested = sim.recordingContacts();
+  (tested ? break_steps_.tested_time : break_steps_.untested_time) += seconds;
+  ++(tested ? break_steps_.tested : break_steps_.untested);
+}
+
 void BreakageEffect::afterForces(Simulation& sim) {
-  if (!sim.breakageOn()) return;
+  if (!on_) return;
   if (enabled_time_ < 0) enabled_time_ = sim.time();  // the first step with breakage on, tested or not
-  if (!sim.breakTestStep()) return;
+  if (!sim.recordingContacts()) return;
   indexWallContacts(sim, wall_contacts_);
   Particles& p = sim.particles();
   const std::size_t n = p.size();
@@ -287,7 +312,7 @@ void BreakageEffect::recordStress(const Simulation& sim) {
     for (const PlaneLoad& L : loads) sigma = std::max(sigma, L.sigma);
     ratios.push_back(sigma / (stress_->reference() > 0 ? stress_->reference() : tensile_of_[i]));
   }
-  stress_->add(sim.time(), sim.work(), ratios);
+  stress_->add(sim.time(), work_.work(), ratios);
 }
 
 void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
@@ -406,7 +431,7 @@ void BreakageEffect::split(Simulation& sim, const Break& b, long long id1, long 
   fines_mass_ += m_parent - p.mass[i] - p.mass[j];
   BreakEvent ev;
   ev.time = sim.time();
-  ev.work = sim.work();
+  ev.work = work_.work();
   ev.step = sim.step();
   ev.parent_id = parent;
   ev.daughter_1 = id1;
@@ -442,9 +467,9 @@ void BreakageEffect::sample(Simulation& sim) {
       row[static_cast<std::size_t>(it - opt_.histogram_edges.begin() - 1)] += 1;
   }
   const double n = static_cast<double>(p.size()), mean = m1 / n;
-  histo_time_.append({sim.time(), sim.work(), mean, std::sqrt(std::max(0.0, m2 / n - mean * mean)), n});
+  histo_time_.append({sim.time(), work_.work(), mean, std::sqrt(std::max(0.0, m2 / n - mean * mean)), n});
   counts_.insert(counts_.end(), row.begin(), row.end());
-  fines_.append({sim.time(), sim.work(), initial_mass_ > 0 ? fines_mass_ / initial_mass_ : 0.0});
+  fines_.append({sim.time(), work_.work(), initial_mass_ > 0 ? fines_mass_ / initial_mass_ : 0.0});
 }
 
 void BreakageEffect::write(const h5::Group& root) const {
@@ -499,7 +524,26 @@ void BreakageEffect::write(const h5::Group& root) const {
   if (stress_) stress_->write(root.subgroup("particle_stress"));
 }
 
+void BreakageEffect::writeTimings(const h5::Group& tim) const {
+  const BreakSteps& b = break_steps_;
+  tim.attribute("break_tested_steps", static_cast<long long>(b.tested));
+  tim.attribute("break_tested_steps_seconds", b.tested_time);
+  tim.attribute("break_untested_steps", static_cast<long long>(b.untested));
+  tim.attribute("break_untested_steps_seconds", b.untested_time);
+  if (b.bothRan()) tim.attribute("break_tests_added", b.added());
+}
+
+void BreakageEffect::logTimings() const {
+  const BreakSteps& b = break_steps_;
+  if (!b.bothRan()) return;
+  spdlog::info("break tests: {} steps tested, {:.3g} ms each; {} not, {:.3g} ms each: testing every {} steps adds {:.1f} % to "
+               "a step of this run",
+               b.tested, 1e3 * b.tested_time / b.tested, b.untested, 1e3 * b.untested_time / b.untested, opt_.test_every,
+               100 * b.added());
+}
+
 void BreakageEffect::save(ArchiveWriter& a) const {
+  a.put(break_steps_);  // (on_ is set again by the phase under way: Effect::enterPhase)
   a.put(events_);
   a.put(fines_mass_);
   a.put(initial_mass_);
@@ -516,6 +560,7 @@ void BreakageEffect::save(ArchiveWriter& a) const {
 }
 
 void BreakageEffect::load(ArchiveReader& a, const Simulation& sim) {
+  a.get(break_steps_);
   a.get(events_);
   a.get(fines_mass_);
   a.get(initial_mass_);

@@ -1,5 +1,5 @@
-// The breakage effect (built only when a scene names "breakage"): each step of a phase with
-// breakage on, the internal loads at every particle's planes (InternalLoads), a break at the
+// The breakage effect (built only when a scene names "breakage"): on each tested step of a phase
+// with breakage on, the internal loads at every particle's planes (InternalLoads), a break at the
 // plane of largest stress relative to the strength where σ exceeds the tensile strength or τ
 // the shear strength (one break per particle and step), the split into two capped daughters,
 // and the records: /events, /histograms (aspect-ratio classes), /fines.
@@ -15,6 +15,7 @@
 #include "dem/math/CacheAligned.hpp"
 #include "dem/output/ColumnTable.hpp"
 #include "dem/sim/Simulation.hpp"
+#include "dem/sim/WorkClock.hpp"
 
 namespace needle::dem {
 
@@ -39,15 +40,41 @@ struct BreakEvent {
   Vec3 point;
 };
 
-class BreakageEffect final : public StepHook {
+// Whole steps while breakage is on, counted and timed by whether they tested for breaks
+// (breakage.test_every). Compared within one run, whose host drift slows both kinds alike,
+// their mean wall times say what the tests add to a step (added()).
+struct BreakSteps {
+  long tested = 0, untested = 0;
+  double tested_time = 0, untested_time = 0;  // s
+  bool bothRan() const { return tested > 0 && untested > 0; }
+  // The mean step over the mean untested step, less 1 (NaN unless both kinds ran).
+  double added() const;
+};
+
+class BreakageEffect final : public Effect {
  public:
-  BreakageEffect(const Scene& scene, Simulation& sim);
+  // `work`: the run's work clock, which stamps the events and records (it outlives the effect).
+  BreakageEffect(const Scene& scene, Simulation& sim, const WorkClock& work);
   const char* name() const override { return "breakage"; }
+  bool addsParticles() const override { return true; }
+  void enterPhase(Simulation& sim, const PhaseSpec& ph) override { setOn(sim, ph.breakage); }
+  bool acting() const override { return on_; }
+  void beforeForces(Simulation& sim) override;
   void afterForces(Simulation& sim) override;
+  void stepTimed(const Simulation& sim, double seconds) override;
   void sample(Simulation& sim) override;
   void write(const h5::Group& root) const override;
+  void writeTimings(const h5::Group& timings) const override;
+  void logTimings() const override;
   void save(ArchiveWriter& a) const override;
   void load(ArchiveReader& a, const Simulation& sim) override;
+
+  // Breakage on or off (a phase's "breakage" key; tests set it directly). On: the next forces
+  // record their contacts, and from then on those of every test_every-th step.
+  void setOn(Simulation& sim, bool on);
+  bool on() const { return on_; }
+  long testEvery() const { return opt_.test_every; }
+  const BreakSteps& breakSteps() const { return break_steps_; }
 
   // The loads at particle i's planes from the contacts recorded in the last force computation.
   std::vector<PlaneLoad> loads(const Simulation& sim, std::size_t i, bool minus_side = false) const;
@@ -100,6 +127,9 @@ class BreakageEffect final : public StepHook {
   void recordStress(const Simulation& sim);
 
   BreakageOptions opt_;
+  const WorkClock& work_;
+  bool on_ = false;
+  BreakSteps break_steps_;
   Vec3 gravity_;
   std::vector<double> tensile_, shear_, density_;  // per material
   WallContactsByParticle wall_contacts_;  // reused each step

@@ -11,7 +11,6 @@
 #include <stdexcept>
 
 #include "common/errors/InputError.hpp"
-#include "dem/breakage/Breakage.hpp"
 #include "dem/scene/Insertion.hpp"
 #include "dem/scene/RunEstimate.hpp"
 #include "dem/parallel/SpinBarrier.hpp"
@@ -47,12 +46,13 @@ double rayleighTimeStep(const Particles& p, const MaterialTable& mt) {
   return dt;
 }
 
-Simulation::Simulation(const Scene& scene) : scene_(scene), nl_(1.0, 1) {
+Simulation::Simulation(const Scene& scene, const EffectMaker& make) : scene_(scene), nl_(1.0, 1) {
   checkMemory(scene_);
   std::mt19937_64 rng(scene_.seed);
   for (const WallSpec& w : scene_.walls) walls_.push_back(makeWall(w));
   insertParticles(scene_, p_, rng, walls_);
   if (p_.size() == 0) throw InputError(scene_.path.string() + ": /particles: no particles");
+  if (make) effects_ = make(scene_, *this);
   const bool spheres = p_.allSpheres();
   double dmin = INFINITY;
   for (double r : p_.radius) dmin = std::min(dmin, 2 * r);
@@ -62,14 +62,15 @@ Simulation::Simulation(const Scene& scene) : scene_(scene), nl_(1.0, 1) {
   // rebuilds, pays every step for the pairs a large skin lists (bench/results/dem-skin.md).
   if (scene_.adaptive_skin || (scene_.skin == 0 && !spheres)) adaptive_skin_ = AdaptiveSkin{0.1 * dmin, 0.5 * dmin};
   const double skin = scene_.skin > 0 ? scene_.skin : adaptive_skin_ ? adaptive_skin_->most : 0.1 * dmin;
-  // Birth overlaps exist only where breakage makes daughters (and spheres never break).
-  nl_ = NeighborList(skin, spheres ? 1 : 3, !spheres && scene_.has("breakage"));
+  // Birth overlaps exist only where an effect adds particles (breakage's daughters; spheres
+  // never break).
+  const bool births = std::any_of(effects_.begin(), effects_.end(), [](const auto& e) { return e->addsParticles(); });
+  nl_ = NeighborList(skin, spheres ? 1 : 3, !spheres && births);
   kernel_.spheres = spheres;
   kernel_.friction = scene_.has("friction");
   kernel_.damping = scene_.has("contact_damping");
   for (auto& w : walls_) w->resize(p_.size());
   body_ = makeBodyForces(scene_);
-  if (scene_.has("breakage")) hooks_.push_back(std::make_unique<BreakageEffect>(scene_, *this));
   rayleigh_ = rayleighTimeStep(p_, scene_.materials);
   dt_ = scene_.dt ? *scene_.dt : *scene_.dt_fraction * rayleigh_;
   if (scene_.dt && dt_ > Scene::kMaxRayleighFraction * rayleigh_ && !scene_.allow_large_dt)
@@ -109,7 +110,7 @@ std::vector<std::string> Simulation::builtEffects() const {
   if (kernel_.friction) e.push_back("friction");
   if (kernel_.damping) e.push_back("contact_damping");
   for (const auto& w : walls_) e.push_back("wall:" + w->name());
-  for (const auto& h : hooks_) e.push_back(h->name());
+  for (const auto& x : effects_) e.push_back(x->name());
   return e;
 }
 
@@ -154,7 +155,7 @@ void Simulation::computeForces(bool rebuild, bool body_forces_done) {
   t0 = Clock::now();
   wall_record_.clear();
   wall_contacts_ = applyWalls(walls_, p_, scene_.materials, flags(), dt_, record_walls_ ? &wall_record_ : nullptr);
-  if (kernel_.record)  // breakage's sums by plane segment hold every contact
+  if (kernel_.record)  // the sums by plane segment hold every contact
     for (const WallContact& c : wall_record_) kernel_.addContact(p_, c.particle, c.point, c.force);
   timings_.walls += since(t0);
 }
@@ -216,8 +217,12 @@ bool Simulation::teamReady() const {
   // (Its barriers spin: not with more threads than cores. The cores counted once: each count is
   // a system call.)
   static const int cores = omp_get_num_procs();
-  return threads >= 2 && threads <= cores && runParallel(p_.size()) && defer_closing_ && !breakage_on_ &&
+  return threads >= 2 && threads <= cores && runParallel(p_.size()) && defer_closing_ && !effectActing() &&
          !kernel_.record && !record_walls_ && nl_.builtFor(p_);
+}
+
+bool Simulation::effectActing() const {
+  return std::any_of(effects_.begin(), effects_.end(), [](const auto& e) { return e->acting(); });
 }
 
 void Simulation::openTeamStep(TeamStep& s) {
@@ -266,8 +271,8 @@ void Simulation::closeTeamStep(TeamStep& s) {
     timings_.walls += since(s.paired);
   }
   const auto t1 = Clock::now();
-  for (auto& hk : hooks_) hk->afterForces(*this);
-  timings_.breakage += since(t1);
+  for (auto& e : effects_) e->afterForces(*this);
+  timings_.effects += since(t1);
   closing_due_ = true;  // (done with the next step's first half)
 }
 
@@ -342,12 +347,12 @@ void Simulation::advance() {
   for (auto& w : walls_) w->advance(dt_);
   time_ += dt_;  // the forces below belong to the new time
   ++step_;
-  if (breakage_on_) recordContacts(step_ % break_test_every_ == 0);
+  for (auto& e : effects_) e->beforeForces(*this);
   timings_.integrate += since(t0);
   computeForces(rebuild, true);
   t0 = Clock::now();
-  for (auto& hk : hooks_) hk->afterForces(*this);
-  timings_.breakage += since(t0);
+  for (auto& e : effects_) e->afterForces(*this);
+  timings_.effects += since(t0);
   if (defer_closing_) {
     closing_due_ = true;  // (done with the next step's first half: counted in that step's time)
   } else {
@@ -355,10 +360,10 @@ void Simulation::advance() {
     integrate(secondHalfStep);
     timings_.integrate += since(t0);
   }
-  if (breakage_on_) {
-    Timings::BreakSteps& b = timings_.break_steps;
-    (breakTestStep() ? b.tested_time : b.untested_time) += since(step_start);
-    ++(breakTestStep() ? b.tested : b.untested);
+  if (effectActing()) {
+    const double seconds = since(step_start);
+    for (auto& e : effects_)
+      if (e->acting()) e->stepTimed(*this, seconds);
   }
 }
 

@@ -21,49 +21,24 @@
 #include "dem/particles/Particles.hpp"
 #include "dem/scene/Scene.hpp"
 #include "dem/sim/BodyForces.hpp"
+#include "dem/sim/Effect.hpp"
 #include "dem/walls/Wall.hpp"
 
 namespace needle::dem {
 
 struct Timings {
-  double pair = 0, neighbor = 0, walls = 0, integrate = 0, body = 0, breakage = 0, output = 0;
-  double total() const { return pair + neighbor + walls + integrate + body + breakage + output; }
-  // Whole steps while breakage is on, counted and timed by whether they tested for breaks
-  // (breakage.test_every). Compared within one run, whose host drift slows both kinds alike,
-  // their mean wall times say what the tests add to a step (BreakSteps::added).
-  struct BreakSteps {
-    long tested = 0, untested = 0;
-    double tested_time = 0, untested_time = 0;  // s
-    bool bothRan() const { return tested > 0 && untested > 0; }
-    // The mean step over the mean untested step, less 1 (NaN unless both kinds ran).
-    double added() const {
-      if (!bothRan()) return std::numeric_limits<double>::quiet_NaN();
-      const double all = (tested_time + untested_time) / static_cast<double>(tested + untested);
-      return all / (untested_time / static_cast<double>(untested)) - 1;
-    }
-  } break_steps;
-};
-
-// Extra work an effect does inside a step (breakage): called after the forces; it may record
-// outputs of its own, sampled at the histogram interval and written into dem.h5, and keeps its
-// state in checkpoints.
-class StepHook {
- public:
-  virtual ~StepHook() = default;
-  virtual const char* name() const = 0;
-  virtual void afterForces(class Simulation& sim) = 0;
-  virtual void sample(class Simulation&) {}
-  virtual void write(const h5::Group&) const {}
-  virtual void save(ArchiveWriter&) const {}
-  // From a checkpoint, after the simulation's particles (so a hook can rebuild what it keeps per particle).
-  virtual void load(ArchiveReader&, const class Simulation&) {}
+  // effects: the effects' step hooks (breakage).
+  double pair = 0, neighbor = 0, walls = 0, integrate = 0, body = 0, effects = 0, output = 0;
+  double total() const { return pair + neighbor + walls + integrate + body + effects + output; }
 };
 
 class SpinBarrier;
 
 class Simulation {
  public:
-  explicit Simulation(const Scene& scene);  // inserts or reads the particles, builds walls and effects
+  // Inserts or reads the particles, builds the walls, the body forces and the effects `make`
+  // builds (none without it), and computes the first forces.
+  explicit Simulation(const Scene& scene, const EffectMaker& make = {});
 
   const Scene& scene() const { return scene_; }
   Particles& particles() { return p_; }
@@ -80,12 +55,15 @@ class Simulation {
   Wall* wallWithRole(const std::string& role);
   const MaterialTable& materials() const { return scene_.materials; }
   const PairKernel& kernel() const { return kernel_; }
+  // Whether the next force computations record each contact (the pair kernel's sums by plane
+  // segment and the wall contacts), for an effect that reads them (breakage sets it per step).
   void recordContacts(bool on) {
     kernel_.record = on;
     record_walls_ = on;
   }
-  // Each particle's plane segments, by which the pair kernel sums the contacts it records
-  // (breakage keeps them, one per particle).
+  bool recordingContacts() const { return kernel_.record; }
+  // Each particle's plane segments, by which the pair kernel sums the contacts it records (an
+  // effect keeps them, one per particle).
   void setPlaneSegments(const AlignedVector<PlaneSegments>* segments) { kernel_.segments = segments; }
   ContactFlags flags() const { return {kernel_.friction, kernel_.damping}; }
 
@@ -94,23 +72,9 @@ class Simulation {
   double time() const { return time_; }
   long step() const { return step_; }
   void setTime(double t, long step) { time_ = t; step_ = step; }
-  // Dimensionless work W = ∫ ω σ_lid/σ_Y dt since breakage was enabled (paper Eq. 11, ω in rad/s).
-  double work() const { return work_; }
-  void setWork(double w) { work_ = w; }
-  std::vector<std::unique_ptr<StepHook>>& hooks() { return hooks_; }
-  // Whether the current phase lets particles break (the runner sets it per phase).
-  bool breakageOn() const { return breakage_on_; }
-  void setBreakageOn(bool on) {
-    breakage_on_ = on;
-    recordContacts(on);
-  }
-  // With breakage on, the contacts are recorded (and breakage tests) on every k-th step only
-  // (steps whose number is a multiple of k; 1: every step).
-  void setBreakTestEvery(long k) { break_test_every_ = k; }
-  long breakTestEvery() const { return break_test_every_; }
-  // Whether this step's force computation records the contacts for a break test (set by each
-  // step from its number; on from setBreakageOn(true) until the next step).
-  bool breakTestStep() const { return kernel_.record; }
+  std::vector<std::unique_ptr<Effect>>& effects() { return effects_; }
+  const std::vector<std::unique_ptr<Effect>>& effects() const { return effects_; }
+  void addEffect(std::unique_ptr<Effect> e) { effects_.push_back(std::move(e)); }
 
   // (Re)computes the forces at the current state, as at the start of a run.
   void computeForces();
@@ -142,11 +106,10 @@ class Simulation {
   Timings& timings() { return timings_; }
   std::vector<std::string> builtEffects() const;
 
-  void addHook(std::unique_ptr<StepHook> hook) { hooks_.push_back(std::move(hook)); }
   // After particles are added or removed outside the step (breakage): resize wall histories
   // and force a neighbour rebuild.
   void particlesChanged();
-  // Wall contacts reported during the last force computation (only while a hook asks for them).
+  // Wall contacts reported during the last force computation (only while an effect asks for them).
   void recordWallContacts(bool on) { record_walls_ = on; }
   const std::vector<WallContact>& wallContactRecord() const { return wall_record_; }
 
@@ -169,7 +132,7 @@ class Simulation {
   // adaptive skin changes only then).
   void buildNeighbors(bool moved);
   // Several threads: the step in one parallel region (the team step), where each stage of
-  // advance() had its own, when no breakage records contacts this step, the closing kick is
+  // advance() had its own, when no effect acts and no contacts are recorded, the closing kick is
   // deferred and the list was built for these particles (teamReady). False, having done
   // nothing, if not. In parts: openTeamStep before the stages (one thread), teamStages on
   // every thread of the region, closeTeamStep after (one thread; the forces of a step that
@@ -177,6 +140,7 @@ class Simulation {
   struct TeamStep;
   bool advanceAsTeam();
   bool teamReady() const;
+  bool effectActing() const;
   void openTeamStep(TeamStep& s);
   void teamStages(TeamStep& s, SpinBarrier& barrier, int t, int team);
   void closeTeamStep(TeamStep& s);
@@ -187,11 +151,11 @@ class Simulation {
   PairKernel kernel_;
   std::vector<std::unique_ptr<Wall>> walls_;
   std::vector<std::unique_ptr<BodyForce>> body_;
-  std::vector<std::unique_ptr<StepHook>> hooks_;
-  double dt_ = 0, rayleigh_ = 0, time_ = 0, work_ = 0;
-  long step_ = 0, break_test_every_ = 1;
+  std::vector<std::unique_ptr<Effect>> effects_;
+  double dt_ = 0, rayleigh_ = 0, time_ = 0;
+  long step_ = 0;
   std::size_t pair_contacts_ = 0, wall_contacts_ = 0;
-  bool record_walls_ = false, breakage_on_ = false;
+  bool record_walls_ = false;
   bool defer_closing_ = false, closing_due_ = false;
   std::vector<WallContact> wall_record_;
   Timings timings_;

@@ -4,9 +4,13 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <stdexcept>
 
+#include "dem/breakage/Breakage.hpp"
+#include "dem/effects/EffectRegistry.hpp"
 #include "dem/scene/Scene.hpp"
 #include "dem/sim/Simulation.hpp"
+#include "dem/sim/WorkClock.hpp"
 
 namespace needle::dem::test {
 
@@ -37,6 +41,18 @@ inline nlohmann::json plane(const char* name, std::array<double, 3> point, std::
 }
 
 inline Scene makeScene(const nlohmann::json& j) { return Scene::fromJson(j, "test-scene.json", "."); }
+
+// The effects a scene names, built as needle-dem builds them; their work clock W stays 0 (no
+// run drives it here).
+inline const WorkClock kNoWork;
+inline EffectMaker namedEffects() { return sceneEffects(kNoWork); }
+
+// The simulation's breakage effect (the scene must name "breakage").
+inline BreakageEffect& breakageOf(Simulation& sim) {
+  for (auto& e : sim.effects())
+    if (auto* b = dynamic_cast<BreakageEffect*>(e.get())) return *b;
+  throw std::logic_error("the scene names no breakage effect");
+}
 
 inline void place(Particles& p, std::size_t i, const Vec3& c, const Vec3& axis, const Vec3& v = {}, const Vec3& w = {}) {
   p.x[i] = c.x;

@@ -18,12 +18,7 @@ using namespace needle::dem::test;
 namespace {
 constexpr double kPi = std::numbers::pi;
 
-BreakageEffect& breakage(Simulation& sim) {
-  for (auto& h : sim.hooks())
-    if (auto* b = dynamic_cast<BreakageEffect*>(h.get())) return *b;
-  FAIL("no breakage effect");
-  throw;
-}
+BreakageEffect& breakage(Simulation& sim) { return breakageOf(sim); }
 
 // Chalk of Table 1 unless the strength is overridden; a rod of L = 80 mm, D = 10 mm on two
 // rollers 60 mm apart, a third roller above mid-span pressing with the servo.
@@ -57,10 +52,10 @@ Simulation benchSim(double strength, long test_every = 1, nlohmann::json breakag
   nlohmann::json j = threePointBending(strength, 0, 0);
   if (test_every != 1) breakage["test_every"] = test_every;
   if (!breakage.empty()) j["breakage"] = breakage;
-  Simulation sim(makeScene(j));
+  Simulation sim(makeScene(j), namedEffects());
   place(sim.particles(), 0, {0, 0, 0}, {1, 0, 0});
   restart(sim);
-  sim.setBreakageOn(true);
+  breakageOf(sim).setOn(sim, true);
   return sim;
 }
 }  // namespace
@@ -490,9 +485,9 @@ TEST_CASE("three-point bending: the stress record's largest stress is beam theor
 TEST_CASE("the stress record refuses an interval that is not a multiple of the break test's", "[dem][breakage]") {
   nlohmann::json j = threePointBending(1e6, 0, 0);
   j["breakage"] = {{"test_every", 8}, {"stress_every", 12}};
-  CHECK_THROWS_WITH(Simulation(makeScene(j)), Catch::Contains("stress_every") && Catch::Contains("multiple of test_every"));
+  CHECK_THROWS_WITH(Simulation(makeScene(j), namedEffects()), Catch::Contains("stress_every") && Catch::Contains("multiple of test_every"));
   j["breakage"] = {{"stress_reference", 1e6}};
-  CHECK_THROWS_WITH(Simulation(makeScene(j)), Catch::Contains("need stress_every"));
+  CHECK_THROWS_WITH(Simulation(makeScene(j), namedEffects()), Catch::Contains("need stress_every"));
 }
 
 TEST_CASE("three-point bending: it breaks at mid-span at the analytic breaking load", "[dem][breakage][oracle]") {
@@ -538,7 +533,7 @@ TEST_CASE("tested every k steps, a rod breaks at the first tested step after the
       sparse.advance();
       if (breakage(every).events().empty()) same = same && every.particles().x == sparse.particles().x &&
                                                    every.particles().vz == sparse.particles().vz;
-      CHECK(sparse.breakTestStep() == (sparse.step() % k == 0));
+      CHECK(sparse.recordingContacts() == (sparse.step() % k == 0));
     }
     REQUIRE(breakage(every).events().size() == 1);
     CHECK(same);
@@ -549,8 +544,8 @@ TEST_CASE("tested every k steps, a rod breaks at the first tested step after the
     INFO("every step: broke at step " << broke << "; every " << k << ": at " << breakage(sparse).events()[0].step);
     CHECK(breakage(sparse).events()[0].step == (broke + k - 1) / k * k);
     CHECK(breakage(sparse).events()[0].cut_fraction == Approx(0.5).margin(1e-12));
-    // The step timings keep the tested steps apart (Timings::BreakSteps): one step in k.
-    const Timings::BreakSteps& steps = sparse.timings().break_steps;
+    // The step timings keep the tested steps apart (BreakSteps): one step in k.
+    const BreakSteps& steps = breakage(sparse).breakSteps();
     CHECK(steps.tested + steps.untested == sparse.step() - start);
     CHECK(steps.tested == sparse.step() / k - start / k);
   }
@@ -560,8 +555,8 @@ TEST_CASE("a particle broken again and again ends as spheres and short rods", "[
   Props m;
   nlohmann::json j = sceneJson(m, 1e-3, 16.0, 1, {"breakage"});
   j["materials"][0]["tensile_strength"] = 1e5;
-  Simulation sim(makeScene(j));
-  sim.setBreakageOn(true);
+  Simulation sim(makeScene(j), namedEffects());
+  breakageOf(sim).setOn(sim, true);
   BreakageEffect& b = breakage(sim);
   for (int round = 0; round < 10; ++round) {
     std::vector<BreakageEffect::Break> breaks;
@@ -590,12 +585,12 @@ TEST_CASE("touching rods that break in the same step hand their contact to the r
   Props m;
   nlohmann::json j = sceneJson(m, 1e-3, 10.0, 2, {"friction", "contact_damping", "breakage"}, nlohmann::json::array(), 0.05);
   j["materials"][0]["tensile_strength"] = 1e12;
-  Simulation sim(makeScene(j));
+  Simulation sim(makeScene(j), namedEffects());
   // Crossing rods touching at x = 5 mm on rod 0 and sliding past each other (friction builds a spring).
   place(sim.particles(), 0, {0, 0, 0}, {1, 0, 0}, {0, 0.01, 0});
   place(sim.particles(), 1, {5e-3, 0, 2e-3 - 2e-6}, {0, 1, 0});
   restart(sim);
-  sim.setBreakageOn(true);
+  breakageOf(sim).setOn(sim, true);
   for (int s = 0; s < 20; ++s) sim.advance();
   REQUIRE(sim.pairContacts() == 1);
   const NeighborList& nl = sim.neighbors();
@@ -626,10 +621,10 @@ TEST_CASE("breaking against a wall keeps each end's wall history with its daught
   nlohmann::json j = sceneJson(m, 1e-3, 10.0, 1, {"gravity", "friction", "contact_damping", "breakage"},
                                {plane("floor", {0, 0, 0}, {0, 0, 1})}, 0.05);
   j["materials"][0]["tensile_strength"] = 1e12;
-  Simulation sim(makeScene(j));
+  Simulation sim(makeScene(j), namedEffects());
   place(sim.particles(), 0, {0, 0, 1e-3 - 1e-6}, {1, 0, 0}, {0.01, 0, 0});
   restart(sim);
-  sim.setBreakageOn(true);
+  breakageOf(sim).setOn(sim, true);
   for (int s = 0; s < 50; ++s) sim.advance();
   REQUIRE(sim.wallContacts() == 2);
   const double fz_before = sim.particles().fz[0];
@@ -667,7 +662,7 @@ TEST_CASE("daughters born overlapping a neighbour or each other gain no energy",
   m.friction = 0;  // frictionless: the energy is kinetic plus Hertz elastic, nothing else
   nlohmann::json j = sceneJson(m, 1e-3, 10.0, 3, {"friction", "contact_damping", "breakage"}, nlohmann::json::array(), 0.02);
   j["materials"][0]["tensile_strength"] = 1e12;
-  Simulation sim(makeScene(j));
+  Simulation sim(makeScene(j), namedEffects());
   const double R = 1e-3, delta = 0.02 * R;
   // A along x; C beside A, parallel, shifted along it (the new caps of A's daughters meet C);
   // B across A on top, 0.5 R from where A will be cut.
@@ -675,7 +670,7 @@ TEST_CASE("daughters born overlapping a neighbour or each other gain no energy",
   place(sim.particles(), 1, {3 * R, 2 * R - delta, 0}, {1, 0, 0});
   place(sim.particles(), 2, {0.5 * R, 0, 2 * R - delta}, {0, 1, 0});
   restart(sim);
-  sim.setBreakageOn(true);
+  breakageOf(sim).setOn(sim, true);
   const double E0 = sim.kineticEnergy() + elasticEnergy(sim, m);
   REQUIRE(E0 > 0);
   breakage(sim).applyBreaks(sim, {{0, 0.0, 0, 0, 1}});
@@ -708,17 +703,17 @@ TEST_CASE("degenerate contacts give finite stresses", "[dem][breakage]") {
 
 TEST_CASE("without breakage no loads are computed and no contacts recorded", "[dem][breakage][effects]") {
   Props m;
-  Simulation off(makeScene(sceneJson(m, 1e-3, 10.0, 20, {"gravity"})));
-  CHECK(off.hooks().empty());
+  Simulation off(makeScene(sceneJson(m, 1e-3, 10.0, 20, {"gravity"})), namedEffects());
+  CHECK(off.effects().empty());
   CHECK_FALSE(off.kernel().record);
   nlohmann::json j = sceneJson(m, 1e-3, 10.0, 20, {"gravity", "breakage"});
   j["materials"][0]["tensile_strength"] = 1e5;
-  Simulation named(makeScene(j));
+  Simulation named(makeScene(j), namedEffects());
   for (int s = 0; s < 100; ++s) named.advance();  // a phase without breakage
   CHECK(breakage(named).planesEvaluated() == 0);
   CHECK_FALSE(named.kernel().record);
   CHECK(named.neighbors().contacts_.empty());
-  named.setBreakageOn(true);
+  breakageOf(named).setOn(named, true);
   named.advance();
   CHECK(breakage(named).planesEvaluated() == 20 * 17);
 }

@@ -42,7 +42,7 @@ TEST_CASE("head-on restitution equals the input coefficient", "[dem][contact][or
     m.restitution = e;
     const double R = 1e-3, v = 0.1;
     SECTION("sphere-sphere, e = " + std::to_string(e)) {
-      Simulation sim(makeScene(sceneJson(m, R, 1.0, 2, {"friction", "contact_damping"}, nlohmann::json::array(), 0.02)));
+      Simulation sim(makeScene(sceneJson(m, R, 1.0, 2, {"friction", "contact_damping"}, nlohmann::json::array(), 0.02)), namedEffects());
       place(sim.particles(), 0, {-R - 1e-6, 0, 0}, {0, 0, 1}, {v, 0, 0});
       place(sim.particles(), 1, {R + 1e-6, 0, 0}, {0, 0, 1}, {-v, 0, 0});
       restart(sim);
@@ -51,7 +51,7 @@ TEST_CASE("head-on restitution equals the input coefficient", "[dem][contact][or
     }
     SECTION("sphere-wall, e = " + std::to_string(e)) {
       Simulation sim(makeScene(sceneJson(m, R, 1.0, 1, {"friction", "contact_damping"},
-                                         {plane("floor", {0, 0, 0}, {0, 0, 1})}, 0.02)));
+                                         {plane("floor", {0, 0, 0}, {0, 0, 1})}, 0.02)), namedEffects());
       place(sim.particles(), 0, {0, 0, R + 1e-6}, {0, 0, 1}, {0, 0, -v});
       restart(sim);
       const Bounce b = twoBody(sim, {0, 0, 1}, v, true);
@@ -59,7 +59,7 @@ TEST_CASE("head-on restitution equals the input coefficient", "[dem][contact][or
     }
     SECTION("rod tip-tip, e = " + std::to_string(e)) {
       const double L = 20 * R;
-      Simulation sim(makeScene(sceneJson(m, R, 10.0, 2, {"friction", "contact_damping"}, nlohmann::json::array(), 0.02)));
+      Simulation sim(makeScene(sceneJson(m, R, 10.0, 2, {"friction", "contact_damping"}, nlohmann::json::array(), 0.02)), namedEffects());
       place(sim.particles(), 0, {-L / 2 - 1e-6, 0, 0}, {1, 0, 0}, {v, 0, 0});
       place(sim.particles(), 1, {L / 2 + 1e-6, 0, 0}, {1, 0, 0}, {-v, 0, 0});
       restart(sim);
@@ -72,7 +72,7 @@ TEST_CASE("head-on restitution equals the input coefficient", "[dem][contact][or
 TEST_CASE("Hertz contact time: 2.87 (m*^2 / (R* E*^2 v))^(1/5)", "[dem][contact][oracle]") {
   Props m;
   const double R = 1e-3, v = 0.1;
-  Simulation sim(makeScene(sceneJson(m, R, 1.0, 2, {"friction"}, nlohmann::json::array(), 0.01)));  // elastic: no damping
+  Simulation sim(makeScene(sceneJson(m, R, 1.0, 2, {"friction"}, nlohmann::json::array(), 0.01)), namedEffects());  // elastic: no damping
   place(sim.particles(), 0, {-R - 1e-7, 0, 0}, {0, 0, 1}, {v / 2, 0, 0});
   place(sim.particles(), 1, {R + 1e-7, 0, 0}, {0, 0, 1}, {-v / 2, 0, 0});
   restart(sim);
@@ -89,7 +89,7 @@ TEST_CASE("a resting sphere sinks to the static Hertz overlap", "[dem][contact][
   Props m;
   const double R = 1e-3;
   Simulation sim(makeScene(sceneJson(m, R, 1.0, 1, {"gravity", "friction", "contact_damping"},
-                                     {plane("floor", {0, 0, 0}, {0, 0, 1})}, 0.05)));
+                                     {plane("floor", {0, 0, 0}, {0, 0, 1})}, 0.05)), namedEffects());
   place(sim.particles(), 0, {0, 0, R}, {0, 0, 1});
   restart(sim);
   for (int s = 0; s < 200000; ++s) sim.advance();

@@ -20,7 +20,7 @@
 #include "dem/walls/EndHistories.hpp"
 #include "dem/output/Frames.hpp"
 #include "dem/parallel/ThreadShares.hpp"
-#include "dem/sim/Runner.hpp"
+#include "dem/run/Runner.hpp"
 #include "dem/parallel/SpinBarrier.hpp"
 #include "support/RunCommand.hpp"
 
@@ -38,13 +38,13 @@ TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over t
     nlohmann::json j = boxScene(1200, 6.0, 1, 0.08);  // above the parallel threshold
     j["effects"].push_back("breakage");
     j["materials"][0]["tensile_strength"] = 1e30;
-    Simulation sim(makeScene(j));
+    Simulation sim(makeScene(j), namedEffects());
     // Random velocities of a few m/s: the rods collide with each other and the walls at once.
     std::mt19937_64 rng(3);
     std::normal_distribution<double> g(0.0, 3.0);
     Particles& q = sim.particles();
     for (std::size_t i = 0; i < q.size(); ++i) q.vx[i] = g(rng), q.vy[i] = g(rng), q.vz[i] = g(rng);
-    sim.setBreakageOn(true);
+    breakageOf(sim).setOn(sim, true);
     for (int s = 0; s < 400; ++s) sim.advance();
     const Particles& p = sim.particles();
     const NeighborList& nl = sim.neighbors();
@@ -121,9 +121,9 @@ TEST_CASE("birth overlaps are visited only while a slot holds one, and skipping 
   nlohmann::json j = boxScene(200, 8.0, 1, 0.04);
   j["effects"].push_back("breakage");
   j["materials"][0]["tensile_strength"] = 1e4;  // Pa: about ten breaks while landing
-  Simulation skipping(makeScene(j)), visiting(makeScene(j));
-  skipping.setBreakageOn(true);
-  visiting.setBreakageOn(true);
+  Simulation skipping(makeScene(j), namedEffects()), visiting(makeScene(j), namedEffects());
+  breakageOf(skipping).setOn(skipping, true);
+  breakageOf(visiting).setOn(visiting, true);
   int held = 0, free = 0, partly = 0;  // partly: steps with some blocks of pairs flagged, not all
   for (int s = 0; s < 900; ++s) {
     visiting.neighbors().setOffsetsHeld(true);
@@ -164,7 +164,7 @@ TEST_CASE("a birth overlap ends when its rods part, end to end too", "[dem][brea
   Props m;
   nlohmann::json j = sceneJson(m, 1e-3, 10.0, 2, {"breakage"});
   j["materials"][0]["tensile_strength"] = 1e12;
-  Simulation sim(makeScene(j));
+  Simulation sim(makeScene(j), namedEffects());
   const double R = 1e-3, h = sim.particles().half[0], overlap = 0.05 * R;
   place(sim.particles(), 0, {0, 0, 0}, {1, 0, 0}, {-0.01, 0, 0});
   place(sim.particles(), 1, {2 * h + 2 * R - overlap, 0, 0}, {1, 0, 0}, {0.01, 0, 0});

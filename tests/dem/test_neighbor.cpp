@@ -20,7 +20,7 @@
 #include "dem/walls/EndHistories.hpp"
 #include "dem/output/Frames.hpp"
 #include "dem/parallel/ThreadShares.hpp"
-#include "dem/sim/Runner.hpp"
+#include "dem/run/Runner.hpp"
 #include "dem/parallel/SpinBarrier.hpp"
 #include "support/RunCommand.hpp"
 
@@ -35,7 +35,7 @@ TEST_CASE("the neighbour list holds exactly the pairs within the skin", "[dem][n
   for (const auto& [aspect, count] : {std::pair{1.0, 600L}, std::pair{4.0, 600L}, std::pair{10.0, 600L}, std::pair{6.0, 1200L}}) {
     for (int threads : {1, 2}) {
       omp_set_num_threads(threads);
-      Simulation sim(makeScene(boxScene(count, aspect, 1)));
+      Simulation sim(makeScene(boxScene(count, aspect, 1)), namedEffects());
       for (int s = 0; s < 300; ++s) sim.advance();
       // Pressed to a fifth of their heights, so that many pairs overlap: listed, not apart.
       Particles& p = sim.particles();
@@ -97,7 +97,7 @@ TEST_CASE("the adaptive skin finds the least cost of builds and listed pairs", "
   CHECK(Simulation(makeScene(rods)).adaptiveSkin());
   spheres["neighbor"] = {{"skin", "adaptive"}};
   rods["neighbor"] = {{"skin", 0.3e-3}};
-  const Simulation adaptive_spheres(makeScene(spheres)), fixed_rods(makeScene(rods));
+  const Simulation adaptive_spheres(makeScene(spheres), namedEffects()), fixed_rods(makeScene(rods), namedEffects());
   REQUIRE(adaptive_spheres.adaptiveSkin());
   CHECK(adaptive_spheres.adaptiveSkin()->least == Approx(0.2e-3));
   CHECK(adaptive_spheres.neighbors().skin() == Approx(1e-3));  // from its largest
@@ -117,7 +117,7 @@ TEST_CASE("an adaptive skin shrinks in a settled rod bed and changes nothing but
   scene["walls"].push_back(plane("lid", {0, 0, 0.031}, {0, 0, -1}));
   nlohmann::json fixed = scene;
   fixed["neighbor"] = {{"skin", 1e-3}};
-  Simulation adaptive(makeScene(scene)), reference(makeScene(fixed));
+  Simulation adaptive(makeScene(scene), namedEffects()), reference(makeScene(fixed), namedEffects());
   REQUIRE(adaptive.neighbors().skin() == reference.neighbors().skin());
   std::size_t contacts = 0, pairs_least = 0;
   double least = adaptive.neighbors().skin();
@@ -156,7 +156,7 @@ TEST_CASE("a rod pair that does not touch holds no tangential spring", "[dem][ne
   // Rods of AR 4 and 10 thrown about in the box, spinning, meeting at every angle: after every
   // step, each slot whose touching bit is clear has a zero spring.
   for (double aspect : {4.0, 10.0}) {
-    Simulation sim(makeScene(boxScene(400, aspect, 1)));
+    Simulation sim(makeScene(boxScene(400, aspect, 1)), namedEffects());
     // Random velocities of a few m/s: the rods collide with each other and the walls at once.
     std::mt19937_64 rng(11);
     std::normal_distribution<double> g(0.0, 3.0);
@@ -194,7 +194,7 @@ TEST_CASE("a rod pair holds what its contacts need: end springs only where the r
   // closest-point spring. Without breakage there are no birth overlaps, and one thread holds
   // no incidence lists or per-pair results.
   omp_set_num_threads(1);
-  Simulation sim(makeScene(boxScene(1500, 10.0, 1, 0.3)));
+  Simulation sim(makeScene(boxScene(1500, 10.0, 1, 0.3)), namedEffects());
   std::mt19937_64 rng(11);
   std::normal_distribution<double> g(0.0, 1.0);
   Particles& q = sim.particles();
@@ -227,8 +227,8 @@ TEST_CASE("a rod pair holds what its contacts need: end springs only where the r
   // (whether it holds one); recording, each held slot's contact (6 doubles, as the springs).
   nlohmann::json j = boxScene(1500, 10.0, 1, 0.3);
   j["effects"].push_back("breakage");
-  Simulation breakable(makeScene(j));
-  breakable.setBreakageOn(true);
+  Simulation breakable(makeScene(j), namedEffects());
+  breakageOf(breakable).setOn(breakable, true);
   omp_set_num_threads(1);
   breakable.advance();
   omp_set_num_threads(2);

@@ -20,7 +20,7 @@
 #include "dem/walls/EndHistories.hpp"
 #include "dem/output/Frames.hpp"
 #include "dem/parallel/ThreadShares.hpp"
-#include "dem/sim/Runner.hpp"
+#include "dem/run/Runner.hpp"
 #include "dem/parallel/SpinBarrier.hpp"
 #include "support/RunCommand.hpp"
 

@@ -23,7 +23,7 @@ Simulation rodOnIncline(double theta_deg, double mu) {
   nlohmann::json j = sceneJson(m, kR, 5.0, 1, {"gravity", "friction", "contact_damping"}, {plane("floor", {0, 0, 0}, {0, 0, 1})}, 0.05);
   const double th = theta_deg * std::numbers::pi / 180;
   j["gravity"] = {9.81 * std::sin(th), 0.0, -9.81 * std::cos(th)};
-  Simulation sim(makeScene(j));
+  Simulation sim(makeScene(j), namedEffects());
   place(sim.particles(), 0, {0, 0, kR}, {1, 0, 0});  // axis along the slope
   restart(sim);
   return sim;
@@ -54,7 +54,7 @@ TEST_CASE("a rod on an incline sticks below tan(theta) = mu and slides above", "
 
 TEST_CASE("a rod dropped flat lands on two contacts and does not spin", "[dem][rods]") {
   Props m;
-  Simulation sim(makeScene(sceneJson(m, kR, 10.0, 1, {"gravity", "friction", "contact_damping"}, {plane("floor", {0, 0, 0}, {0, 0, 1})}, 0.05)));
+  Simulation sim(makeScene(sceneJson(m, kR, 10.0, 1, {"gravity", "friction", "contact_damping"}, {plane("floor", {0, 0, 0}, {0, 0, 1})}, 0.05)), namedEffects());
   place(sim.particles(), 0, {0.0, 0.0, 3 * kR}, {1, 0, 0});
   restart(sim);
   std::size_t most = 0;
@@ -71,7 +71,7 @@ TEST_CASE("a rod dropped flat lands on two contacts and does not spin", "[dem][r
 
 TEST_CASE("an isolated colliding rod pair conserves momentum and angular momentum", "[dem][rods][oracle]") {
   Props m;
-  Simulation sim(makeScene(sceneJson(m, kR, 8.0, 2, {"friction", "contact_damping"})));
+  Simulation sim(makeScene(sceneJson(m, kR, 8.0, 2, {"friction", "contact_damping"})), namedEffects());
   place(sim.particles(), 0, {0, 0, 0}, {1, 0.2, 0.1}, {0.05, 0, 0}, {0, 3, 1});
   place(sim.particles(), 1, {8 * kR, 3 * kR, 0.5 * kR}, {0.3, 1, -0.2}, {-0.05, 0, 0}, {-2, 0, 4});
   restart(sim);
@@ -98,7 +98,7 @@ TEST_CASE("without damping the energy of colliding rods stays bounded", "[dem][r
                                 plane("z0", {0, 0, -0.02}, {0, 0, 1}), plane("z1", {0, 0, 0.02}, {0, 0, -1})},
                                0.02);
   j["particles"][0]["region"] = {{"box", {{"min", {-0.02, -0.02, -0.02}}, {"max", {0.02, 0.02, 0.02}}}}};
-  Simulation sim(makeScene(j));
+  Simulation sim(makeScene(j), namedEffects());
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g(0, 0.2);
   for (std::size_t i = 0; i < sim.particles().size(); ++i) {
@@ -121,7 +121,7 @@ TEST_CASE("without damping the energy of colliding rods stays bounded", "[dem][r
 
 TEST_CASE("force and torque are continuous as a rod turns through parallel", "[dem][rods]") {
   Props m;
-  Simulation sim(makeScene(sceneJson(m, kR, 10.0, 2, {"friction", "contact_damping"})));
+  Simulation sim(makeScene(sceneJson(m, kR, 10.0, 2, {"friction", "contact_damping"})), namedEffects());
   const double h = 9 * kR, delta = 0.05 * kR;
   Vec3 F_prev, T_prev;
   double F_max = 0, T_max = 0, dF = 0, dT = 0;
@@ -157,7 +157,7 @@ TEST_CASE("a floor made of two triangles acts exactly as the analytic plane", "[
   writeStlAscii(dir / "floor.stl", {{Vec3{-s, -s, 0}, Vec3{s, -s, 0}, Vec3{s, s, 0}}, {Vec3{-s, -s, 0}, Vec3{s, s, 0}, Vec3{-s, s, 0}}});
   Props m;
   auto run = [&](const nlohmann::json& floor) {
-    Simulation sim(makeScene(sceneJson(m, kR, 6.0, 1, {"gravity", "friction", "contact_damping"}, {floor}, 0.05)));
+    Simulation sim(makeScene(sceneJson(m, kR, 6.0, 1, {"gravity", "friction", "contact_damping"}, {floor}, 0.05)), namedEffects());
     // Off the diagonal seam of the mesh, tilted, spinning, moving sideways.
     place(sim.particles(), 0, {0.011, -0.004, 6 * kR}, {1, 0.3, 0.5}, {0.02, 0.01, -0.05}, {1, -2, 3});
     restart(sim);

@@ -20,7 +20,7 @@
 #include "dem/walls/EndHistories.hpp"
 #include "dem/output/Frames.hpp"
 #include "dem/parallel/ThreadShares.hpp"
-#include "dem/sim/Runner.hpp"
+#include "dem/run/Runner.hpp"
 #include "dem/parallel/SpinBarrier.hpp"
 #include "support/RunCommand.hpp"
 
@@ -31,7 +31,7 @@ using namespace needle::dem::test;
 
 TEST_CASE("only the effects a scene names are built", "[dem][effects]") {
   Props m;
-  Simulation bare(makeScene(sceneJson(m, 1e-3, 1.0, 2, nlohmann::json::array())));
+  Simulation bare(makeScene(sceneJson(m, 1e-3, 1.0, 2, nlohmann::json::array())), namedEffects());
   CHECK(bare.builtEffects().empty());
   CHECK(bare.walls().empty());
   CHECK_FALSE(bare.kernel().friction);
@@ -39,14 +39,14 @@ TEST_CASE("only the effects a scene names are built", "[dem][effects]") {
   for (int s = 0; s < 100; ++s) bare.advance();
   CHECK(bare.particles().vz[0] == 0.0);
   CHECK(bare.timings().body == Approx(0.0).margin(1e-3));
-  Simulation full(makeScene(sceneJson(m, 1e-3, 1.0, 2, {"gravity", "friction", "contact_damping"}, {plane("floor", {0, 0, 0}, {0, 0, 1})})));
+  Simulation full(makeScene(sceneJson(m, 1e-3, 1.0, 2, {"gravity", "friction", "contact_damping"}, {plane("floor", {0, 0, 0}, {0, 0, 1})})), namedEffects());
   const auto e = full.builtEffects();
   CHECK(e == std::vector<std::string>{"gravity", "friction", "contact_damping", "wall:floor"});
 }
 
 TEST_CASE("VTP frames carry the OVITO spherocylinder arrays as inline base64", "[dem][output]") {
   Props m;
-  Simulation sim(makeScene(sceneJson(m, 1e-3, 10.0, 3, nlohmann::json::array())));
+  Simulation sim(makeScene(sceneJson(m, 1e-3, 10.0, 3, nlohmann::json::array())), namedEffects());
   const fs::path f = fs::temp_directory_path() / "needle-frame" / "f.vtp";
   writeVtpFrame(f, sim.particles(), 0.5);
   std::ifstream in(f);

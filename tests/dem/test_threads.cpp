@@ -20,7 +20,7 @@
 #include "dem/walls/EndHistories.hpp"
 #include "dem/output/Frames.hpp"
 #include "dem/parallel/ThreadShares.hpp"
-#include "dem/sim/Runner.hpp"
+#include "dem/run/Runner.hpp"
 #include "dem/parallel/SpinBarrier.hpp"
 #include "support/RunCommand.hpp"
 
@@ -46,7 +46,7 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
     for (int run = 1; run <= 4; ++run) {
       const int t = run == 4 ? 2 : run;
       omp_set_num_threads(t);
-      Simulation sim(makeScene(boxScene(count, aspect, 1, height)));
+      Simulation sim(makeScene(boxScene(count, aspect, 1, height)), namedEffects());
       // Random velocities of a metre per second: many pairs collide within the run.
       std::mt19937_64 rng(7);
       std::normal_distribution<double> g(0.0, 1.0);
@@ -103,7 +103,7 @@ TEST_CASE("an error between the team steps leaves their parallel region as an ex
   // advanceWhile calls its driver on one thread inside the region: what it throws must reach the
   // caller (an exception out of an OpenMP region ends the program), and the run can go on after.
   omp_set_num_threads(2);
-  Simulation sim(makeScene(boxScene(1500, 1.0, 1, 0.05)));
+  Simulation sim(makeScene(boxScene(1500, 1.0, 1, 0.05)), namedEffects());
   sim.deferClosingKick(true);
   int steps = 0;
   CHECK_THROWS_WITH(sim.advanceWhile([&]() -> bool {
@@ -127,7 +127,7 @@ TEST_CASE("a step's closing half kick done with the next step's first half gives
       std::vector<double> results[2];
       double energy[2] = {};
       for (int deferred = 0; deferred < 2; ++deferred) {
-        Simulation sim(makeScene(boxScene(count, aspect, 1, 0.3)));
+        Simulation sim(makeScene(boxScene(count, aspect, 1, 0.3)), namedEffects());
         std::mt19937_64 rng(11);
         std::normal_distribution<double> g(0.0, 1.0);
         Particles& q = sim.particles();

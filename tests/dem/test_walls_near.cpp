@@ -20,7 +20,7 @@
 #include "dem/walls/EndHistories.hpp"
 #include "dem/output/Frames.hpp"
 #include "dem/parallel/ThreadShares.hpp"
-#include "dem/sim/Runner.hpp"
+#include "dem/run/Runner.hpp"
 #include "dem/parallel/SpinBarrier.hpp"
 #include "support/RunCommand.hpp"
 
@@ -38,7 +38,7 @@ TEST_CASE("plane walls give the same bits from their near particles' vectorised 
     for (int t = 1; t <= 2; ++t) {
       omp_set_num_threads(t);
       const long count = aspect == 1.0 ? 1500 : 300;
-      Simulation near(makeScene(boxScene(count, aspect, 1, 0.03))), scan(makeScene(boxScene(count, aspect, 1, 0.03)));
+      Simulation near(makeScene(boxScene(count, aspect, 1, 0.03)), namedEffects()), scan(makeScene(boxScene(count, aspect, 1, 0.03)), namedEffects());
       std::mt19937_64 rng(7);
       std::normal_distribution<double> g(0.0, 0.5);
       for (Simulation* sim : {&near, &scan}) {
@@ -77,7 +77,7 @@ TEST_CASE("analytic walls that visit only their near particles compute what a fu
   std::vector<double> results[2];
   std::size_t wall_contacts[2] = {0, 0};
   for (int full_scan = 0; full_scan < 2; ++full_scan) {
-    Simulation sim(makeScene(j));
+    Simulation sim(makeScene(j), namedEffects());
     Wall* lid = sim.wall("lid");
     lid->setVelocity({0, 0, -5.0});  // a skin (1 mm) in 11 steps: it reaches the bed between builds
     for (int s = 0; s < 1500; ++s) {
@@ -117,7 +117,7 @@ TEST_CASE("a turning mesh that visits only its near particles computes what a fu
   std::size_t wall_contacts[2] = {0, 0};
   double blade_force[2] = {0, 0};
   for (int full_scan = 0; full_scan < 2; ++full_scan) {
-    Simulation sim(makeScene(j));
+    Simulation sim(makeScene(j), namedEffects());
     sim.wall("blade")->setRotation(60.0);
     for (int s = 0; s < 1500; ++s) {
       if (full_scan)

@@ -1,14 +1,14 @@
 #!/usr/bin/python3
 """The dem/ folders include only from their own layer and those below, in the order docs/design.md
-states (its line "layers: ..."); the one known wrong-way include is listed here, and the test
-fails when a new one appears or when a listed one has gone (so that the list stays true)."""
+states (its line "layers: ..."); a known wrong-way include would be listed in KNOWN (none is), and
+the test fails when a new one appears or when a listed one has gone (so that the list stays true)."""
 import pathlib
 import re
 import sys
 import unittest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-KNOWN = {("dem/breakage/Breakage.hpp", "sim")}  # the breakage hook reads Simulation (design.md)
+KNOWN = set()  # (file, folder) pairs that include upwards, each explained in docs/design.md
 INCLUDE = re.compile(r'^\s*#\s*include\s+"dem/([a-z_]+)/', re.M)
 
 

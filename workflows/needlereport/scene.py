@@ -1,5 +1,5 @@
 """Operating conditions of a scene's breakage phase, read the way needle-dem's work clock reads
-them (dem/sim/Runner.cpp): W = omega t sigma_lid/sigma_Y with omega the impeller's rotation rate
+them (dem/run/Runner.cpp): W = omega t sigma_lid/sigma_Y with omega the impeller's rotation rate
 in rad/s, sigma_lid the lid servo's stress and sigma_Y the largest tensile strength of any material."""
 import math
 from dataclasses import dataclass

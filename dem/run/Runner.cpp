@@ -1,5 +1,5 @@
 // See Runner.hpp.
-#include "dem/sim/Runner.hpp"
+#include "dem/run/Runner.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -19,8 +19,10 @@
 #include "dem/output/Frames.hpp"
 #include "dem/output/RunFolder.hpp"
 #include "dem/scene/RunEstimate.hpp"
+#include "dem/effects/EffectRegistry.hpp"
 #include "dem/sim/Simulation.hpp"
 #include "dem/sim/StateCheck.hpp"
+#include "dem/sim/WorkClock.hpp"
 
 namespace needle::dem {
 
@@ -113,18 +115,19 @@ void writeSnapshot(const std::filesystem::path& file, const Simulation& sim) {
 }
 
 // -4: the neighbour skin and its build step (AdaptiveSkin); -5: the timings, and a SHA-256 of
-// the payload after it, so a damaged checkpoint is refused.
-constexpr const char* kMagic = "needlebreak-dem-checkpoint-5";
+// the payload after it, so a damaged checkpoint is refused; -6: the break-test step counts
+// with the breakage effect.
+constexpr const char* kMagic = "needlebreak-dem-checkpoint-6";
 constexpr std::size_t kDigestChars = 64;
 
-void saveCheckpoint(const std::filesystem::path& file, Simulation& sim, const State& st, const Recorder& rec,
-                    const std::string& scene_sha) {
+void saveCheckpoint(const std::filesystem::path& file, Simulation& sim, const WorkClock& work, const State& st,
+                    const Recorder& rec, const std::string& scene_sha) {
   ArchiveWriter a;
   a.put(std::string(kMagic));
   a.put(scene_sha);
   a.put(sim.time());
   a.put(sim.step());
-  a.put(sim.work());
+  a.put(work.work());
   a.put(st);
   sim.particles().save(a);
   sim.neighbors().save(a);
@@ -133,7 +136,7 @@ void saveCheckpoint(const std::filesystem::path& file, Simulation& sim, const St
     w->save(v);
     a.put(v);
   }
-  for (auto& h : sim.hooks()) h->save(a);
+  for (auto& e : sim.effects()) e->save(a);
   rec.series.save(a);
   rec.phases.save(a);
   for (const auto& t : rec.walls) t.save(a);
@@ -155,7 +158,8 @@ void saveCheckpoint(const std::filesystem::path& file, Simulation& sim, const St
       true);
 }
 
-void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, State& st, Recorder& rec, const std::string& scene_sha) {
+void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, WorkClock& work, State& st, Recorder& rec,
+                    const std::string& scene_sha) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file.string() + ": checkpoint not found or unreadable");
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -183,7 +187,7 @@ void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, State& s
     a.get(w);
     a.get(st);
     sim.setTime(t, step);
-    sim.setWork(w);
+    work.set(w);
     sim.particles().load(a);
     sim.neighbors().load(a, sim.particles());
     for (auto& wall : sim.walls()) {
@@ -199,7 +203,7 @@ void loadCheckpoint(const std::filesystem::path& file, Simulation& sim, State& s
     // build, before the checkpoint, so from here an end may still move up to a whole skin (half a
     // skin back, half beyond).
     for (auto& wall : sim.walls()) wall->neighborsRebuilt(sim.particles(), 2 * sim.wallReach(), sim.neighbors().skin());
-    for (auto& h : sim.hooks()) h->load(a, sim);
+    for (auto& e : sim.effects()) e->load(a, sim);
     rec.series.load(a);
     rec.phases.load(a);
     for (auto& tbl : rec.walls) tbl.load(a);
@@ -264,16 +268,11 @@ void writeMemory(const h5::Group& mem, Simulation& sim) {
 void writeTimings(const h5::Group& tim, const Simulation& sim) {
   const Timings& T = sim.timings();
   for (const auto& [name, v] : {std::pair{"pair", T.pair}, {"neighbor", T.neighbor}, {"walls", T.walls}, {"integrate", T.integrate},
-                                {"body_forces", T.body}, {"breakage", T.breakage}, {"output", T.output}})
+                                {"body_forces", T.body}, {"effects", T.effects}, {"output", T.output}})
     tim.attribute(name, v);
   tim.attribute("neighbor_builds", static_cast<long long>(sim.neighbors().builds()));
   tim.attribute("threads", static_cast<long long>(omp_get_max_threads()));
-  // Steps while breakage is on, by whether they tested for breaks (Timings::BreakSteps).
-  tim.attribute("break_tested_steps", static_cast<long long>(T.break_steps.tested));
-  tim.attribute("break_tested_steps_seconds", T.break_steps.tested_time);
-  tim.attribute("break_untested_steps", static_cast<long long>(T.break_steps.untested));
-  tim.attribute("break_untested_steps_seconds", T.break_steps.untested_time);
-  if (T.break_steps.bothRan()) tim.attribute("break_tests_added", T.break_steps.added());
+  for (const auto& e : sim.effects()) e->writeTimings(tim);
 }
 
 // Keeps SIGTERM, SIGINT and SIGHUP (a closed terminal) as a request to stop at the next step,
@@ -330,6 +329,7 @@ class SceneRun {
   const OutputSpec& os_;
   RunFolder folder_;
   std::string scene_sha_;
+  WorkClock work_;  // (before sim_: its effects read it)
   Simulation sim_;
   Recorder rec_;
   State st_;
@@ -360,18 +360,19 @@ SceneRun::SceneRun(const Scene& scene, const RunOptions& o, const Provenance& pr
       os_(scene.output),
       folder_(o.out.empty() ? scene.output.folder : o.out, folderOptions(scene, o), o.inputs),
       scene_sha_(sha256Hex(Provenance::canonical(scene.json))),
-      sim_(scene) {
+      sim_(scene, sceneEffects(work_)) {
   rec_.walls.assign(sim_.walls().size(), wallTable());
   if (o_.restart) {
-    loadCheckpoint(*o_.restart, sim_, st_, rec_, scene_sha_);
+    loadCheckpoint(*o_.restart, sim_, work_, st_, rec_, scene_sha_);
     std::vector<std::string> listed = rec_.snapshot_file;
     for (const auto& f : rec_.frames) listed.push_back(f.file);
     folder_.adoptCheckpointFiles(listed);
     spdlog::info("resumed from {} at t = {} s (step {}, phase {})", o_.restart->string(), sim_.time(), sim_.step(),
                  scene_.phases[std::min(st_.phase, scene_.phases.size() - 1)].name);
-    // A phase under way goes on as it was: with breakage on if it had it (the phase start,
-    // which sets this, is not run again).
-    if (st_.phase_begun) sim_.setBreakageOn(st_.breakage);
+    // A phase under way goes on as it was: its effects act if they did (the phase start, which
+    // tells them, is not run again).
+    if (st_.phase_begun)
+      for (auto& e : sim_.effects()) e->enterPhase(sim_, scene_.phases[st_.phase]);
   }
   lid_ = sim_.wallWithRole("lid");
   impeller_ = sim_.wallWithRole("impeller");
@@ -411,7 +412,7 @@ void SceneRun::sampleSeries() {
     torque = dot(impeller_->torque(), impeller_axis_);
     imp_work = impeller_->work();
   }
-  rec_.series.append({sim_.time(), sim_.work(), sim_.kineticEnergy(), lid_pos, lid_f, torque, imp_work, static_cast<double>(n),
+  rec_.series.append({sim_.time(), work_.work(), sim_.kineticEnergy(), lid_pos, lid_f, torque, imp_work, static_cast<double>(n),
                       static_cast<double>(sim_.pairContacts()), static_cast<double>(sim_.wallContacts()),
                       n ? 2.0 * sim_.pairContacts() / n : 0.0, sim_.neighbors().skin(), static_cast<double>(sim_.step()),
                       static_cast<double>(std::min(st_.phase, scene_.phases.size() - 1))});
@@ -452,7 +453,7 @@ void SceneRun::outputs(bool force) {
   if (series) checkState();
   if (series) sampleSeries();
   if (histogram)
-    for (auto& h : sim_.hooks()) h->sample(sim_);
+    for (auto& e : sim_.effects()) e->sample(sim_);
   if (frames) {
     char name[64];
     std::snprintf(name, sizeof name, "frames/frame_%09ld.vtp", s);
@@ -474,7 +475,8 @@ void SceneRun::outputs(bool force) {
   sim_.timings().output += std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// A phase's start: its wall actions, breakage on or off, and the effects' first sample.
+// A phase's start: its wall actions, the effects told (breakage on or off), and the first sample
+// of those that act.
 void SceneRun::beginPhase(const PhaseSpec& ph) {
   st_.phase_begun = true;
   st_.phase_start_time = sim_.time();
@@ -497,19 +499,16 @@ void SceneRun::beginPhase(const PhaseSpec& ph) {
     }
   }
   st_.breakage = ph.breakage;
-  sim_.setBreakageOn(ph.breakage);
-  if (ph.breakage)
-    for (auto& h : sim_.hooks()) h->sample(sim_);  // the distribution as breakage starts (W = 0)
   spdlog::info("phase {}/{} \"{}\" begins at t = {:.6g} s", st_.phase + 1, scene_.phases.size(), ph.name, sim_.time());
-  if (ph.breakage && sim_.breakTestEvery() > 1)
-    spdlog::info("breakage tested every {} steps ({:.3g} s; breakage.test_every)", sim_.breakTestEvery(),
-                 static_cast<double>(sim_.breakTestEvery()) * sim_.dt());
+  for (auto& e : sim_.effects()) e->enterPhase(sim_, ph);
+  for (auto& e : sim_.effects())
+    if (e->acting()) e->sample(sim_);  // e.g. the distribution as breakage starts (W = 0)
 }
 
 // The work clock (Eq. 11): W advances while breakage is on, at the impeller's rate and the lid stress.
 void SceneRun::advanceWork() {
   if (st_.breakage && impeller_ && sigma_y_ > 0)
-    sim_.setWork(sim_.work() + std::abs(impeller_->rotationRate()) * st_.servo_stress / sigma_y_ * sim_.dt());
+    work_.add(std::abs(impeller_->rotationRate()) * st_.servo_stress / sigma_y_ * sim_.dt());
 }
 
 // The phase's end conditions at this step.
@@ -574,7 +573,7 @@ void SceneRun::checkpoint() {
   State saved = st_;
   saved.phase_wall_start -= std::chrono::duration<double>(Clock::now() - wall_start_).count();
   checkState();
-  saveCheckpoint(summary_.checkpoint, sim_, saved, rec_, scene_sha_);
+  saveCheckpoint(summary_.checkpoint, sim_, work_, saved, rec_, scene_sha_);
   last_checkpoint_ = Clock::now();
   last_checkpoint_step_ = sim_.step();
 }
@@ -670,7 +669,7 @@ void SceneRun::writeDemH5() {
   snaps.texts("file", rec_.snapshot_file);
   for (std::size_t k = 0; k < rec_.snapshot_file.size(); ++k)
     snaps.externalLink(std::filesystem::path(rec_.snapshot_file[k]).stem().string(), rec_.snapshot_file[k], "/particles");
-  for (auto& h : sim_.hooks()) h->write(w.root());
+  for (auto& e : sim_.effects()) e->write(w.root());
   writeTimings(w.group("timings"), sim_);
   writeMemory(w.group("memory"), sim_);
   w.group("scene").text("json", Provenance::canonical(scene_.json));
@@ -689,14 +688,10 @@ void SceneRun::logEnd() {
   const double tt = std::max(T.total(), 1e-30);
   spdlog::info("time: pair {:.3g} s ({:.0f} %), neighbour {:.3g} s ({:.0f} %, {} builds), walls {:.3g} s ({:.0f} %), integrate "
                "{:.3g} s ({:.0f} %, with the body forces and the list's move check), body forces {:.3g} s (outside steps), "
-               "breakage {:.3g} s, output {:.3g} s",
+               "effects {:.3g} s, output {:.3g} s",
                T.pair, 100 * T.pair / tt, T.neighbor, 100 * T.neighbor / tt, sim_.neighbors().builds(), T.walls,
-               100 * T.walls / tt, T.integrate, 100 * T.integrate / tt, T.body, T.breakage, T.output);
-  if (const auto& b = T.break_steps; b.bothRan())
-    spdlog::info("break tests: {} steps tested, {:.3g} ms each; {} not, {:.3g} ms each: testing every {} steps adds {:.1f} % to "
-                 "a step of this run",
-                 b.tested, 1e3 * b.tested_time / b.tested, b.untested, 1e3 * b.untested_time / b.untested, sim_.breakTestEvery(),
-                 100 * b.added());
+               100 * T.walls / tt, T.integrate, 100 * T.integrate / tt, T.body, T.effects, T.output);
+  for (const auto& e : sim_.effects()) e->logTimings();
   const MemoryUse m = memoryUse(sim_);
   spdlog::info("memory: {:.0f} bytes per particle (particles {:.0f}, neighbour list {:.0f} with {:.2f} pairs per particle, "
                "pair kernel {:.0f}, walls {:.0f})",
