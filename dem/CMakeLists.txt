@@ -2,6 +2,7 @@
 add_library(needle_dem STATIC
   particles/Particles.cpp
   contact/PairForces.cpp
+  contact/PairOwners.cpp
   neighbor/NeighborList.cpp
   walls/PrimitiveWalls.cpp
   walls/PlaneContacts.cpp

@@ -95,6 +95,14 @@ def liggghts_beds(shared, tmp):
     return out
 
 
+def coverage(path):
+    """What the run exercised: its steps and, with breakage, its breaks."""
+    with h5py.File(path, "r") as f:
+        steps = int(f["series/step"][-1])
+        breaks = f"{len(f['events/time'])} breaks" if "events" in f else "no breakage"
+    return f"{steps} steps, {breaks}"
+
+
 def run(build, scene, threads, out):
     cmd = [str(pathlib.Path(build) / "dem" / "needle-dem"), "run", str(scene), "-o", str(out), "-t", str(threads),
            "--no-frames", "-q"]
@@ -129,7 +137,7 @@ def main():
                 b = run(args.build, scene, t, pathlib.Path(tmp) / f"new-{scene.stem}-{t}")
                 diff = same(a, b)
                 failed += bool(diff)
-                print(f"{scene.stem}, {t} thread(s): " + ("same bits" if not diff else "DIFFER: " + ", ".join(diff[:8])))
+                print(f"{scene.stem}, {t} thread(s), {coverage(a)}: " + ("same bits" if not diff else "DIFFER: " + ", ".join(diff[:8])))
     return 1 if failed else 0
 
 
