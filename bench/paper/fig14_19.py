@@ -9,7 +9,9 @@ final distribution; do the starts approach one distribution? Judged against the 
 seeds of one start (--seeds: runs of one Gaussian start with other seeds). Fig. 19: the scaled
 rate S_i exp(-0.5 AR_i) of parents AR 6, 8, 10 against the system's mean AR, from each run's
 kernels.h5 (needle-extract's per-interval S_work; one c for all starts, the paper's), and its
-slope in the mean AR per start.
+slope in the mean AR per start, and whether the starts share one curve: a likelihood-ratio test
+on the break counts (rate_collapse.py), judged against the same test between seeds of one start
+(--seed-kernels: their kernels.h5).
 Writes paper-fig14-19.md, .json and .svg into --out.
 """
 import argparse
@@ -24,6 +26,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import rate_collapse  # noqa: E402
 
 FAMILIES = {"mean": ["m8", "m10", "m12"], "sd": ["sd1", "sd15", "m10"]}
 
@@ -109,11 +114,54 @@ def figure(runs, spec, path):
     plt.close(fig)
 
 
+def fig19_claims(args, spec, sweep, claims):
+    """Fig. 19: one curve of scaled rate against mean AR for every start of a family? The
+    likelihood-ratio test (rate_collapse.py) for parents AR 6, 8, 10 together and each alone,
+    beside the same test between seeds of one start; claims["fig19_<family>"]."""
+    seeds = [rate_collapse.counts(pathlib.Path(k)) for k in args.seed_kernels]
+    yard = rate_collapse.collapse(seeds) if len(seeds) > 1 else None
+    lines = ["", "Fig. 19, one curve per family? Likelihood ratio of a curve per start against one for all "
+             "(Poisson counts of breaks per interval and parent class; `bench/paper/rate_collapse.py`):", "",
+             "| runs | parents | LR | df | p | slope of ln S in mean AR: common (per run) | ln W takes up |", "|---|---|---|---|---|---|---|"]
+    families = {"seeds of Gaussian 12/2": None, **{f"starts of different {f}": f for f in FAMILIES}}
+    for label, fam in families.items():
+        if fam is None:
+            if not seeds:
+                continue
+            data = {"all": seeds}
+        else:
+            if not all((sweep / n / "kernels.h5").is_file() for n in FAMILIES[fam]):
+                continue
+            data = {"all": [rate_collapse.counts(sweep / n / "kernels.h5") for n in FAMILIES[fam]]}
+        for par in (6, 8, 10):
+            runs = data["all"] if fam is None else [rate_collapse.counts(sweep / n / "kernels.h5", (par,)) for n in FAMILIES[fam]]
+            if fam is None:
+                runs = [rate_collapse.counts(pathlib.Path(k), (par,)) for k in args.seed_kernels]
+            data[par] = runs
+        results = {}
+        for par, runs in data.items():
+            r = rate_collapse.collapse(runs, parents=3 if par == "all" else 1)
+            results[str(par)] = r
+            lines.append(f"| {label} | {'6, 8, 10' if par == 'all' else par} | {r['lr']:.1f} | {r['df']} | {r['p']:.2g} | "
+                         f"{r['common_slope']:.2f} ({', '.join(f'{x:.2f}' for x in r['slopes'])}) | {r['work_gain']:.1f} |")
+        if fam is not None:
+            p_all = results["all"]["p"]
+            poisson_noise = yard is not None and yard["p"] >= 0.05
+            verdict = None if yard is None else ("agrees" if p_all >= 0.05 else "disagrees")
+            claims[f"fig19_{fam}"] = {"verdict": verdict, "test": results, "seeds": yard, "poisson_noise": poisson_noise}
+    lines += ["", "LR: 2 (ℓ_separate − ℓ_common), χ² with df degrees of freedom where the starts share one curve and the "
+              "noise is Poisson (as the seeds' test shows it is when its p is not small). \"ln W takes up\": the rise in "
+              "the common curve's likelihood ratio from adding ln W (1 degree of freedom): the part of the difference "
+              "that the rate's fall with the work explains."]
+    return lines
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sweep", default="run/sweep-initial")
     ap.add_argument("--config", default="data/workflows/sweep-initial.yaml")
     ap.add_argument("--seeds", nargs="+", default=[], help="dem.h5 of one Gaussian start with other seeds (the yardstick)")
+    ap.add_argument("--seed-kernels", nargs="+", default=[], help="kernels.h5 of one start with other seeds (Fig. 19's yardstick)")
     ap.add_argument("--out", default="bench/results")
     args = ap.parse_args()
     import yaml
@@ -164,6 +212,7 @@ def main():
                      f"twice the sd of a difference between seeds: {c['tolerance_mean'] and round(c['tolerance_mean'], 2)}, "
                      f"{c['tolerance_sd'] and round(c['tolerance_sd'], 2)}: **{c['verdict']}**"
                      + (" (the spread shrank but is not yet within the seeds')" if c["verdict"] == "partly" else "") + ".")
+    lines += fig19_claims(args, spec, sweep, claims)
     lines += ["", "![Figs. 14 and 19](paper-fig14-19.svg)", ""]
     figure(runs, spec, out / "paper-fig14-19.svg")
     result = {"command": "/usr/bin/python3 " + shlex.join(sys.argv), "claims": claims,

@@ -670,14 +670,22 @@ def fig14(fam):
 
 
 def fig19(fam):
+    """Fig. 19's collapse claims: the likelihood-ratio test of one curve (bench/paper/fig14_19.py)."""
     def ours(ctx):
         path = ctx.results / "paper-fig14-19.json"
-        d = read_json(path)
-        names = {"mean": ["m8", "m10", "m12"], "sd": ["sd1", "sd15", "m10"]}[fam]
-        if not all(n in d["runs"] for n in names):
-            raise Missing(f"runs missing in {path.name}")
-        slopes = ", ".join(f"{n}: {d['runs'][n]['rate_slope_in_mean_ar']:.2f}" for n in names)
-        raise Missing(f"drawn, not yet tested: d ln(S scaled)/d(mean AR) {slopes}")
+        c = read_json(path)["claims"].get(f"fig19_{fam}")
+        if not c or c.get("verdict") is None:
+            raise Missing(f"no collapse test for {fam} in {path.name} (fig14_19.py --seed-kernels)")
+        t, seeds = c["test"], c["seeds"]
+        by_parent = ", ".join(f"AR {k}: p {t[k]['p']:.2g}" for k in ("6", "8", "10"))
+        text = (f"one curve for all starts: LR {t['all']['lr']:.1f} on {t['all']['df']} df, p {t['all']['p']:.2g} ({by_parent}); "
+                f"between seeds of one start p {seeds['p']:.2g} (half-size cell, 3 revolutions)")
+        why = {"mean": f"at equal mean AR the start with more work behind it breaks less: ln W takes up "
+                       f"{t['all']['work_gain']:.1f} of the {t['all']['lr']:.1f} (our rate falls with W, Fig. 18b's p)",
+               "sd": "mostly AR 6, where the narrow starts hold almost no originals (a Gaussian of mean 10 puts 0.02 %, "
+                     "1 % and 4 % below AR 6.5 for sd 1, 1.5, 2): their AR 6 parents are fresh daughters, whose rate "
+                     "differs (it depends on age, as in the mono bed)"}[fam]
+        return row(text, c["verdict"], path, "" if c["verdict"] == "agrees" else why)
     return ours
 
 
@@ -830,9 +838,9 @@ CLAIMS = [
     dict(where="Fig. 18b", claim="mean particle stress σ_p/σ_Y falls with W", paper="dotted curve", ours=stress_falls,
          needs="needs a run with breakage.stress_every through bench/paper/kernel_study.py"),
     dict(where="Fig. 19a", claim="scaled rate vs mean AR independent of the initial mean (8, 10, 12)",
-         paper="independent", ours=fig19("mean"), needs="needs a test of the collapse (bench/paper/fig14_19.py draws it)"),
+         paper="independent", ours=fig19("mean"), needs="needs fig14_19.py --seed-kernels (the collapse test)"),
     dict(where="Fig. 19b", claim="scaled rate vs mean AR independent of the initial sd (1, 1.5, 2)",
-         paper="independent", ours=fig19("sd"), needs="needs a test of the collapse (bench/paper/fig14_19.py draws it)"),
+         paper="independent", ours=fig19("sd"), needs="needs fig14_19.py --seed-kernels (the collapse test)"),
     dict(where="Fig. 20", claim="daughter fraction Gaussian, mean", paper="0.5", ours=daughters("mean", 0.5),
          per_kernels=True, needs="needs a daughters fit in bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 20", claim="daughter fraction Gaussian, sd", paper="0.11", ours=daughters("sd", 0.11),

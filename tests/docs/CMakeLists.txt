@@ -16,3 +16,9 @@ add_test(NAME docs:paper-comparison
 add_test(NAME docs:dem-layers
          COMMAND ${NEEDLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_layers.py
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# bench/paper/rate_collapse.py, Fig. 19's collapse test: the χ² tail, and counts drawn from one
+# curve and from two. numpy and h5py; under a second.
+add_test(NAME docs:rate-collapse
+         COMMAND ${NEEDLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_rate_collapse.py
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
