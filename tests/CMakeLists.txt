@@ -34,7 +34,7 @@ add_library(needle_synthetic_histograms STATIC synthetic/SyntheticHistograms.cpp
 target_include_directories(needle_synthetic_histograms PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(needle_synthetic_histograms PUBLIC needle_coupling GSL::gsl)
 
-needle_test(test_coupling coupling/test_extraction.cpp)
+needle_test(test_coupling coupling/test_extraction.cpp coupling/test_daughter_fit.cpp)
 target_link_libraries(test_coupling PRIVATE needle_coupling needle_synthetic)
 
 needle_test(test_paper_method coupling/test_paper_method.cpp)

@@ -54,6 +54,65 @@ void tfdf(const gsl_vector* v, void* u, double* f, gsl_vector* g) {
   tdf(v, u, g);
 }
 
+// Observed information in (μ, ln s): central differences of the analytic gradient, symmetrised.
+Eigen::Matrix2d observedInformation(const Sample& S, double mu, double ls) {
+  Eigen::Matrix2d H;
+  constexpr double h = 1e-5;
+  for (int j = 0; j < 2; ++j) {
+    double gp[2], gm[2];
+    const double dm = j == 0 ? h : 0, dl = j == 1 ? h : 0;
+    truncatedNll(S, mu + dm, ls + dl, gp);
+    truncatedNll(S, mu - dm, ls - dl, gm);
+    for (int i = 0; i < 2; ++i) H(i, j) = (gp[i] - gm[i]) / (2 * h);
+  }
+  return 0.5 * (H + H.transpose());
+}
+
+// BFGS from the sample's moments. It stops once its line search cannot improve in floating
+// point, which can leave a gradient above any fixed tolerance; newtonFinish takes it from there.
+void bfgs(const Sample& S, double& mu, double& ls, long events) {
+  gsl_multimin_function_fdf fn{tf, tdf, tfdf, 2, const_cast<Sample*>(&S)};
+  gsl_vector* x = gsl_vector_alloc(2);
+  gsl_vector_set(x, 0, mu);
+  gsl_vector_set(x, 1, ls);
+  gsl_multimin_fdfminimizer* s = gsl_multimin_fdfminimizer_alloc(gsl_multimin_fdfminimizer_vector_bfgs2, 2);
+  gsl_error_handler_t* old = gsl_set_error_handler_off();
+  gsl_multimin_fdfminimizer_set(s, &fn, x, 0.01, 0.1);
+  int status = GSL_CONTINUE;
+  for (int it = 0; it < 500 && status == GSL_CONTINUE; ++it) {
+    if (gsl_multimin_fdfminimizer_iterate(s)) break;
+    status = gsl_multimin_test_gradient(s->gradient, 1e-8 * (1.0 + static_cast<double>(events)));
+  }
+  mu = gsl_vector_get(s->x, 0);
+  ls = gsl_vector_get(s->x, 1);
+  gsl_multimin_fdfminimizer_free(s);
+  gsl_vector_free(x);
+  gsl_set_error_handler(old);
+}
+
+// Newton steps on the observed information, each taken only if it lowers the NLL. Returns the
+// Newton decrement gᵀ H⁻¹ g at the end: twice the NLL still to gain, so below 1e-10 the estimate
+// lies within about 1e-5 standard errors of the optimum (the scale-free test of convergence).
+double newtonFinish(const Sample& S, double& mu, double& ls) {
+  double decrement = INFINITY;
+  for (int it = 0; it < 20; ++it) {
+    double g[2];
+    const double f = truncatedNll(S, mu, ls, g);
+    const Eigen::Matrix2d H = observedInformation(S, mu, ls);
+    Eigen::LLT<Eigen::Matrix2d> llt(H);
+    if (llt.info() != Eigen::Success || !std::isfinite(f)) return INFINITY;  // not at a minimum
+    const Eigen::Vector2d step = llt.solve(Eigen::Vector2d(g[0], g[1]));
+    decrement = Eigen::Vector2d(g[0], g[1]).dot(step);
+    if (decrement < 1e-10) return decrement;
+    double t = 1.0;
+    while (t > 1e-4 && !(truncatedNll(S, mu - t * step(0), ls - t * step(1), nullptr) < f)) t *= 0.5;
+    if (t <= 1e-4) return decrement;  // no step lowers it in floating point
+    mu -= t * step(0);
+    ls -= t * step(1);
+  }
+  return decrement;
+}
+
 }  // namespace
 
 GaussianFit fitTruncatedGaussian(const std::vector<double>& y, const std::vector<double>& parent_ar, double min_fragment_ar,
@@ -76,40 +135,14 @@ GaussianFit fitTruncatedGaussian(const std::vector<double>& y, const std::vector
     m1 += y[i];
     m2 += y[i] * y[i];
   }
-  const double mean0 = m1 / y.size(), sd0 = std::sqrt(std::max(m2 / y.size() - mean0 * mean0, 1e-6));
-  gsl_multimin_function_fdf fn{tf, tdf, tfdf, 2, &S};
-  gsl_vector* x = gsl_vector_alloc(2);
-  gsl_vector_set(x, 0, mean0);
-  gsl_vector_set(x, 1, std::log(sd0));
-  gsl_multimin_fdfminimizer* s = gsl_multimin_fdfminimizer_alloc(gsl_multimin_fdfminimizer_vector_bfgs2, 2);
-  gsl_error_handler_t* old = gsl_set_error_handler_off();
-  gsl_multimin_fdfminimizer_set(s, &fn, x, 0.01, 0.1);
-  int status = GSL_CONTINUE;
-  for (int it = 0; it < 500 && status == GSL_CONTINUE; ++it) {
-    if (gsl_multimin_fdfminimizer_iterate(s)) break;
-    status = gsl_multimin_test_gradient(s->gradient, 1e-8 * (1.0 + out.events));
-  }
-  // BFGS stops without progress once the line search cannot improve in floating point; that is
-  // convergence if the gradient is small against the number of events (the NLL's scale).
-  const double grad = gsl_blas_dnrm2(s->gradient);
-  out.converged = status == GSL_SUCCESS || grad < 1e-6 * (1.0 + out.events);
-  const double mu = gsl_vector_get(s->x, 0), ls = gsl_vector_get(s->x, 1);
-  out.log_likelihood = -s->f;
-  gsl_multimin_fdfminimizer_free(s);
-  gsl_vector_free(x);
-  gsl_set_error_handler(old);
-  if (!out.converged) out.flags.push_back("the minimiser did not converge (gradient norm " + std::to_string(grad) + ")");
-  // Observed information by central differences of the analytic gradient.
-  Eigen::Matrix2d H;
-  const double h[2] = {1e-5, 1e-5};
-  for (int j = 0; j < 2; ++j) {
-    double gp[2], gm[2];
-    const double dm = j == 0 ? h[0] : 0, dl = j == 1 ? h[1] : 0;
-    truncatedNll(S, mu + dm, ls + dl, gp);
-    truncatedNll(S, mu - dm, ls - dl, gm);
-    for (int i = 0; i < 2; ++i) H(i, j) = (gp[i] - gm[i]) / (2 * h[j]);
-  }
-  H = 0.5 * (H + H.transpose()).eval();
+  double mu = m1 / y.size(), ls = 0.5 * std::log(std::max(m2 / y.size() - mu * mu, 1e-6));
+  bfgs(S, mu, ls, out.events);
+  const double decrement = newtonFinish(S, mu, ls);
+  out.converged = decrement < 1e-10;
+  out.log_likelihood = -truncatedNll(S, mu, ls, nullptr);
+  if (!out.converged)
+    out.flags.push_back("the minimiser did not converge (Newton decrement " + std::to_string(decrement) + ")");
+  const Eigen::Matrix2d H = observedInformation(S, mu, ls);
   out.mean = mu;
   out.sd = std::exp(ls);
   if (!(std::abs(H.determinant()) > 0) || !H.allFinite()) {
