@@ -46,6 +46,30 @@ def read(dem):
     return out
 
 
+def cause_row(dem):
+    """What might make one size break more than another: breaks per original particle, how often a
+    particle's largest stress sits above 0.8 σ_Y in the stress records, where the breaks lie
+    (within 1.5 mm of the cell wall, the blade tips' gap), and the cell and blade against L."""
+    with h5py.File(dem, "r") as f:
+        raw = f["scene"]["json"][()]
+        scene = json.loads(raw.decode() if isinstance(raw, bytes) else raw)
+        n0 = int(f["histograms/n_particles"][0])
+        e = f["events"]
+        r = np.hypot(e["x"][...], e["y"][...])
+        g = f["particle_stress"] if "particle_stress" in f else None
+        tail = None
+        if g is not None:
+            edges, counts = g["edges"][...], g["counts"][...]
+            k = int(np.searchsorted(edges, 0.8))
+            tail = float((counts[:, k:].sum(axis=1) + g["above_last_edge"][...]).sum() / g["n_particles"][...].sum())
+    cell = next(w for w in scene["walls"] if w.get("role") != "shaft" and w["type"] == "cylinder" and w.get("inside", True))
+    part = scene["particles"][0]
+    length = 2 * part["radius"] * part["aspect_ratio"]
+    return {"originals": n0, "breaks": int(len(r)), "breaks_per_particle": len(r) / n0, "breaks_per_particle_se": np.sqrt(len(r)) / n0,
+            "stress_above_0.8": tail, "breaks_near_wall": float(np.mean(r > cell["radius"] - 1.5e-3)),
+            "cell_diameter_over_L": 2 * cell["radius"] / length, "diameter_mm": 2e3 * part["radius"]}
+
+
 def stress_at(r, revolution):
     """The stress distribution of the records within a tenth of a revolution of `revolution`."""
     W = r["stress_work"]
@@ -120,6 +144,21 @@ def main():
               "- Fig. 11b, the largest total variation between the sizes' stress distributions after 0, 1, 2, 3 revolutions: "
               + ", ".join(f"{v:.3f}" for v in tv.values()) + " (no seed spread for it yet).", "",
               "![Figs. 11b and 12](paper-fig11b-12.svg)", ""]
+    causes = {n: cause_row(sweep / n / "dem.h5") for n in runs}
+    lines += ["## Looking for the cause", "",
+              "| size | originals | breaks | breaks per original (± Poisson) | records above 0.8 σ_Y | breaks within 1.5 mm of the wall | D_c/L |",
+              "|---|---|---|---|---|---|---|"]
+    for n, c in causes.items():
+        tail = "–" if c["stress_above_0.8"] is None else f"{100 * c['stress_above_0.8']:.2f} %"
+        lines.append(f"| {SIZES[n]} | {c['originals']} | {c['breaks']} | {c['breaks_per_particle']:.3f} ± {c['breaks_per_particle_se']:.3f} | "
+                     f"{tail} | {100 * c['breaks_near_wall']:.0f} % | {c['cell_diameter_over_L']:.1f} |")
+    lines += ["", "The sizes feel the same stresses (the mean at the start, above, and the share of records above 0.8 σ_Y over the run) and "
+              "break in the same places, yet the smallest breaks more per particle. Not the cause, then: the stress level, or "
+              "the gap of 2 mm between the blade tips and the wall (the larger needles break as often there as the smallest). "
+              "Still open: the cell against the particle (D_c/L from 5 down to 3.3 here, 10 to 6.7 in the paper's cell); the "
+              "same three sizes in the full-size cell would tell.", ""]
+    result["causes"] = causes
+    (out / "paper-fig11b-12.json").write_text(json.dumps(result, indent=1) + "\n")
     (out / "paper-fig11b-12.md").write_text("\n".join(lines))
     print("\n".join(lines))
 

@@ -719,8 +719,9 @@ def fig12(ctx):
     return row(f"final mean AR {m}, sd {sd} for D 2, 2.5, 3 mm; twice the seed sd of a difference {d['tolerance_mean']:.2f}, "
                f"{d['tolerance_sd']:.2f} (half-size cell)", d["verdict_fig12"], path,
                "" if d["verdict_fig12"] == "agrees" else
-               "the larger needles break less; not found out yet: in the half-size cell D_c/D is 50 to 33 and the blades "
-               "6 D to 4 D high, where the analysis' D_c/D >> 1 is weakest (one seed per size; the full-size cell would tell)")
+               "the larger needles break less per particle (0.15 against 0.21 breaks per original) under the same stresses "
+               "and in the same places, so neither the stress level nor the 2 mm blade-tip gap; left: the cell against the "
+               "needle (D_c/L 5 to 3.3 here, 10 to 6.7 in the paper's cell; one seed per size; the full-size cell would tell)")
 
 
 def fig11b(ctx):
