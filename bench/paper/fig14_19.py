@@ -118,37 +118,27 @@ def fig19_claims(args, spec, sweep, claims):
     """Fig. 19: one curve of scaled rate against mean AR for every start of a family? The
     likelihood-ratio test (rate_collapse.py) for parents AR 6, 8, 10 together and each alone,
     beside the same test between seeds of one start; claims["fig19_<family>"]."""
-    seeds = [rate_collapse.counts(pathlib.Path(k)) for k in args.seed_kernels]
-    yard = rate_collapse.collapse(seeds) if len(seeds) > 1 else None
     lines = ["", "Fig. 19, one curve per family? Likelihood ratio of a curve per start against one for all "
              "(Poisson counts of breaks per interval and parent class; `bench/paper/rate_collapse.py`):", "",
              "| runs | parents | LR | df | p | slope of ln S in mean AR: common (per run) | ln W takes up |", "|---|---|---|---|---|---|---|"]
-    families = {"seeds of Gaussian 12/2": None, **{f"starts of different {f}": f for f in FAMILIES}}
-    for label, fam in families.items():
-        if fam is None:
-            if not seeds:
-                continue
-            data = {"all": seeds}
-        else:
-            if not all((sweep / n / "kernels.h5").is_file() for n in FAMILIES[fam]):
-                continue
-            data = {"all": [rate_collapse.counts(sweep / n / "kernels.h5") for n in FAMILIES[fam]]}
-        for par in (6, 8, 10):
-            runs = data["all"] if fam is None else [rate_collapse.counts(sweep / n / "kernels.h5", (par,)) for n in FAMILIES[fam]]
-            if fam is None:
-                runs = [rate_collapse.counts(pathlib.Path(k), (par,)) for k in args.seed_kernels]
-            data[par] = runs
+    groups = {"seeds of Gaussian 12/2": (None, [pathlib.Path(k) for k in args.seed_kernels])}
+    groups.update({f"starts of different {f}": (f, [sweep / n / "kernels.h5" for n in FAMILIES[f]]) for f in FAMILIES})
+    yard = None  # the seeds' test of all three parents together
+    for label, (fam, files) in groups.items():
+        if len(files) < 2 or not all(k.is_file() for k in files):
+            continue
         results = {}
-        for par, runs in data.items():
-            r = rate_collapse.collapse(runs, parents=3 if par == "all" else 1)
-            results[str(par)] = r
-            lines.append(f"| {label} | {'6, 8, 10' if par == 'all' else par} | {r['lr']:.1f} | {r['df']} | {r['p']:.2g} | "
+        for key, parents in (("all", (6, 8, 10)), ("6", (6,)), ("8", (8,)), ("10", (10,))):
+            r = rate_collapse.collapse([rate_collapse.counts(k, parents) for k in files], parents=len(parents))
+            results[key] = r
+            lines.append(f"| {label} | {', '.join(map(str, parents))} | {r['lr']:.1f} | {r['df']} | {r['p']:.2g} | "
                          f"{r['common_slope']:.2f} ({', '.join(f'{x:.2f}' for x in r['slopes'])}) | {r['work_gain']:.1f} |")
-        if fam is not None:
-            p_all = results["all"]["p"]
-            poisson_noise = yard is not None and yard["p"] >= 0.05
-            verdict = None if yard is None else ("agrees" if p_all >= 0.05 else "disagrees")
-            claims[f"fig19_{fam}"] = {"verdict": verdict, "test": results, "seeds": yard, "poisson_noise": poisson_noise}
+        if fam is None:
+            yard = results["all"]
+            continue
+        verdict = None if yard is None else ("agrees" if results["all"]["p"] >= 0.05 else "disagrees")
+        claims[f"fig19_{fam}"] = {"verdict": verdict, "test": results, "seeds": yard,
+                                  "poisson_noise": yard is not None and yard["p"] >= 0.05}
     lines += ["", "LR: 2 (ℓ_separate − ℓ_common), χ² with df degrees of freedom where the starts share one curve and the "
               "noise is Poisson (as the seeds' test shows it is when its p is not small). \"ln W takes up\": the rise in "
               "the common curve's likelihood ratio from adding ln W (1 degree of freedom): the part of the difference "

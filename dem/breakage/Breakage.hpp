@@ -72,8 +72,6 @@ class BreakageEffect final : public Effect {
   // Breakage on or off (a phase's "breakage" key; tests set it directly). On: the next forces
   // record their contacts, and from then on those of every test_every-th step.
   void setOn(Simulation& sim, bool on);
-  bool on() const { return on_; }
-  long testEvery() const { return opt_.test_every; }
   const BreakSteps& breakSteps() const { return break_steps_; }
 
   // The loads at particle i's planes from the contacts recorded in the last force computation.
