@@ -4,6 +4,7 @@ add_library(needle_dem STATIC
   contact/PairForces.cpp
   contact/PairOwners.cpp
   neighbor/NeighborList.cpp
+  neighbor/ContactHistory.cpp
   walls/PrimitiveWalls.cpp
   walls/PlaneContacts.cpp
   walls/MeshWall.cpp

@@ -115,16 +115,17 @@ void BreakageEffect::contactsOf(const Simulation& sim, const WallContactsByParti
   // Through the particle's incidence list: only the particles the first bound cannot settle
   // get here, so there is no per-step copy of every contact.
   const NeighborList& nl = sim.neighbors();
+  const ContactHistory& h = nl.history();
   out.clear();
-  if (nl.recorded())
+  if (h.recorded())
     for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
       const std::uint32_t k = nl.incidence_[e] >> 1;
-      const std::uint8_t on = nl.touching_[k];
+      const std::uint8_t on = h.touching[k];
       if (!on) continue;
       const double sign = (nl.incidence_[e] & 1) ? -1.0 : 1.0;  // the record holds the force on the first
       for (int slot = 0; slot < 3; ++slot) {
         if (!(on & (1 << slot))) continue;
-        const double* r = nl.record(k, slot);
+        const double* r = h.record(k, slot);
         out.push_back({{r[0], r[1], r[2]}, {sign * r[3], sign * r[4], sign * r[5]}});
       }
     }
@@ -137,13 +138,14 @@ void BreakageEffect::gatherContacts(const Simulation& sim, const WallContactsByP
   // particle, a second fills them in, then the wall contacts.
   const Particles& p = sim.particles();
   const NeighborList& nl = sim.neighbors();
+  const ContactHistory& h = nl.history();
   const std::size_t n = p.size(), P = nl.pairs();
-  const bool pairs = nl.recorded();
+  const bool pairs = h.recorded();
   out.start.assign(n + 1, 0);
   static constexpr std::uint8_t kSlots[8] = {0, 1, 1, 2, 1, 2, 2, 3};  // bits set in a 3-bit mask
   if (pairs)
     for (std::size_t k = 0; k < P; ++k)
-      if (const std::uint8_t on = nl.touching_[k]) {
+      if (const std::uint8_t on = h.touching[k]) {
         out.start[nl.first_[k] + 1] += kSlots[on & 7];
         out.start[nl.second_[k] + 1] += kSlots[on & 7];
       }
@@ -152,11 +154,11 @@ void BreakageEffect::gatherContacts(const Simulation& sim, const WallContactsByP
   out.fill.assign(out.start.begin(), out.start.end() - 1);
   if (pairs)
     for (std::size_t k = 0; k < P; ++k) {
-      const std::uint8_t on = nl.touching_[k];
+      const std::uint8_t on = h.touching[k];
       if (!on) continue;
       for (int slot = 0; slot < 3; ++slot) {
         if (!(on & (1 << slot))) continue;
-        const double* r = nl.record(k, slot);
+        const double* r = h.record(k, slot);
         const Vec3 point{r[0], r[1], r[2]}, force{r[3], r[4], r[5]};  // force on the first particle
         out.contacts[out.fill[nl.first_[k]]++] = {point, force};
         out.contacts[out.fill[nl.second_[k]]++] = {point, -1.0 * force};
@@ -319,6 +321,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
   std::sort(breaks.begin(), breaks.end(), [](const Break& a, const Break& b) { return a.particle < b.particle; });
   Particles& p = sim.particles();
   NeighborList& nl = sim.neighbors();
+  ContactHistory& h = nl.history();
   // New ids, and for each breaking particle its cut, to place its contacts on a daughter.
   std::vector<long long> id1(breaks.size()), id2(breaks.size());
   std::unordered_map<std::size_t, std::size_t> which;  // particle index -> entry in breaks
@@ -335,7 +338,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
   };
   // Every touching pair with a breaking particle: its slots go to the pair of new ids that
   // holds each contact point (both sides may have broken in this step).
-  if (nl.recorded()) {
+  if (h.recorded()) {
     struct Moved {
       long long a = 0, b = 0;
       std::array<double, 9> xi{};
@@ -344,23 +347,23 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
     };
     std::unordered_map<std::uint64_t, Moved> moved;
     for (std::size_t k = 0; k < nl.pairs(); ++k) {
-      if (!nl.touching_[k]) continue;
+      if (!h.touching[k]) continue;
       const std::uint32_t a = nl.first_[k], c = nl.second_[k];
       if (!which.count(a) && !which.count(c)) continue;
       for (int slot = 0; slot < 3; ++slot) {
-        if (!(nl.touching_[k] & (1 << slot))) continue;
-        const double* r = nl.record(k, slot);
+        if (!(h.touching[k] & (1 << slot))) continue;
+        const double* r = h.record(k, slot);
         const Vec3 point{r[0], r[1], r[2]};
         const long long na = newId(a, point), nc = newId(c, point);
-        Moved& m = moved[NeighborList::key(na, nc)];
+        Moved& m = moved[ContactHistory::key(na, nc)];
         m.a = na;
         m.b = nc;
-        if (const double* spring = nl.spring(k, slot)) std::copy_n(spring, 3, &m.xi[3 * slot]);
-        m.offset[slot] = nl.offset_[3 * k + slot];
-        m.touching |= static_cast<std::uint8_t>(nl.touching_[k] & (1 << slot));
+        if (const double* spring = h.spring(k, slot)) std::copy_n(spring, 3, &m.xi[3 * slot]);
+        m.offset[slot] = h.offset[3 * k + slot];
+        m.touching |= static_cast<std::uint8_t>(h.touching[k] & (1 << slot));
       }
     }
-    for (const auto& [key, m] : moved) nl.handOver(m.a, m.b, m.xi.data(), m.offset.data(), m.touching);
+    for (const auto& [key, m] : moved) h.handOver(m.a, m.b, m.xi.data(), m.offset.data(), m.touching);
   }
   std::unordered_map<long long, int> born;
   for (std::size_t b = 0; b < breaks.size(); ++b) {
@@ -373,16 +376,16 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
   // meeting a daughter in another slot) start force-free: their overlap at birth is an offset
   // that relaxes as the bodies part. Without it a split would double the contacts of a rod
   // pressed flat, and the stored elastic energy would throw the daughters apart.
-  if (nl.offset_.size() == 3 * nl.pairs())
+  if (h.offset.size() == 3 * nl.pairs())
     for (std::size_t k = 0; k < nl.pairs(); ++k) {
       const std::uint32_t i = nl.first_[k], j = nl.second_[k];
       if (!born.count(p.id[i]) && !born.count(p.id[j])) continue;
       const ContactSlots cs =
           capsuleSlots(p.position(i), p.axis(i), p.half[i], p.radius[i], p.position(j), p.axis(j), p.half[j], p.radius[j]);
       for (int slot = 0; slot < 3; ++slot)
-        if (cs.weight[slot] > 0 && cs.delta[slot] > 0 && !(nl.touching_[k] & (1 << slot))) {
-          nl.offset_[3 * k + slot] = cs.delta[slot];
-          nl.markOffsetHeld(k);
+        if (cs.weight[slot] > 0 && cs.delta[slot] > 0 && !(h.touching[k] & (1 << slot))) {
+          h.offset[3 * k + slot] = cs.delta[slot];
+          h.markOffsetHeld(k);
         }
     }
 }

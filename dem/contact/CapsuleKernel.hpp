@@ -34,7 +34,7 @@ struct CapsuleBatch {
   // Per pair: whether its slots need capsuleSlots (nearly parallel, or axes that meet); the others
   // touch at their closest points alone, with weight 1.
   std::uint64_t blend[kCapsuleBatch];
-  // Per contact slot of the batch: pair, particles, slot, where its spring is in xi_; axis points
+  // Per contact slot of the batch: pair, particles, slot, where its spring is in ContactHistory::xi; axis points
   // a (on i) and b (on j); weight; normal for axes that meet (used where `meet`).
   int count = 0;
   // All 64 bits wide: the narrowest type sets the vector length (a byte array would need 64 lanes).
@@ -96,8 +96,8 @@ template <bool kFriction, bool kDamping, bool kRecord, bool kOffsets>
 __attribute__((noinline)) void capsuleLaw(const NeighborList& nl, const LawView& law_columns, const PlaneSegments* SEG,
                                           double dt, CapsuleBatch& B) {
   const LawView law = law_columns;  // as in sphereLaw
-  const double* XI = nl.xi_.data();
-  const double* OFF = nl.offset_.data();
+  const double* XI = nl.history().xi.data();
+  const double* OFF = nl.history().offset.data();
   if (B.count == 0) return;
   pad(B);
   const int lanes = padded(B.count);
@@ -167,7 +167,7 @@ struct BatchCounts {
   std::size_t unheld = 0;    // end contacts without a spring (an error)
 };
 
-// NeighborList::touching_ bits of the end slots (1 and 2). A pair whose end slots do not touch
+// ContactHistory::touching bits of the end slots (1 and 2). A pair whose end slots do not touch
 // holds zero end springs (a slot that does not touch after a step has a zero spring), so unless
 // it needs the blend it is one that touches at its closest points alone or is apart.
 constexpr std::uint8_t kEndSlotBits = 0b110;
@@ -181,7 +181,7 @@ constexpr std::uint8_t kEndSlotBits = 0b110;
 // pairs hold them).
 inline __mmask8 scalarLanes(const NeighborList& nl, std::size_t k0, int q0, const CapsuleBatch& B) {
   const __m512i blend = _mm512_loadu_si512(&B.blend[q0]);
-  const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&nl.touching_[k0 + static_cast<std::size_t>(q0)]));
+  const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&nl.history().touching[k0 + static_cast<std::size_t>(q0)]));
   const __mmask16 ends = _mm_test_epi8_mask(held, _mm_set1_epi8(static_cast<char>(kEndSlotBits)));
   return static_cast<__mmask8>(_mm512_test_epi64_mask(blend, blend) | (ends & 0xffu));
 }
@@ -210,22 +210,146 @@ inline void appendSimpleLanes(NeighborList& nl, std::size_t k0, int q0, __mmask8
 }
 #endif
 
-// Batch bt of a rod kernel. kOffsets: the batch may hold a birth overlap (NeighborList::
+// Pair k (the batch's q-th) on capsuleBatch's scalar path: its touching slots appended to the
+// batch, or, where its cores have parted, its contacts forgotten.
+template <bool kOffsets>
+inline void appendPairSlots(NeighborList& nl, std::size_t k, int q, CapsuleBatch& B, BatchCounts& n) {
+  ContactHistory& h = nl.history();
+  const std::uint32_t i = nl.first_[k], j = nl.second_[k];
+  double* xi = &h.xi[3 * k];  // slot 0
+  if (!kOffsets && !(h.touching[k] & kEndSlotBits) && !B.blend[q]) {
+    // Most pairs: apart, or touching at their closest points alone, with no end slot touching
+    // (kEndSlotBits: the end springs they may hold are zero, as in scalarLanes).
+    // Without a branch on which (a coin toss in a packed bed): the slot is written either way
+    // and kept only if the pair touches (its normal is not written: see capsuleKernel); a pair
+    // that parts forgets its spring. On the settled AR 10 bed this loop costs less than the
+    // path below, and clearing springs only where a pair parts (a branch that is predicted)
+    // made the pair phase faster (bench/results/HISTORY.md, "Numbers behind the source
+    // comments").
+    const bool touches = B.delta[q] > 0;
+    const int m = B.count;
+    B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = 0, B.spring[m] = 3 * k, B.meet[m] = 0, B.w[m] = 1.0;
+    for (int c = 0; c < 3; ++c) B.a[c][m] = B.p1[c][q], B.b[c][m] = B.p2[c][q];
+    B.count += touches;
+    if (h.touching[k] & !touches) {  // rare (pairs parting this step): a predicted branch
+      std::fill_n(xi, 3, 0.0);
+      h.touching[k] = 0;
+    }
+    return;
+  }
+  double* ends = h.spring(k, 1);  // slots 1 and 2, if held
+  double* off = kOffsets ? &h.offset[3 * k] : nullptr;
+  if (B.delta[q] <= 0) {
+    // A pair that touched forgets. Every slot not touching after a step has a zero spring
+    // (below, and the law's), so without birth overlaps nothing else need be cleared. A
+    // birth overlap outlives its slot's touching while the overlap is within it, so with
+    // them a pair that holds one clears it too: its cores have parted. A test on the
+    // centres' distance against the bounding spheres missed rods parting end to end, whose
+    // centres are exactly that far apart: their last overlap stayed, took from the pair's
+    // next contact and kept offsetsHeld() set.
+    if (h.touching[k] || (kOffsets && holdsOverlap(off))) {
+      std::fill_n(xi, 3, 0.0);
+      if (ends) std::fill_n(ends, 6, 0.0);
+      if constexpr (kOffsets) std::fill_n(off, 3, 0.0);
+    }
+    h.touching[k] = 0;
+    return;
+  }
+  // The two particles' geometry from the batch's columns (copies of the same values): the
+  // kernel reads the particles' own columns nowhere else, and their loads here missed the
+  // cache (bench/results/HISTORY.md, "Changes kept").
+  const Vec3 ci{B.gi[0][q], B.gi[1][q], B.gi[2][q]}, cj{B.gj[0][q], B.gj[1][q], B.gj[2][q]};
+  const Vec3 ai{B.gi[3][q], B.gi[4][q], B.gi[5][q]}, aj{B.gj[3][q], B.gj[4][q], B.gj[5][q]};
+  const double Ri = B.gi[7][q], Rj = B.gj[7][q];
+  const SegmentPair sc{B.s[q], B.t[q], ci + B.s[q] * ai, cj + B.t[q] * aj};
+  const ContactSlots cs = capsuleSlots(ci, ai, B.gi[6][q], Ri, cj, aj, B.gj[6][q], Rj, sc, B.delta[q]);
+  for (int slot = 0; slot < 3; ++slot) {
+    double* spring = slot == 0 ? xi : ends ? ends + 3 * (slot - 1) : nullptr;
+    if (!(cs.weight[slot] > 0)) {
+      if (spring) std::fill_n(spring, 3, 0.0);
+      if constexpr (kOffsets)
+        if (cs.delta[slot] <= 0) off[slot] = 0;
+      continue;
+    }
+    if (!spring) {  // cannot happen while the list's bound on turning holds (NeighborList::turnBounds)
+      ++n.unheld;
+      continue;
+    }
+    const int m = B.count++;
+    B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = static_cast<std::uint64_t>(slot);
+    B.spring[m] = static_cast<std::uint64_t>(spring - h.xi.data());
+    setLane(B.a, m, cs.a[slot]);
+    setLane(B.b, m, cs.b[slot]);
+    B.w[m] = cs.weight[slot];
+    const double Rs = Ri + Rj;
+    B.meet[m] = !(norm2(cs.a[slot] - cs.b[slot]) > 1e-24 * Rs * Rs);
+    Vec3 nm;
+    if (B.meet[m]) {  // a normal perpendicular to both axes (or to i's axis if they are parallel)
+      nm = cross(ai, aj);
+      if (norm2(nm) < 1e-20) nm = cross(ai, std::abs(ai.z) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0});
+      nm = (1.0 / norm(nm)) * nm;
+    }
+    setLane(B.nm, m, nm);
+  }
+}
+
+// After the law: each pair's touching slots in slot order, their springs, overlaps and records
+// stored, and the pair's sum handed to the sink.
+template <bool kDirect, bool kRecord, bool kOffsets>
+inline void storeSlots(ContactHistory& h, Sink<kDirect>& sink, const CapsuleBatch& B, BatchCounts& n) {
+  for (int m = 0; m < B.count;) {
+    const std::size_t k = B.k[m];
+    const std::uint32_t i = static_cast<std::uint32_t>(B.i[m]), j = static_cast<std::uint32_t>(B.j[m]);
+    Vec3 F, ti, tj;
+    int active = 0;
+    for (; m < B.count && B.k[m] == k; ++m) {
+      const int slot = B.slot[m];
+      double* xi = &h.xi[B.spring[m]];
+      xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
+      if constexpr (kOffsets) h.offset[3 * k + slot] = B.offset[m];
+      double* rec = kRecord ? h.recordOf(B.spring[m]) : nullptr;
+      if (!B.active[m]) {
+        if constexpr (kRecord) std::fill_n(rec, 6, 0.0);
+        continue;
+      }
+      const Vec3 f = lane(B.f, m);
+      F += f;
+      ti += lane(B.ti, m);
+      tj -= lane(B.tj, m);
+      if constexpr (kRecord) {
+        const Vec3 xc = lane(B.xc, m);
+        rec[0] = xc.x, rec[1] = xc.y, rec[2] = xc.z, rec[3] = f.x, rec[4] = f.y, rec[5] = f.z;
+        const double si[3] = {B.side_i[0][m], B.side_i[1][m], B.side_i[2][m]};
+        const double sj[3] = {B.side_j[0][m], B.side_j[1][m], B.side_j[2][m]};
+        sink.putContact(i, j, f, lane(B.ti, m), lane(B.tj, m), si, sj);
+      }
+      active |= 1 << slot;
+    }
+    h.touching[k] = static_cast<std::uint8_t>(active);
+    if (active) {
+      sink.put(k, i, j, F, ti, tj);
+      ++n.touching;
+    }
+  }
+}
+
+// Batch bt of a rod kernel. kOffsets: the batch may hold a birth overlap (ContactHistory::
 // offsetsHeldIn); the others run without reading or writing the overlaps, which are all zero
 // there, and an overlap of zero changes nothing, so the results are the same.
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord, bool kOffsets>
 void capsuleBatch(NeighborList& nl, const LawView& law, double dt, const PlaneSegments* segments,
                   double* segment_sums, Sink<kDirect>& sink, std::size_t bt, CapsuleBatch& B, BatchCounts& n) {
+  ContactHistory& h = nl.history();
   const std::size_t P = nl.pairs();
   B.count = 0;
   const std::size_t k0 = bt * kCapsuleBatch;
   const int count = static_cast<int>(std::min<std::size_t>(kCapsuleBatch, P - k0));
   capsuleGeometry(nl, k0, count, B);
   // The slots of the pairs whose cores come within R_i + R_j; the others forget their contacts.
-  // Eight pairs at a time where none needs the scalar loop below; where some do, the runs of
-  // pairs between them eight lanes at a time too, and those pairs one at a time, in pair order.
-  // (A group with one such pair had gone one at a time whole: 12.5 % of the settled AR 10 bed's
-  // pairs.)
+  // Eight pairs at a time where none needs the scalar path (appendPairSlots); where some do,
+  // the runs of pairs between them eight lanes at a time too, and those pairs one at a time, in
+  // pair order. (A group with one such pair had gone one at a time whole: 12.5 % of the settled
+  // AR 10 bed's pairs.)
 #ifdef NEEDLE_AVX512_APPEND
   int group = -1;       // the current group's first pair, while some of it needs the loop
   unsigned scalar = 0;  // which of its pairs do
@@ -250,83 +374,7 @@ void capsuleBatch(NeighborList& nl, const LawView& law, double dt, const PlaneSe
       continue;
     }
 #endif
-    const std::size_t k = k0 + q;
-    const std::uint32_t i = nl.first_[k], j = nl.second_[k];
-    double* xi = &nl.xi_[3 * k];  // slot 0
-    if (!kOffsets && !(nl.touching_[k] & kEndSlotBits) && !B.blend[q]) {
-      // Most pairs: apart, or touching at their closest points alone, with no end slot touching
-      // (kEndSlotBits: the end springs they may hold are zero, as in scalarLanes).
-      // Without a branch on which (a coin toss in a packed bed): the slot is written either way
-      // and kept only if the pair touches (its normal is not written: see capsuleKernel); a pair
-      // that parts forgets its spring. On the settled AR 10 bed this loop costs less than the
-      // path below, and clearing springs only where a pair parts (a branch that is predicted)
-      // made the pair phase faster (bench/results/HISTORY.md, "Numbers behind the source
-      // comments").
-      const bool touches = B.delta[q] > 0;
-      const int m = B.count;
-      B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = 0, B.spring[m] = 3 * k, B.meet[m] = 0, B.w[m] = 1.0;
-      for (int c = 0; c < 3; ++c) B.a[c][m] = B.p1[c][q], B.b[c][m] = B.p2[c][q];
-      B.count += touches;
-      if (nl.touching_[k] & !touches) {  // rare (pairs parting this step): a predicted branch
-        std::fill_n(xi, 3, 0.0);
-        nl.touching_[k] = 0;
-      }
-      continue;
-    }
-    double* ends = nl.spring(k, 1);  // slots 1 and 2, if held
-    double* off = kOffsets ? &nl.offset_[3 * k] : nullptr;
-    if (B.delta[q] <= 0) {
-      // A pair that touched forgets. Every slot not touching after a step has a zero spring
-      // (below, and the law's), so without birth overlaps nothing else need be cleared. A
-      // birth overlap outlives its slot's touching while the overlap is within it, so with
-      // them a pair that holds one clears it too: its cores have parted. A test on the
-      // centres' distance against the bounding spheres missed rods parting end to end, whose
-      // centres are exactly that far apart: their last overlap stayed, took from the pair's
-      // next contact and kept offsetsHeld() set.
-      if (nl.touching_[k] || (kOffsets && holdsOverlap(off))) {
-        std::fill_n(xi, 3, 0.0);
-        if (ends) std::fill_n(ends, 6, 0.0);
-        if constexpr (kOffsets) std::fill_n(off, 3, 0.0);
-      }
-      nl.touching_[k] = 0;
-      continue;
-    }
-    // The two particles' geometry from the batch's columns (copies of the same values): the
-    // kernel reads the particles' own columns nowhere else, and their loads here missed the
-    // cache (bench/results/HISTORY.md, "Changes kept").
-    const Vec3 ci{B.gi[0][q], B.gi[1][q], B.gi[2][q]}, cj{B.gj[0][q], B.gj[1][q], B.gj[2][q]};
-    const Vec3 ai{B.gi[3][q], B.gi[4][q], B.gi[5][q]}, aj{B.gj[3][q], B.gj[4][q], B.gj[5][q]};
-    const double Ri = B.gi[7][q], Rj = B.gj[7][q];
-    const SegmentPair sc{B.s[q], B.t[q], ci + B.s[q] * ai, cj + B.t[q] * aj};
-    const ContactSlots cs = capsuleSlots(ci, ai, B.gi[6][q], Ri, cj, aj, B.gj[6][q], Rj, sc, B.delta[q]);
-    for (int slot = 0; slot < 3; ++slot) {
-      double* spring = slot == 0 ? xi : ends ? ends + 3 * (slot - 1) : nullptr;
-      if (!(cs.weight[slot] > 0)) {
-        if (spring) std::fill_n(spring, 3, 0.0);
-        if constexpr (kOffsets)
-          if (cs.delta[slot] <= 0) off[slot] = 0;
-        continue;
-      }
-      if (!spring) {  // cannot happen while the list's bound on turning holds (NeighborList::turnBounds)
-        ++n.unheld;
-        continue;
-      }
-      const int m = B.count++;
-      B.k[m] = k, B.i[m] = i, B.j[m] = j, B.slot[m] = static_cast<std::uint64_t>(slot);
-      B.spring[m] = static_cast<std::uint64_t>(spring - nl.xi_.data());
-      setLane(B.a, m, cs.a[slot]);
-      setLane(B.b, m, cs.b[slot]);
-      B.w[m] = cs.weight[slot];
-      const double Rs = Ri + Rj;
-      B.meet[m] = !(norm2(cs.a[slot] - cs.b[slot]) > 1e-24 * Rs * Rs);
-      Vec3 n;
-      if (B.meet[m]) {  // a normal perpendicular to both axes (or to i's axis if they are parallel)
-        n = cross(ai, aj);
-        if (norm2(n) < 1e-20) n = cross(ai, std::abs(ai.z) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0});
-        n = (1.0 / norm(n)) * n;
-      }
-      setLane(B.nm, m, n);
-    }
+    appendPairSlots<kOffsets>(nl, k0 + q, q, B, n);
   }
   capsuleLaw<kFriction, kDamping, kRecord, kOffsets>(nl, law, segments, dt, B);
   // The second particle's segment sums are a random line of a large array (32 doubles per
@@ -338,64 +386,31 @@ void capsuleBatch(NeighborList& nl, const LawView& law, double dt, const PlaneSe
       const double seg = B.side_j[0][m] > 0 ? B.side_j[0][m] : 0.0;
       __builtin_prefetch(segment_sums + kSegmentSums * B.j[m] + kSegmentStride * static_cast<std::size_t>(seg), 1);
     }
-  // Each pair's touching slots in slot order: their sum, springs, offsets and records.
-  for (int m = 0; m < B.count;) {
-    const std::size_t k = B.k[m];
-    const std::uint32_t i = static_cast<std::uint32_t>(B.i[m]), j = static_cast<std::uint32_t>(B.j[m]);
-    Vec3 F, ti, tj;
-    int active = 0;
-    for (; m < B.count && B.k[m] == k; ++m) {
-      const int slot = B.slot[m];
-      double* xi = &nl.xi_[B.spring[m]];
-      xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
-      if constexpr (kOffsets) nl.offset_[3 * k + slot] = B.offset[m];
-      double* rec = kRecord ? nl.recordOf(B.spring[m]) : nullptr;
-      if (!B.active[m]) {
-        if constexpr (kRecord) std::fill_n(rec, 6, 0.0);
-        continue;
-      }
-      const Vec3 f = lane(B.f, m);
-      F += f;
-      ti += lane(B.ti, m);
-      tj -= lane(B.tj, m);
-      if constexpr (kRecord) {
-        const Vec3 xc = lane(B.xc, m);
-        rec[0] = xc.x, rec[1] = xc.y, rec[2] = xc.z, rec[3] = f.x, rec[4] = f.y, rec[5] = f.z;
-        const double si[3] = {B.side_i[0][m], B.side_i[1][m], B.side_i[2][m]};
-        const double sj[3] = {B.side_j[0][m], B.side_j[1][m], B.side_j[2][m]};
-        sink.putContact(i, j, f, lane(B.ti, m), lane(B.tj, m), si, sj);
-      }
-      active |= 1 << slot;
-    }
-    nl.touching_[k] = static_cast<std::uint8_t>(active);
-    if (active) {
-      sink.put(k, i, j, F, ti, tj);
-      ++n.touching;
-    }
-  }
+  storeSlots<kDirect, kRecord, kOffsets>(h, sink, B, n);
   // The batch's pairs that still hold a birth overlap, and so whether the next step visits them.
   if constexpr (kOffsets) {
     std::size_t held = 0;
-    for (const double* off = &nl.offset_[3 * k0]; off < &nl.offset_[3 * k0] + 3 * count; off += 3) held += holdsOverlap(off);
-    nl.setBlockOffsetsHeld(bt, held > 0);
+    for (const double* off = &h.offset[3 * k0]; off < &h.offset[3 * k0] + 3 * count; off += 3) held += holdsOverlap(off);
+    h.setBlockOffsetsHeld(bt, held > 0);
   }
 }
 
-// Batches of different threads are different blocks of NeighborList's overlap flags.
-static_assert(kCapsuleBatch == NeighborList::kOffsetBlock, "one overlap flag per batch");
+// Batches of different threads are different blocks of ContactHistory's overlap flags.
+static_assert(kCapsuleBatch == ContactHistory::kOffsetBlock, "one overlap flag per batch");
 
 template <bool kFriction, bool kDamping, bool kDirect, bool kRecord>
 std::size_t capsuleKernel(NeighborList& nl, const LawView& law, double dt, double* sums,
-                          const PlaneSegments* segments, double* segment_sums, const PairOwners* owners,
+                          const PlaneSegments* segments, double* segment_sums, PairOwners* owners,
                           const PackedLines& packed, KernelPart part) {
+  ContactHistory& h = nl.history();
   // Only the slots this step marks touching are written (and read): no clearing of the rest.
-  if constexpr (kRecord) nl.contacts_.resize(nl.recordsSize());
+  if constexpr (kRecord) h.records.resize(h.recordsSize());
   const std::size_t P = nl.pairs(), batches = (P + kCapsuleBatch - 1) / kCapsuleBatch;
   // Birth overlaps are born at breaks and relax within a contact's time: most steps hold none,
   // and the steps that do hold them in a few batches (the overlap path had run for every pair
   // on the steps holding any, a large cost on the agitated bed with breakage:
   // bench/results/HISTORY.md, "Numbers behind the source comments").
-  const bool offsets = nl.offsetsHeld();
+  const bool offsets = h.offsetsHeld();
   const int ranges = owners ? owners->ranges() : 1;
   std::size_t touching = 0, unheld = 0;
   auto range = [&](int t, std::size_t& touching, std::size_t& unheld) {
@@ -410,7 +425,7 @@ std::size_t capsuleKernel(NeighborList& nl, const LawView& law, double dt, doubl
     B.geometry = packed.geometry;
     B.motion = packed.motion;
     for (std::size_t bt = b0; bt < b1; ++bt) {
-      if (offsets && nl.offsetsHeldIn(bt))
+      if (offsets && h.offsetsHeldIn(bt))
         capsuleBatch<kFriction, kDamping, kDirect, kRecord, true>(nl, law, dt, segments, segment_sums, sink, bt, B, n);
       else
         capsuleBatch<kFriction, kDamping, kDirect, kRecord, false>(nl, law, dt, segments, segment_sums, sink, bt, B, n);
@@ -437,6 +452,7 @@ std::size_t capsuleKernel(NeighborList& nl, const LawView& law, double dt, doubl
 // late particles among particles first … last − 1.
 void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owners, double* sums,
              const PlaneSegments* segments, double* segment_sums, std::size_t first, std::size_t last) {
+  const ContactHistory& h = nl.history();
   const auto q0 = std::lower_bound(owners.late.begin(), owners.late.end(), first);
   const auto q1 = std::lower_bound(q0, owners.late.end(), last);
   for (auto q = q0; q != q1; ++q) {
@@ -444,18 +460,18 @@ void addLate(const Particles& p, const NeighborList& nl, const PairOwners& owner
     const std::size_t owned_end = owners.start[owners.owner[i] + 1];
     for (std::uint32_t e = nl.start_[i]; e < nl.start_[i + 1]; ++e) {
       const std::uint32_t code = nl.incidence_[e], k = code >> 1;
-      if (k < owned_end || !nl.touching_[k]) continue;  // added already, or not touching
+      if (k < owned_end || !h.touching[k]) continue;  // added already, or not touching
       const double sign = (code & 1) ? -1.0 : 1.0;
       if (segment_sums)
         for (int slot = 0; slot < 3; ++slot) {
-          if (!(nl.touching_[k] & (1 << slot))) continue;
-          const double* r = nl.record(k, slot);
+          if (!(h.touching[k] & (1 << slot))) continue;
+          const double* r = h.record(k, slot);
           segments[i].addAt(segment_sums + kSegmentSums * i, p.position(i), p.axis(i), {r[0], r[1], r[2]},
                             sign * Vec3{r[3], r[4], r[5]});
         }
       const std::size_t s = owners.place[k];
-      const double* F = &nl.force_[3 * s];
-      const double* T = (code & 1) ? &nl.torque_second_[3 * s] : &nl.torque_first_[3 * s];
+      const double* F = &owners.force[3 * s];
+      const double* T = (code & 1) ? &owners.torque_second[3 * s] : &owners.torque_first[3 * s];
       addTo(sums, i, sign, {F[0], F[1], F[2]}, {T[0], T[1], T[2]});
     }
   }

@@ -28,7 +28,7 @@ namespace {
 
 template <bool kF, bool kD, bool kDirect>
 std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                double* segment_sums, const PairOwners* owners, const PackedLines& packed, KernelPart part) {
+                double* segment_sums, PairOwners* owners, const PackedLines& packed, KernelPart part) {
   if (K.spheres)
     return packed.geometry ? sphereKernel<kF, kD, kDirect, true>(p, nl, law, dt, sums, owners, packed, part)
                            : sphereKernel<kF, kD, kDirect, false>(p, nl, law, dt, sums, owners, packed, part);
@@ -41,7 +41,7 @@ std::size_t run(const PairKernel& K, Particles& p, NeighborList& nl, const LawVi
 
 template <bool kDirect>
 std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                     double* segment_sums, const PairOwners* owners, const PackedLines& packed, KernelPart part = {}) {
+                     double* segment_sums, PairOwners* owners, const PackedLines& packed, KernelPart part = {}) {
   if (K.friction)
     return K.damping ? run<true, true, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed, part)
                      : run<true, false, kDirect>(K, p, nl, law, dt, sums, segment_sums, owners, packed, part);
@@ -56,7 +56,7 @@ std::size_t runFlags(const PairKernel& K, Particles& p, NeighborList& nl, const 
 // unmeasured: their pairs cost more, but so does all of their step.
 std::vector<double> pairWork(const NeighborList& nl, std::size_t particles) {
   std::vector<double> work(particles, 1.0);
-  for (std::size_t k = 0; k < nl.pairs(); ++k) work[nl.first_[k]] += nl.touching_[k] ? 1.5 : 0.5;
+  for (std::size_t k = 0; k < nl.pairs(); ++k) work[nl.first_[k]] += nl.history().touching[k] ? 1.5 : 0.5;
   return work;
 }
 
@@ -118,9 +118,9 @@ bool PairKernel::prepare(Particles& p, NeighborList& nl, const MaterialTable& mt
         // Results kept for addLate(). Resized, not made afresh: remade every few hundred steps,
         // fresh blocks this large come from mmap and cost their page faults each time.
         const std::size_t S3 = 3 * owners_.stored;
-        nl.force_.resize(S3);
-        nl.torque_first_.resize(S3);
-        nl.torque_second_.resize(S3);
+        owners_.force.resize(S3);
+        owners_.torque_first.resize(S3);
+        owners_.torque_second.resize(S3);
       }
     }
     owners_.shares = owners_.calls % kTimedEvery == 0 ? &shares_ : nullptr;

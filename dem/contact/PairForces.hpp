@@ -22,7 +22,7 @@ namespace needle::dem {
 // those in later ranges (the particles near a range boundary) are stored per pair and added
 // after, in pair order. Every particle's sum is thus formed in pair order whatever the number of
 // threads: the order of one thread, which adds every pair as it goes. Only the pairs with a side
-// their range does not own keep their results, in NeighborList::force_ and the torques at their
+// their range does not own keep their results, in `force` and the torques at their
 // `place` (how many they are depends on how far apart in index the particles of a pair are:
 // about half the pairs of a bed poured in random order, few where the order follows space).
 struct PairOwners {
@@ -31,6 +31,7 @@ struct PairOwners {
   std::vector<std::uint32_t> late;   // particles with pairs beyond their owner's range
   std::vector<std::uint32_t> place;  // per pair: where it keeps its results (kNone: both sides owned)
   std::size_t stored = 0;            // pairs that keep their results
+  std::vector<double> force, torque_first, torque_second;  // stored × 3: those results, this step's
   std::uint64_t generation = 0;      // the neighbour list's pairs they were assigned for (0: none)
   int calls = 0;                     // since they were assigned
   ThreadShares* shares = nullptr;    // where the kernels time their ranges (for the next balance)
@@ -72,7 +73,7 @@ struct PackedMotion {
 // spherocylinders; friction and damping on or off (template flags, no branch per pair).
 struct PairKernel {
   bool spheres = true, friction = true, damping = true;
-  // Record every contact's point and force per pair and slot (NeighborList::contacts_), for the
+  // Record every contact's point and force per pair and slot (ContactHistory::records), for the
   // internal loads of breakage, and sum them per particle by the segments of its planes
   // (`segments`, one per particle, set by breakage) for its first stress bound (segmentSums);
   // off (and so free) unless breakage is on.
@@ -113,7 +114,8 @@ struct PairKernel {
   // Bytes its scratch holds: the pair sums, the segment sums of recording, the packed geometry
   // and motion, the owners of several threads.
   std::size_t bytes() const {
-    return capacityBytes(sums_, segment_sums_, geometry_, motion_, owners_.start, owners_.owner, owners_.late, owners_.place);
+    return capacityBytes(sums_, segment_sums_, geometry_, motion_, owners_.start, owners_.owner, owners_.late, owners_.place,
+                         owners_.force, owners_.torque_first, owners_.torque_second);
   }
 
  private:

@@ -56,7 +56,7 @@ struct Sink {
   double* sums;
   const PlaneSegments* segments = nullptr;  // per particle (recording only)
   double* segment_sums = nullptr;           // particles × kSegmentSums (recording only)
-  const PairOwners* owners = nullptr;  // several threads
+  PairOwners* owners = nullptr;  // several threads
   std::int32_t range = 0;               // the range being computed (several threads)
   bool owns(std::uint32_t i) const {
     if constexpr (kDirect) return true;
@@ -78,14 +78,14 @@ struct Sink {
     if constexpr (!kDirect) {
       if (to_i && to_j) return;
       const std::size_t s = owners->place[k];
-      double* f = &nl.force_[3 * s];
+      double* f = &owners->force[3 * s];
       f[0] = F.x; f[1] = F.y; f[2] = F.z;
       if (!to_i) {
-        double* a = &nl.torque_first_[3 * s];
+        double* a = &owners->torque_first[3 * s];
         a[0] = ti.x; a[1] = ti.y; a[2] = ti.z;
       }
       if (!to_j) {
-        double* b = &nl.torque_second_[3 * s];
+        double* b = &owners->torque_second[3 * s];
         b[0] = tj.x; b[1] = tj.y; b[2] = tj.z;
       }
     }
@@ -95,7 +95,7 @@ struct Sink {
 // The batches of range t (all of them with one thread). A range's start is a whole batch or the
 // end of the pairs (PairOwners::assign clamps it there), so both ends round up: a range that
 // starts at the end holds no batch, not the last one again.
-inline std::pair<std::size_t, std::size_t> batchesOf(const PairOwners* owners, int t, std::size_t batches, std::size_t batch) {
+inline std::pair<std::size_t, std::size_t> batchesOf(PairOwners* owners, int t, std::size_t batches, std::size_t batch) {
   if (!owners) return {0, batches};
   return {(owners->start[t] + batch - 1) / batch, (owners->start[t + 1] + batch - 1) / batch};
 }
@@ -178,11 +178,12 @@ inline __m512i particlesOf(const std::vector<std::uint32_t>& side, std::size_t k
 // The pairs among k .. k + 7 that touched and, by `touches`, do not now forget their springs
 // (rare: pairs parting this step).
 inline void forgetParting(NeighborList& nl, std::size_t k, __mmask8 touches) {
-  const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&nl.touching_[k]));
+  ContactHistory& h = nl.history();
+  const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&h.touching[k]));
   for (unsigned parting = _mm_test_epi8_mask(held, held) & 0xffu & ~static_cast<unsigned>(touches); parting; parting &= parting - 1) {
     const std::size_t kp = k + static_cast<std::size_t>(__builtin_ctz(parting));
-    std::fill_n(&nl.xi_[3 * kp], 3, 0.0);
-    nl.touching_[kp] = 0;
+    std::fill_n(&h.xi[3 * kp], 3, 0.0);
+    h.touching[kp] = 0;
   }
 }
 

@@ -77,7 +77,7 @@ inline void appendTouchingGroup(NeighborList& nl, std::size_t k0, int q0, Sphere
   appendLanes(B.j + m, touches, particlesOf(nl.second_, k));
   B.count += __builtin_popcount(touches);
   forgetParting(nl, k, touches);
-  _mm_storel_epi64(reinterpret_cast<__m128i*>(&nl.touching_[k]), _mm_maskz_set1_epi8(touches, 1));
+  _mm_storel_epi64(reinterpret_cast<__m128i*>(&nl.history().touching[k]), _mm_maskz_set1_epi8(touches, 1));
 }
 #endif
 
@@ -88,7 +88,7 @@ template <bool kFriction, bool kDamping, bool kPacked>
 __attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList& nl, const LawView& law_columns, double dt,
                                          SphereBatch& B) {
   const LawView law = law_columns;  // a local copy (see LawView)
-  const double* XI = nl.xi_.data();
+  const double* XI = nl.history().xi.data();
   if (B.count == 0) return;
   pad(B);
   const int lanes = padded(B.count);
@@ -143,7 +143,8 @@ __attribute__((noinline)) void sphereLaw(const Particles& p, const NeighborList&
 
 template <bool kFriction, bool kDamping, bool kDirect, bool kPacked>
 std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, double dt, double* sums,
-                         const PairOwners* owners, const PackedLines& packed, KernelPart part) {
+                         PairOwners* owners, const PackedLines& packed, KernelPart part) {
+  ContactHistory& h = nl.history();
   const std::size_t P = nl.pairs(), batches = (P + kSphereBatch - 1) / kSphereBatch;
   std::size_t touching = 0;
   // Contiguous ranges, as every other particle loop: pairs are sorted by first particle, so each
@@ -169,16 +170,16 @@ std::size_t sphereKernel(Particles& p, NeighborList& nl, const LawView& law, dou
       if (B.touches[q]) {
         B.k[B.count] = k, B.i[B.count] = nl.first_[k], B.j[B.count] = nl.second_[k];
         ++B.count;
-        nl.touching_[k] = 1;
-      } else if (nl.touching_[k]) {
-        std::fill_n(&nl.xi_[3 * k], 3, 0.0);
-        nl.touching_[k] = 0;
+        h.touching[k] = 1;
+      } else if (h.touching[k]) {
+        std::fill_n(&h.xi[3 * k], 3, 0.0);
+        h.touching[k] = 0;
       }
     }
     sphereLaw<kFriction, kDamping, kPacked>(p, nl, law, dt, B);
     for (int m = 0; m < B.count; ++m) {
       if constexpr (kFriction) {
-        double* xi = &nl.xi_[3 * B.k[m]];
+        double* xi = &h.xi[3 * B.k[m]];
         xi[0] = B.xi[0][m], xi[1] = B.xi[1][m], xi[2] = B.xi[2][m];
       }
       sink.put(B.k[m], static_cast<std::uint32_t>(B.i[m]), static_cast<std::uint32_t>(B.j[m]), lane(B.f, m), lane(B.ti, m),

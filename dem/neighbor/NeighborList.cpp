@@ -14,11 +14,6 @@
 
 namespace needle::dem {
 
-std::uint64_t NeighborList::key(long long a, long long b) {
-  const auto lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
-  return (hi << 32) ^ lo;  // ids fit in 32 bits for any scene this code runs
-}
-
 bool NeighborList::withinSkin(const Particles& p, std::size_t i, std::size_t j) const {
   const double reach = p.radius[i] + p.radius[j] + skin_;
   const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
@@ -165,18 +160,25 @@ bool NeighborList::movedHalfSkin(const Particles& p, std::size_t first, std::siz
   return moved != 0;
 }
 
+struct NeighborList::Bins {
+  long nb[3];                                // bins per axis
+  std::vector<std::uint32_t> start, members;  // bin c holds members[start[c] .. start[c+1]), in index order
+  std::vector<long> cell;                    // per particle: its bin
+  BinnedCopy copy;                           // the members' geometry, in bin order
+};
+
 void NeighborList::build(const Particles& p, long step) {
-  const std::size_t n = p.size();
   ++builds_;
   built_at_ = step;
-  // The old list, to hand its histories over.
-  const std::vector<std::uint32_t> old_first = std::move(first_), old_second = std::move(second_);
-  const std::vector<long long> old_ids = std::move(ids_);
-  const std::vector<double> old_xi = std::move(xi_);
-  const std::vector<std::uint32_t> old_end_slots = std::move(end_slots_);
-  const std::vector<std::uint8_t> old_touching = std::move(touching_);
-  const std::vector<double> old_offset = std::move(offset_);
+  PairsBefore before{std::move(first_), std::move(second_), std::move(ids_)};  // to carry the histories over
+  findPairs(p, binParticles(p));
+  derive(p);
+  history_.carryOver(before, first_, second_, ids_, endSlots(p));
+  recordEnds(p);
+}
 
+NeighborList::Bins NeighborList::binParticles(const Particles& p) const {
+  const std::size_t n = p.size();
   // Bins of edge >= the largest interaction reach (longest capsule + skin).
   double reach = 0, lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (std::size_t i = 0; i < n; ++i) {
@@ -218,7 +220,14 @@ void NeighborList::build(const Particles& p, long step) {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) members[fill[static_cast<std::size_t>(cell[i])]++] = static_cast<std::uint32_t>(i);
   }
-  const BinnedCopy binned(p, members);
+  BinnedCopy copy(p, members);
+  return Bins{{nb[0], nb[1], nb[2]}, std::move(cell_start), std::move(members), std::move(cell), std::move(copy)};
+}
+
+void NeighborList::findPairs(const Particles& p, const Bins& bins) {
+  const std::size_t n = p.size();
+  const long* nb = bins.nb;
+  const std::vector<std::uint32_t>& members = bins.members;
   // Candidates particle by particle, each particle's partners sorted: the list is ordered by
   // (first, second) whatever the binning and the thread count. Threads take contiguous ranges
   // of particles and their lists are joined in order.
@@ -239,16 +248,16 @@ void NeighborList::build(const Particles& p, long step) {
     for (std::size_t i = i0; i < i1; ++i) {
       const std::size_t from = S.size();
       cand.clear();
-      const long cx = cell[i] % nb[0], cy = (cell[i] / nb[0]) % nb[1], cz = cell[i] / (nb[0] * nb[1]);
+      const long cell = bins.cell[i], cx = cell % nb[0], cy = (cell / nb[0]) % nb[1], cz = cell / (nb[0] * nb[1]);
       for (long dz = -1; dz <= 1; ++dz)
         for (long dy = -1; dy <= 1; ++dy)
           for (long dx = -1; dx <= 1; ++dx) {
             const long x = cx + dx, y = cy + dy, z = cz + dz;
             if (x < 0 || y < 0 || z < 0 || x >= nb[0] || y >= nb[1] || z >= nb[2]) continue;
             const std::size_t c = static_cast<std::size_t>((z * nb[1] + y) * nb[0] + x);
-            const std::uint32_t *first = members.data() + cell_start[c], *last = members.data() + cell_start[c + 1];
+            const std::uint32_t *first = members.data() + bins.start[c], *last = members.data() + bins.start[c + 1];
             const std::size_t a = static_cast<std::size_t>(std::upper_bound(first, last, static_cast<std::uint32_t>(i)) - members.data());
-            appendWithinBounds(p, i, skin_, binned, members.data(), a, cell_start[c + 1], keep, cand);  // j > i
+            appendWithinBounds(p, i, skin_, bins.copy, members.data(), a, bins.start[c + 1], keep, cand);  // j > i
           }
       keepWithinSkin(p, i, cand, keep, S, apart);
       std::sort(S.begin() + static_cast<long>(from), S.end());
@@ -268,62 +277,35 @@ void NeighborList::build(const Particles& p, long step) {
     first_.insert(first_.end(), part_first[t].begin(), part_first[t].end());
     second_.insert(second_.end(), part_second[t].begin(), part_second[t].end());
   }
-  derive(p);
-  // End springs for the rod pairs that can come within 6° of parallel (where end contacts
-  // begin, parallelBlend) before the next build: axes closer than 6° plus what both can turn
-  // (turnBounds), and 0.5° more for rounding. Most pairs are cleared by one comparison against
-  // the largest turn.
-  std::size_t ends = 0;
-  if (slots_ == 3) {
-    constexpr double kDeg = 3.14159265358979323846 / 180, kStart = 6.5 * kDeg;
-    const std::vector<double> turn = turnBounds(p);
-    double most = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      if (std::isfinite(turn[i])) most = std::max(most, turn[i]);
-    const double cos_any = kStart + 2 * most < 90 * kDeg ? std::cos(kStart + 2 * most) : 0.0;
-    end_slots_.assign(P, kNoEnds);
-    for (std::size_t k = 0; k < P; ++k) {
-      const std::uint32_t i = first_[k], j = second_[k];
-      const double c = std::abs(p.ax[i] * p.ax[j] + p.ay[i] * p.ay[j] + p.az[i] * p.az[j]);  // cos of the angle between axes
-      if (!(c > cos_any) || !std::isfinite(turn[i]) || !std::isfinite(turn[j])) continue;
-      const double limit = kStart + turn[i] + turn[j];
-      if (limit >= 90 * kDeg || c > std::cos(limit)) end_slots_[k] = static_cast<std::uint32_t>(ends++);
-    }
-  }
-  xi_.assign(3 * P + 6 * ends, 0.0);
-  if (offsets_) offset_.assign(P * slots_, 0.0);
-  touching_.assign(P, 0);
-  // Puts the springs from(slot) (nullptr: none) into the slots pair k holds.
-  auto take = [&](std::size_t k, auto&& from) {
-    for (int slot = 0; slot < slots_; ++slot) {
-      double* to = spring(k, slot);
-      const double* src = from(slot);
-      if (to && src) std::copy_n(src, 3, to);
-    }
-  };
-  // Histories: both lists are sorted by (first, second) index, so one merge finds each pair's
-  // old entry. Particles keep their index between builds (breakage gives the parent's index to
-  // one daughter, with a new id, and appends the other), so a match also needs the same ids;
-  // a daughter's pairs get their histories from the hand-over instead.
-  std::size_t o = 0;
-  const std::size_t O = old_first.size();
+}
+
+// End springs for the rod pairs that can come within 6° of parallel (where end contacts begin,
+// parallelBlend) before the next build: axes closer than 6° plus what both can turn
+// (turnBounds), and 0.5° more for rounding. Most pairs are cleared by one comparison against
+// the largest turn. Spheres hold none.
+std::vector<std::uint32_t> NeighborList::endSlots(const Particles& p) const {
+  if (slots_ != 3) return {};
+  const std::size_t n = p.size(), P = first_.size();
+  constexpr double kDeg = 3.14159265358979323846 / 180, kStart = 6.5 * kDeg;
+  const std::vector<double> turn = turnBounds(p);
+  double most = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::isfinite(turn[i])) most = std::max(most, turn[i]);
+  const double cos_any = kStart + 2 * most < 90 * kDeg ? std::cos(kStart + 2 * most) : 0.0;
+  std::vector<std::uint32_t> end_slots(P, ContactHistory::kNoEnds);
+  std::uint32_t ends = 0;
   for (std::size_t k = 0; k < P; ++k) {
-    const auto ho = handover_.empty() ? handover_.end() : handover_.find(key(ids_[first_[k]], ids_[second_[k]]));
-    if (ho != handover_.end()) {
-      take(k, [&](int slot) { return &ho->second.xi[3 * slot]; });
-      if (offsets_) std::copy(ho->second.offset.begin(), ho->second.offset.end(), &offset_[k * slots_]);
-      touching_[k] = ho->second.touching;
-      continue;
-    }
-    while (o < O && (old_first[o] < first_[k] || (old_first[o] == first_[k] && old_second[o] < second_[k]))) ++o;
-    if (o == O || old_first[o] != first_[k] || old_second[o] != second_[k]) continue;
-    if (old_ids[first_[k]] != ids_[first_[k]] || old_ids[second_[k]] != ids_[second_[k]]) continue;
-    take(k, [&](int slot) { return springIn(old_xi, old_end_slots, o, slot); });
-    if (offsets_) std::copy_n(&old_offset[o * slots_], slots_, &offset_[k * slots_]);
-    touching_[k] = old_touching[o];
+    const std::uint32_t i = first_[k], j = second_[k];
+    const double c = std::abs(p.ax[i] * p.ax[j] + p.ay[i] * p.ay[j] + p.az[i] * p.az[j]);  // cos of the angle between axes
+    if (!(c > cos_any) || !std::isfinite(turn[i]) || !std::isfinite(turn[j])) continue;
+    const double limit = kStart + turn[i] + turn[j];
+    if (limit >= 90 * kDeg || c > std::cos(limit)) end_slots[k] = ends++;
   }
-  handover_.clear();
-  findOffsetsHeld();
+  return end_slots;
+}
+
+void NeighborList::recordEnds(const Particles& p) {
+  const std::size_t n = p.size();
   ends_.resize(endStride() * n);
   if (endStride() == 3) {  // spheres: the centre
     for (std::size_t i = 0; i < n; ++i) {
@@ -353,13 +335,6 @@ std::vector<std::pair<long long, long long>> NeighborList::bruteForcePairs(const
   return out;
 }
 
-void NeighborList::handOver(long long a, long long b, const double* xi, const double* offsets, std::uint8_t touching) {
-  Handed& h = handover_[key(a, b)];
-  h.xi.assign(xi, xi + 3 * slots_);
-  if (offsets) h.offset.assign(offsets, offsets + slots_);
-  h.touching = touching;
-}
-
 void NeighborList::save(ArchiveWriter& a) const {
   a.put(builds_);
   a.put(skin_);
@@ -367,19 +342,15 @@ void NeighborList::save(ArchiveWriter& a) const {
   a.put(static_cast<long long>(apart_));
   a.put(first_);
   a.put(second_);
-  a.put(xi_);
-  a.put(end_slots_);
-  a.put(touching_);
-  a.put(offset_);
+  history_.save(a);
   a.put(ends_);
 }
 
 void NeighborList::load(ArchiveReader& a, const Particles& p) {
   // Rebuild the derived arrays from the saved pairs, then put back the state.
   long long builds = 0, apart = 0;
-  std::vector<std::uint32_t> f, s, end_slots;
-  std::vector<double> xi, ends, offset;
-  std::vector<std::uint8_t> touching;
+  std::vector<std::uint32_t> f, s;
+  std::vector<double> ends;
   a.get(builds);
   a.get(skin_);
   a.get(built_at_);
@@ -387,21 +358,11 @@ void NeighborList::load(ArchiveReader& a, const Particles& p) {
   apart_ = static_cast<std::size_t>(apart);
   a.get(f);
   a.get(s);
-  a.get(xi);
-  a.get(end_slots);
-  a.get(touching);
-  a.get(offset);
-  a.get(ends);
   first_ = std::move(f);
   second_ = std::move(s);
   derive(p);
-  xi_ = std::move(xi);
-  end_slots_ = std::move(end_slots);
-  touching_ = std::move(touching);
-  if (offsets_ && offset.size() != first_.size() * slots_)
-    throw std::runtime_error("checkpoint: the neighbour list has no overlap offsets, which this scene's breakage needs");
-  offset_ = offsets_ ? std::move(offset) : std::vector<double>{};
-  findOffsetsHeld();
+  history_.load(a, first_.size());
+  a.get(ends);
   ends_ = std::move(ends);
   if (endStride() == 3 && ends_.size() == 6 * p.size()) {  // a checkpoint that kept both ends of each sphere
     for (std::size_t i = 0; i < p.size(); ++i) std::copy_n(&ends_[6 * i], 3, &ends_[3 * i]);
@@ -410,26 +371,11 @@ void NeighborList::load(ArchiveReader& a, const Particles& p) {
   builds_ = builds;
 }
 
-void NeighborList::findOffsetsHeld() {
-  setOffsetsHeld(false);
-  for (std::size_t k = 0; k < offset_.size(); ++k)
-    if (offset_[k] != 0) markOffsetHeld(k / slots_);
-}
-
-bool NeighborList::offsetsHeld() const {
-  return std::find(offset_blocks_.begin(), offset_blocks_.end(), std::uint8_t{1}) != offset_blocks_.end();
-}
-
-void NeighborList::setOffsetsHeld(bool held) {
-  offset_blocks_.assign(offsets_ ? (pairs() + kOffsetBlock - 1) / kOffsetBlock : 0, held);
-}
-
 void NeighborList::derive(const Particles& p) {
   static std::atomic<std::uint64_t> pair_sets{0};  // unique across lists, so no cache mistakes one for another
   generation_ = ++pair_sets;
   ids_.assign(p.id.begin(), p.id.end());
-  // force_ and the torques are sized by the pair kernel, and only when it runs on several
-  // threads (one thread adds every pair as it goes); the incidences when asked for.
+  // The incidences are made when asked for.
   start_ = {};
   incidence_ = {};
   incidence_generation_ = 0;
@@ -455,8 +401,7 @@ void NeighborList::ensureIncidences() {
 }
 
 std::size_t NeighborList::bytes() const {
-  return capacityBytes(first_, second_, xi_, end_slots_, force_, torque_first_, torque_second_, touching_, offset_, offset_blocks_,
-                       contacts_, start_, incidence_, ends_, ids_);
+  return capacityBytes(first_, second_, start_, incidence_, ends_, ids_) + history_.bytes();
 }
 
 }  // namespace needle::dem

@@ -109,8 +109,7 @@ class Simulation {
   // After particles are added or removed outside the step (breakage): resize wall histories
   // and force a neighbour rebuild.
   void particlesChanged();
-  // Wall contacts reported during the last force computation (only while an effect asks for them).
-  void recordWallContacts(bool on) { record_walls_ = on; }
+  // Wall contacts reported during the last force computation (only while recordContacts is on).
   const std::vector<WallContact>& wallContactRecord() const { return wall_record_; }
 
  private:

@@ -595,7 +595,7 @@ TEST_CASE("touching rods that break in the same step hand their contact to the r
   REQUIRE(sim.pairContacts() == 1);
   const NeighborList& nl = sim.neighbors();
   double spring = 0;
-  for (std::size_t k = 0; k < nl.pairs(); ++k) spring = std::max(spring, norm(Vec3{nl.spring(k, 0)[0], nl.spring(k, 0)[1], nl.spring(k, 0)[2]}));
+  for (std::size_t k = 0; k < nl.pairs(); ++k) spring = std::max(spring, norm(Vec3{nl.history().spring(k, 0)[0], nl.history().spring(k, 0)[1], nl.history().spring(k, 0)[2]}));
   REQUIRE(spring > 0);
   const long long id0 = sim.particles().id[0], id1 = sim.particles().id[1];
   breakage(sim).applyBreaks(sim, {{0, 0.0, 0, 0, 1}, {1, -1e-3, 0, 0, 1}});  // rod 0 at its centre, rod 1 off-centre
@@ -612,7 +612,7 @@ TEST_CASE("touching rods that break in the same step hand their contact to the r
   double handed = 0;
   for (std::size_t k = 0; k < nl.pairs(); ++k)
     if ((nl.first_[k] == a && nl.second_[k] == b2) || (nl.first_[k] == b2 && nl.second_[k] == a))
-      handed = norm(Vec3{nl.spring(k, 0)[0], nl.spring(k, 0)[1], nl.spring(k, 0)[2]});
+      handed = norm(Vec3{nl.history().spring(k, 0)[0], nl.history().spring(k, 0)[1], nl.history().spring(k, 0)[2]});
   CHECK(handed == Approx(spring).epsilon(1e-12));
 }
 
@@ -650,7 +650,7 @@ double elasticEnergy(const Simulation& sim, const Props& m) {
     const ContactSlots cs = capsuleSlots(p.position(i), p.axis(i), p.half[i], p.radius[i], p.position(j), p.axis(j), p.half[j], p.radius[j]);
     const double Rs = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
     for (int slot = 0; slot < 3; ++slot) {
-      const double d = cs.delta[slot] - nl.offset_[3 * k + slot];
+      const double d = cs.delta[slot] - nl.history().offset[3 * k + slot];
       if (cs.weight[slot] > 0 && d > 0) U += cs.weight[slot] * 8.0 / 15.0 * Ystar * std::sqrt(Rs) * std::pow(d, 2.5);
     }
   }
@@ -712,7 +712,7 @@ TEST_CASE("without breakage no loads are computed and no contacts recorded", "[d
   for (int s = 0; s < 100; ++s) named.advance();  // a phase without breakage
   CHECK(breakage(named).planesEvaluated() == 0);
   CHECK_FALSE(named.kernel().record);
-  CHECK(named.neighbors().contacts_.empty());
+  CHECK(named.neighbors().history().records.empty());
   breakageOf(named).setOn(named, true);
   named.advance();
   CHECK(breakage(named).planesEvaluated() == 20 * 17);

@@ -57,9 +57,9 @@ TEST_CASE("the pair kernel's contact sums by plane segment equal the sums over t
     std::size_t slots = 0;
     for (std::size_t k = 0; k < nl.pairs(); ++k)
       for (int slot = 0; slot < 3; ++slot) {
-        if (!(nl.touching_[k] & (1 << slot))) continue;
+        if (!(nl.history().touching[k] & (1 << slot))) continue;
         ++slots;
-        const double* r = nl.record(k, slot);
+        const double* r = nl.history().record(k, slot);
         const Vec3 x{r[0], r[1], r[2]}, f{r[3], r[4], r[5]};
         for (const auto& [i, sign] : {std::pair{nl.first_[k], 1.0}, std::pair{nl.second_[k], -1.0}}) {
           f_sum[i] += norm(f);
@@ -126,19 +126,19 @@ TEST_CASE("birth overlaps are visited only while a slot holds one, and skipping 
   breakageOf(visiting).setOn(visiting, true);
   int held = 0, free = 0, partly = 0;  // partly: steps with some blocks of pairs flagged, not all
   for (int s = 0; s < 900; ++s) {
-    visiting.neighbors().setOffsetsHeld(true);
+    visiting.neighbors().history().setOffsetsHeld(true);
     skipping.advance();
     visiting.advance();
     const NeighborList& nl = skipping.neighbors();
-    std::size_t unflagged = 0, flagged_blocks = 0, blocks = (nl.pairs() + NeighborList::kOffsetBlock - 1) / NeighborList::kOffsetBlock;
+    std::size_t unflagged = 0, flagged_blocks = 0, blocks = (nl.pairs() + ContactHistory::kOffsetBlock - 1) / ContactHistory::kOffsetBlock;
     for (std::size_t k = 0; k < nl.pairs(); ++k) {
-      const double* off = &nl.offset_[3 * k];
-      if ((off[0] != 0 || off[1] != 0 || off[2] != 0) && !nl.offsetsHeldIn(k / NeighborList::kOffsetBlock)) ++unflagged;
+      const double* off = &nl.history().offset[3 * k];
+      if ((off[0] != 0 || off[1] != 0 || off[2] != 0) && !nl.history().offsetsHeldIn(k / ContactHistory::kOffsetBlock)) ++unflagged;
     }
-    for (std::size_t b = 0; b < blocks; ++b) flagged_blocks += nl.offsetsHeldIn(b);
+    for (std::size_t b = 0; b < blocks; ++b) flagged_blocks += nl.history().offsetsHeldIn(b);
     INFO("step " << s);
     REQUIRE(unflagged == 0);
-    (nl.offsetsHeld() ? held : free) += 1;
+    (nl.history().offsetsHeld() ? held : free) += 1;
     partly += flagged_blocks > 0 && flagged_blocks < blocks;
   }
   const Particles &a = skipping.particles(), &b = visiting.particles();
@@ -175,15 +175,15 @@ TEST_CASE("a birth overlap ends when its rods part, end to end too", "[dem][brea
   const std::uint32_t a = nl.first_[0], b = nl.second_[0];
   const ContactSlots cs = capsuleSlots(p.position(a), p.axis(a), p.half[a], R, p.position(b), p.axis(b), p.half[b], R);
   for (int slot = 0; slot < 3; ++slot)
-    if (cs.weight[slot] > 0 && cs.delta[slot] > 0) nl.offset_[slot] = cs.delta[slot];
-  REQUIRE(std::any_of(nl.offset_.begin(), nl.offset_.end(), [](double d) { return d > 0; }));
-  nl.setOffsetsHeld(true);
+    if (cs.weight[slot] > 0 && cs.delta[slot] > 0) nl.history().offset[slot] = cs.delta[slot];
+  REQUIRE(std::any_of(nl.history().offset.begin(), nl.history().offset.end(), [](double d) { return d > 0; }));
+  nl.history().setOffsetsHeld(true);
   sim.computeForces();
   for (int s = 0; s < 3000; ++s) sim.advance();
   const double gap = std::abs(p.x[1] - p.x[0]) - p.half[0] - p.half[1] - 2 * R;
   INFO("gap between the caps " << gap << " m");
   REQUIRE(gap > 0.1 * R);
   REQUIRE(nl.pairs() == 1);  // still listed: the overlaps below are the pair's
-  CHECK(std::all_of(nl.offset_.begin(), nl.offset_.end(), [](double d) { return d == 0; }));
-  CHECK_FALSE(nl.offsetsHeld());
+  CHECK(std::all_of(nl.history().offset.begin(), nl.history().offset.end(), [](double d) { return d == 0; }));
+  CHECK_FALSE(nl.history().offsetsHeld());
 }

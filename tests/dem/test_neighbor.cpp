@@ -171,9 +171,9 @@ TEST_CASE("a rod pair that does not touch holds no tangential spring", "[dem][ne
       const NeighborList& nl = sim.neighbors();
       for (std::size_t k = 0; k < nl.pairs(); ++k)
         for (int slot = 0; slot < 3; ++slot) {
-          const double* xi = nl.spring(k, slot);
+          const double* xi = nl.history().spring(k, slot);
           if (!xi) continue;
-          if (nl.touching_[k] & (1 << slot)) {
+          if (nl.history().touching[k] & (1 << slot)) {
             ++touching;
             continue;
           }
@@ -192,7 +192,7 @@ TEST_CASE("a rod pair holds what its contacts need: end springs only where the r
   // Rods thrown at random at 1 m/s through each other: end contacts (slots 1 and 2) must find a
   // spring wherever they arise (the kernel throws otherwise), while most pairs hold only the
   // closest-point spring. Without breakage there are no birth overlaps, and one thread holds
-  // no incidence lists or per-pair results.
+  // no incidence lists.
   omp_set_num_threads(1);
   Simulation sim(makeScene(boxScene(1500, 10.0, 1, 0.3)), namedEffects());
   std::mt19937_64 rng(11);
@@ -204,8 +204,8 @@ TEST_CASE("a rod pair holds what its contacts need: end springs only where the r
     REQUIRE_NOTHROW(sim.advance());
     const NeighborList& nl = sim.neighbors();
     for (std::size_t k = 0; k < nl.pairs(); ++k) {
-      end_contacts += (nl.touching_[k] & 6) != 0;
-      held += nl.end_slots_[k] != NeighborList::kNoEnds;
+      end_contacts += (nl.history().touching[k] & 6) != 0;
+      held += nl.history().end_slots[k] != ContactHistory::kNoEnds;
     }
     pairs += nl.pairs();
   }
@@ -214,13 +214,12 @@ TEST_CASE("a rod pair holds what its contacts need: end springs only where the r
   INFO("pair-steps with end contacts " << end_contacts << ", with end springs " << held << " of " << pairs);
   CHECK(end_contacts > 100);
   CHECK(held < pairs / 3);
-  CHECK(nl.offset_.empty());
+  CHECK(nl.history().offset.empty());
   CHECK(nl.incidence_.empty());
-  CHECK(nl.force_.empty());
   // What the list holds, exactly: per pair two indices, one spring, its end-spring place and its
   // touching flags; per held pair two more springs; per particle both segment ends and its id.
   std::size_t ends = 0;
-  for (std::uint32_t e : nl.end_slots_) ends += e != NeighborList::kNoEnds;
+  for (std::uint32_t e : nl.history().end_slots) ends += e != ContactHistory::kNoEnds;
   const std::size_t P = nl.pairs(), n = q.size();
   CHECK(nl.bytes() == P * (2 * 4 + 3 * 8 + 4 + 1) + ends * 6 * 8 + n * (6 * 8 + 8));
   // With breakage named the list keeps a birth overlap per slot, and a flag per block of pairs
@@ -234,11 +233,11 @@ TEST_CASE("a rod pair holds what its contacts need: end springs only where the r
   omp_set_num_threads(2);
   const NeighborList& bl = breakable.neighbors();
   const std::size_t bP = bl.pairs();
-  REQUIRE(bP > NeighborList::kOffsetBlock);
-  CHECK(bl.offset_.size() == 3 * bP);
-  CHECK(bl.contacts_.size() == 2 * bl.xi_.size());
-  CHECK(bl.bytes() == capacityBytes(bl.first_, bl.second_, bl.xi_, bl.end_slots_, bl.touching_, bl.incidence_, bl.start_, bl.force_,
-                                        bl.torque_first_, bl.torque_second_) +
-                          bP * 3 * 8 + (bP + NeighborList::kOffsetBlock - 1) / NeighborList::kOffsetBlock + bl.xi_.size() * 2 * 8 +
+  REQUIRE(bP > ContactHistory::kOffsetBlock);
+  CHECK(bl.history().offset.size() == 3 * bP);
+  CHECK(bl.history().records.size() == 2 * bl.history().xi.size());
+  const ContactHistory& bh = bl.history();
+  CHECK(bl.bytes() == capacityBytes(bl.first_, bl.second_, bh.xi, bh.end_slots, bh.touching, bl.incidence_, bl.start_) +
+                          bP * 3 * 8 + (bP + ContactHistory::kOffsetBlock - 1) / ContactHistory::kOffsetBlock + bl.history().xi.size() * 2 * 8 +
                           breakable.particles().size() * (6 * 8 + 8));
 }
