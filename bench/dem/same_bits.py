@@ -3,7 +3,7 @@
 LIGGGHTS sphere beds, with one thread and with two (a refactor must not move a trajectory).
 
   /usr/bin/python3 bench/dem/same_bits.py --build build --reference build-ref [--scenes ...] [--threads 1 2]
-      [--liggghts-beds ../shared/bench/liggghts]
+      [--liggghts-beds ../shared/bench/liggghts] [--ignore /series/neighbor_skin]
   /usr/bin/python3 bench/dem/same_bits.py --compare A/dem.h5 B/dem.h5
 
 With --reference, each scene runs in a short variant (fewer particles, shorter phases, as
@@ -118,7 +118,10 @@ def main():
     ap.add_argument("--threads", nargs="*", type=int, default=[1, 2])
     ap.add_argument("--compare", nargs=2, metavar="DEM_H5")
     ap.add_argument("--liggghts-beds", metavar="SHARED_LIGGGHTS", help="also the LIGGGHTS beds (../shared/bench/liggghts)")
+    ap.add_argument("--ignore", nargs="*", default=[], metavar="DATASET",
+                    help="datasets a change is meant to move and the trajectory does not depend on (e.g. /series/neighbor_skin)")
     args = ap.parse_args()
+    SKIP_DATASETS.update(args.ignore)
     if args.compare:
         diff = same(*args.compare)
         print("same bits" if not diff else "differ: " + ", ".join(diff))

@@ -366,11 +366,12 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
     for (const auto& [key, m] : moved) h.handOver(m.a, m.b, m.xi.data(), m.offset.data(), m.touching);
   }
   std::unordered_map<long long, int> born;
+  std::vector<NeighborList::Split> splits;
   for (std::size_t b = 0; b < breaks.size(); ++b) {
-    split(sim, breaks[b], id1[b], id2[b]);
+    splits.push_back({static_cast<std::uint32_t>(breaks[b].particle), static_cast<std::uint32_t>(split(sim, breaks[b], id1[b], id2[b]))});
     born[id1[b]] = born[id2[b]] = 1;
   }
-  sim.particlesChanged();
+  sim.particlesSplit(splits);
   updateSegments(p);
   // Contacts that exist only because a daughter was born (at its new cap, or a neighbour now
   // meeting a daughter in another slot) start force-free: their overlap at birth is an offset
@@ -390,7 +391,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
     }
 }
 
-void BreakageEffect::split(Simulation& sim, const Break& b, long long id1, long long id2) {
+std::size_t BreakageEffect::split(Simulation& sim, const Break& b, long long id1, long long id2) {
   Particles& p = sim.particles();
   const std::size_t i = b.particle;
   const double s = b.s;
@@ -427,10 +428,7 @@ void BreakageEffect::split(Simulation& sim, const Break& b, long long id1, long 
     p.setVelocity(i, v + cross(w, c1 - c));
     p.setOmega(i, w);
   }
-  for (auto& wall : sim.walls()) {
-    wall->resize(p.size());
-    wall->splitHistory(p, i, j);
-  }
+  for (auto& wall : sim.walls()) wall->splitHistory(p, i, j);
   fines_mass_ += m_parent - p.mass[i] - p.mass[j];
   BreakEvent ev;
   ev.time = sim.time();
@@ -452,6 +450,7 @@ void BreakageEffect::split(Simulation& sim, const Break& b, long long id1, long 
   ev.tau = b.tau;
   ev.point = c + s * a;
   events_.push_back(ev);
+  return j;
 }
 
 void BreakageEffect::sample(Simulation& sim) {

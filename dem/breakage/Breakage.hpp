@@ -119,7 +119,8 @@ class BreakageEffect final : public Effect {
   void updateSegments(const Particles& p);
   RigidState state(const Simulation& sim, std::size_t i) const;
   double spacingOf(const Particles& p, std::size_t i) const;  // plane spacing, m
-  void split(Simulation& sim, const Break& b, long long id1, long long id2);
+  // Splits particle b.particle in two (daughter 1 in its place); returns daughter 2's index.
+  std::size_t split(Simulation& sim, const Break& b, long long id1, long long id2);
   // Each breakable particle's largest tensile stress over its planes, over the reference (the
   // scene's, or its tensile strength), from this step's contacts: the stress record's row.
   void recordStress(const Simulation& sim);

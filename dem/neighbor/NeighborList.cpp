@@ -326,6 +326,69 @@ void NeighborList::recordEnds(const Particles& p) {
   }
 }
 
+bool NeighborList::canSplit(const Particles& p, const std::vector<Split>& splits) const {
+  return slots_ == 3 && ends_.size() == endStride() * (p.size() - splits.size());
+}
+
+void NeighborList::split(const Particles& p, const std::vector<Split>& splits) {
+  const std::size_t before_n = ids_.size(), P = first_.size();
+  if (!canSplit(p, splits)) throw std::logic_error("NeighborList::split: the list was not built for these particles before the split");
+  std::vector<std::uint32_t> daughter_of(before_n, kNoSplit);
+  for (const Split& s : splits) daughter_of[s.parent] = s.daughter;
+  // The pairs a split adds, each with a daughter 2 as its second (the largest indices), sorted.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> added;
+  for (std::size_t k = 0; k < P; ++k) {
+    const std::uint32_t a = first_[k], b = second_[k], da = daughter_of[a], db = daughter_of[b];
+    if (da != kNoSplit) added.emplace_back(b, da);
+    if (db != kNoSplit) added.emplace_back(a, db);
+    if (da != kNoSplit && db != kNoSplit) added.emplace_back(std::min(da, db), std::max(da, db));
+  }
+  for (const Split& s : splits) added.emplace_back(s.parent, s.daughter);
+  std::sort(added.begin(), added.end());
+  // Merged into the list, which stays ordered by (first, second). A pair with a split particle
+  // holds end springs; the others keep their layout.
+  std::vector<bool> split_particle(p.size(), false);
+  for (const Split& s : splits) split_particle[s.parent] = split_particle[s.daughter] = true;
+  PairsBefore before{std::move(first_), std::move(second_), std::move(ids_)};
+  const std::vector<std::uint32_t>& old_ends = history_.end_slots;
+  first_ = {}, second_ = {};
+  first_.reserve(P + added.size()), second_.reserve(P + added.size());
+  std::vector<std::uint32_t> end_slots;
+  end_slots.reserve(P + added.size());
+  std::uint32_t ends = 0;
+  auto push = [&](std::uint32_t a, std::uint32_t b, bool held) {
+    first_.push_back(a), second_.push_back(b);
+    end_slots.push_back(held || split_particle[a] || split_particle[b] ? ends++ : ContactHistory::kNoEnds);
+  };
+  std::size_t q = 0;
+  for (std::size_t k = 0; k < P; ++k) {
+    for (; q < added.size() && added[q] < std::make_pair(before.first[k], before.second[k]); ++q) push(added[q].first, added[q].second, true);
+    push(before.first[k], before.second[k], old_ends[k] != ContactHistory::kNoEnds);
+  }
+  for (; q < added.size(); ++q) push(added[q].first, added[q].second, true);
+  derive(p);
+  history_.carryOver(before, first_, second_, ids_, std::move(end_slots));
+  ends_.resize(endStride() * p.size());
+  for (const Split& s : splits) splitEnds(p, s);
+}
+
+// Daughter 1 (at the parent's index) runs from the parent's −axis end over 2 h₁ of its core,
+// daughter 2 from its +axis end over 2 h₂ (Breakage's split): the parent's core half-length is
+// h₁ + h₂ + R, the cap of each daughter's new end.
+void NeighborList::splitEnds(const Particles& p, const Split& s) {
+  const std::size_t i = s.parent, j = s.daughter;
+  double* r1 = &ends_[6 * i];
+  double* r2 = &ends_[6 * j];
+  const double h = p.half[i] + p.half[j] + p.radius[i];
+  const double f1 = h > 0 ? p.half[i] / h : 0.0, f2 = h > 0 ? p.half[j] / h : 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double plus = r1[d], minus = r1[3 + d], span = plus - minus;
+    r2[d] = plus;
+    r2[3 + d] = plus - f2 * span;
+    r1[d] = minus + f1 * span;
+  }
+}
+
 std::vector<std::pair<long long, long long>> NeighborList::bruteForcePairs(const Particles& p) const {
   std::vector<std::pair<long long, long long>> out;
   for (std::size_t i = 0; i < p.size(); ++i)

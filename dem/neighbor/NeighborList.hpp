@@ -44,6 +44,20 @@ class NeighborList {
   bool movedHalfSkin(const Particles& p, std::size_t first, std::size_t last) const;
   // step: the simulation's step now, for builtAt (Simulation::buildNeighbors; tests may leave it).
   void build(const Particles& p, long step = 0);
+  // A rod split in two: daughter 1 kept its index `parent`, daughter 2 was appended at
+  // `daughter` (p holds both). Both daughters' capsules lie inside the parent's, so every
+  // particle one of them can touch before the next build is one the parent could: the list
+  // gives each daughter the parent's partners (and the pair of daughters) instead of searching
+  // again, and each daughter's reference ends are the points of the parent's reference segment
+  // it is made of, so movedHalfSkin stays exact. Histories are carried over as by a build (the
+  // hand-over), and pairs with a daughter hold end springs (their turn bound is the daughter's).
+  struct Split {
+    std::uint32_t parent, daughter;
+  };
+  // Whether the list can take splits of these particles (a rod list built for them as they
+  // were before the splits); if not, build() instead.
+  bool canSplit(const Particles& p, const std::vector<Split>& splits) const;
+  void split(const Particles& p, const std::vector<Split>& splits);
   // Brute force over all pairs (the test oracle for build()).
   std::vector<std::pair<long long, long long>> bruteForcePairs(const Particles& p) const;
 
@@ -75,6 +89,8 @@ class NeighborList {
   std::vector<std::uint32_t> endSlots(const Particles& p) const;
   // Both segment ends of each particle now (a sphere: its centre), for movedHalfSkin.
   void recordEnds(const Particles& p);
+  // split(): the daughters' reference ends, cut from the parent's.
+  void splitEnds(const Particles& p, const Split& s);
   bool withinSkin(const Particles& p, std::size_t i, std::size_t j) const;
   // Per particle: how far (rad) its axis can turn before the next build, while no segment end
   // moves by more than half the skin (infinity for a sphere, which has no end contacts).
@@ -95,6 +111,7 @@ class NeighborList {
   std::vector<double> ends_;  // N × 6: both segment ends at the last build (spheres: N × 3, the centre)
   std::size_t endStride() const { return slots_ == 1 ? 3 : 6; }
   std::vector<long long> ids_;  // N: each particle's id when the pairs were formed (a rebuild matches histories by them)
+  static constexpr std::uint32_t kNoSplit = 0xffffffffu;
 };
 
 }  // namespace needle::dem

@@ -119,6 +119,11 @@ void Simulation::particlesChanged() {
   buildNeighbors(false);
 }
 
+void Simulation::particlesSplit(const std::vector<NeighborList::Split>& splits) {
+  if (nl_.canSplit(p_, splits)) return nl_.split(p_, splits);
+  particlesChanged();
+}
+
 void Simulation::buildNeighbors(bool moved) {
   // The skin adapts where the list is rebuilt because the particles moved half a skin (its
   // lifetime then says how fast they move), not where particles were added or removed.

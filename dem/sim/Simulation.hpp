@@ -109,6 +109,9 @@ class Simulation {
   // After particles are added or removed outside the step (breakage): resize wall histories
   // and force a neighbour rebuild.
   void particlesChanged();
+  // After rods split outside the step (breakage; the walls' histories split already): the
+  // neighbour list takes the daughters without a new search (NeighborList::split).
+  void particlesSplit(const std::vector<NeighborList::Split>& splits);
   // Wall contacts reported during the last force computation (only while recordContacts is on).
   const std::vector<WallContact>& wallContactRecord() const { return wall_record_; }
 

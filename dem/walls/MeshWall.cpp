@@ -306,7 +306,9 @@ double MeshWall::gapBound(const Particles& p, std::size_t i, double within) cons
 
 // Mesh contacts of a daughter's new end are not offset (a known limitation: a split on a mesh
 // can add elastic energy).
-void MeshWall::splitHistory(const Particles&, std::size_t parent, std::size_t daughter) {
+void MeshWall::splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) {
+  history_.resize(p.size() * kMaxContacts);
+  near_.addDaughter(parent, daughter, p.size());
   History* a = &history_[parent * kMaxContacts];
   History* b = &history_[daughter * kMaxContacts];
   for (int k = 0; k < kMaxContacts; ++k) {

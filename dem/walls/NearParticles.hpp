@@ -40,6 +40,17 @@ class NearParticles {
     allowance_ -= distance;
     if (allowance_ < 0) valid_ = false;
   }
+  // Particle `parent` split and its daughter 2 was appended at `daughter` (the largest index,
+  // of `particles`): the daughter is near where the parent was, since its capsule lies inside
+  // the parent's and its reference ends are the parent's points (NeighborList::split).
+  void addDaughter(std::size_t parent, std::size_t daughter, std::size_t particles) {
+    if (!valid_) return;
+    const std::size_t blocks = (particles + kReductionBlock - 1) / kReductionBlock;
+    if (block_start_.size() < blocks + 1) block_start_.resize(blocks + 1, static_cast<std::uint32_t>(near_.size()));
+    if (!std::binary_search(near_.begin(), near_.end(), static_cast<std::uint32_t>(parent))) return;
+    near_.push_back(static_cast<std::uint32_t>(daughter));
+    for (std::size_t b = daughter / kReductionBlock + 1; b <= blocks; ++b) block_start_[b] = static_cast<std::uint32_t>(near_.size());
+  }
   // Particles changed outside a build: scan all until the next build (a loaded state refreshes
   // the list at once: Runner).
   void invalidate() { valid_ = false; }

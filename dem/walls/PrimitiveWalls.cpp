@@ -180,6 +180,8 @@ void PlaneWall::advance(double dt) {
 }
 
 void PlaneWall::splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) {
+  hist_.resize(p.size());
+  near_.addDaughter(parent, daughter, p.size());
   hist_.split(parent, daughter, overlap(p, parent, 0), overlap(p, daughter, 1));
 }
 double PlaneWall::overlap(const Particles& p, std::size_t i, int end) const {
@@ -310,6 +312,8 @@ void CylinderWall::blockT(std::size_t b) {
 }
 
 void CylinderWall::splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) {
+  hist_.resize(p.size());
+  near_.addDaughter(parent, daughter, p.size());
   hist_.split(parent, daughter, overlap(p, parent, 0), overlap(p, daughter, 1));
 }
 // Inside: the overlap of one end; outside: of the closest point, if that is this end of the core.

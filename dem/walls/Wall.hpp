@@ -77,7 +77,9 @@ class Wall {
   // After particle `parent` split (p holds both daughters already): the daughter left at
   // `parent` keeps the history of the −axis end, the new particle `daughter` takes the +axis
   // end; a daughter's new end that already touches the wall starts force-free (its overlap
-  // becomes an offset, as for pair contacts), contacts elsewhere start afresh.
+  // becomes an offset, as for pair contacts), contacts elsewhere start afresh. The per-particle
+  // state grows to p.size(), and a near list stays valid (the daughter is near where the
+  // parent was: NearParticles::addDaughter).
   virtual void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) = 0;
   virtual void clearHistory(std::size_t particle) = 0;
   // The neighbour list was just built: a wall may note which particles can reach it before the

@@ -241,3 +241,61 @@ TEST_CASE("a rod pair holds what its contacts need: end springs only where the r
                           bP * 3 * 8 + (bP + ContactHistory::kOffsetBlock - 1) / ContactHistory::kOffsetBlock + bl.history().xi.size() * 2 * 8 +
                           breakable.particles().size() * (6 * 8 + 8));
 }
+
+TEST_CASE("a split takes the daughters into the list in place: every pair a search finds, the same bits as a rebuild",
+          "[dem][neighbor][breakage]") {
+  // Two identical runs of a settling rod bed with breakage; every 40th rod is split at one of
+  // its planes. One run keeps the list the split gave (NeighborList::split), the other rebuilds
+  // it from scratch at once, as it did before the list could take splits: the trajectories must
+  // stay the same bit for bit, since a valid list holds every touching pair and the pairs are
+  // visited in (first, second) order either way.
+  nlohmann::json j = boxScene(1500, 10.0, 1, 0.3);
+  j["effects"].push_back("breakage");
+  j["materials"][0]["tensile_strength"] = 1e12;  // only the splits below
+  omp_set_num_threads(1);
+  Simulation in_place(makeScene(j), namedEffects()), rebuilt(makeScene(j), namedEffects());
+  auto splitSome = [](Simulation& sim) {
+    std::vector<BreakageEffect::Break> breaks;
+    const Particles& p = sim.particles();
+    for (std::size_t i = 0; i < p.size(); i += 40) {
+      const auto planes = breakagePlanes(p.radius[i], p.half[i], p.radius[i]);
+      if (!planes.empty()) breaks.push_back({i, planes[planes.size() / 3], 0, 0, 1});
+    }
+    REQUIRE(breaks.size() > 10);
+    breakageOf(sim).applyBreaks(sim, breaks);
+  };
+  for (Simulation* sim : {&in_place, &rebuilt}) {
+    breakageOf(*sim).setOn(*sim, true);
+    for (int s = 0; s < 300; ++s) sim->advance();
+    sim->neighbors().build(sim->particles(), sim->step());  // so that the search below is the oracle
+  }
+  const std::size_t pairs_before = in_place.neighbors().pairs();
+  const long long builds = in_place.neighbors().builds();
+  splitSome(in_place);
+  splitSome(rebuilt);
+  rebuilt.particlesChanged();
+  CHECK(in_place.neighbors().builds() == builds);  // no search
+  // The daughters' reference ends are where they are now (the list was built just before).
+  CHECK_FALSE(in_place.neighbors().movedHalfSkin(in_place.particles(), 0, in_place.particles().size()));
+  CHECK(in_place.neighbors().pairs() > pairs_before);
+  // Every pair within the skin now is listed (the daughters' capsules lie inside their parents').
+  const NeighborList& nl = in_place.neighbors();
+  const Particles& p = in_place.particles();
+  std::set<std::pair<long long, long long>> listed;
+  for (std::size_t k = 0; k < nl.pairs(); ++k) {
+    REQUIRE(nl.first_[k] < nl.second_[k]);
+    if (k > 0) REQUIRE(std::make_pair(nl.first_[k - 1], nl.second_[k - 1]) < std::make_pair(nl.first_[k], nl.second_[k]));
+    listed.insert({std::min(p.id[nl.first_[k]], p.id[nl.second_[k]]), std::max(p.id[nl.first_[k]], p.id[nl.second_[k]])});
+  }
+  std::size_t missing = 0;
+  for (const auto& pair : nl.bruteForcePairs(p)) missing += !listed.count(pair);
+  CHECK(missing == 0);
+  for (int s = 0; s < 600; ++s) {
+    in_place.advance();
+    rebuilt.advance();
+  }
+  omp_set_num_threads(2);
+  CHECK(in_place.particles().size() == rebuilt.particles().size());
+  CHECK(state(in_place.particles()) == state(rebuilt.particles()));
+  CHECK(in_place.pairContacts() == rebuilt.pairContacts());
+}
