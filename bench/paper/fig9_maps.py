@@ -412,6 +412,21 @@ def choose_revolutions(run, arg):
     return ks
 
 
+def breaks_per_revolution(run, heights, thick, D):
+    """Breaks in each whole revolution of the breakage phases (counted by the impeller's turns
+    since breakage began), over the whole cell and in each slab (the slabs have the same volume,
+    so their counts compare as rates per unit volume)."""
+    turns = int(math.floor(run.rev_total + 1e-6))
+    k = np.ceil(run.revs(run.ev_t) - 1e-9).astype(int)  # revolution (1, 2, ...) each break falls in
+    z = run.ev_xyz[:, 2] - run.floor_z
+    count = lambda sel: [int(np.sum(sel & (k == r))) for r in range(1, turns + 1)]
+    every = np.ones_like(z, dtype=bool)
+    all_ = count(every)
+    slabs = [count(np.abs(z - h * D) <= 0.5 * thick) for h in heights]
+    return dict(all=all_, slabs=slabs, heights_D=heights, first_share=all_[0] / max(1, len(run.ev_t)) if all_ else None,
+                note="revolution r holds the breaks with r - 1 < revolutions since breakage began <= r")
+
+
 def clean(x):
     """JSON-ready: NaN and infinities as null, numpy scalars as Python numbers, paths as text."""
     if isinstance(x, dict):
@@ -703,7 +718,13 @@ def run_maps(a):
     fig.savefig(out / "fig9.png", dpi=a.dpi)
     plt.close(fig)
 
+    per_rev = breaks_per_revolution(run, heights, thick, D)
+    lines.append("breaks per revolution of the breakage phase: " + ", ".join(str(n) for n in per_rev["all"])
+                 + f"; the first {100 * per_rev['first_share']:.0f} % of all")
+    for h, counts in zip(heights, per_rev["slabs"]):
+        lines.append(f"breaks per revolution in the slab at {h:g} D: " + ", ".join(str(n) for n in counts))
     doc = dict(
+        breaks_per_revolution=per_rev,
         figure="needle-breakage-dem-pbm-2019 Fig. 9 (b) mean AR, (c) breakage events per s per m^3, blade frame",
         created_utc=datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         command_line=" ".join(sys.argv), run=str(run.folder), parameters=vars(a),

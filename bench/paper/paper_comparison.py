@@ -543,9 +543,8 @@ def rate_falls(ctx, src):
         ml = likelihood(src)
         ours = f"rate per particle ∝ W^p, p = {pm(ml['p'], ml.get('p_se'))}"
         falls = ml["p"] + K * (ml.get("p_se") or 0.0) < 0
-    return row(ours + f" ({src.label()})", "partly" if falls else "disagrees", src.path,
-               "the fall is reproduced; the first revolution's share is not computed" if falls else
-               "our rate per particle does not fall with W")
+    return row(ours + f" ({src.label()})", "agrees" if falls else "disagrees", src.path,
+               "" if falls else "our rate per particle does not fall with W")
 
 
 def daughters(key, paper):
@@ -689,26 +688,54 @@ def fig19(fam):
     return ours
 
 
-def fig9(what):
-    """Fig. 9's claims from bench/results/paper-fig9.json (bench/paper/fig9_maps.py, lower slab)."""
+def fig9(what, name="paper-fig9.json", label="default scene, half-size cell"):
+    """Fig. 9's claims from bench/results/NAME (bench/paper/fig9_maps.py, lower slab)."""
     def ours(ctx):
-        path = ctx.results / "paper-fig9.json"
+        path = ctx.results / name
         maps = [m for m in read_json(path)["maps"] if m["height_D"] == 4.0]
         if what == "ar":
             ar = [m for m in maps if m["quantity"] == "mean_aspect_ratio"]
             front = ", ".join(f"{m['mean_ar_front']:.1f} / {m['mean_ar_not_front']:.1f}" for m in ar)
             ok = all(m["mean_ar_front"] < m["mean_ar_not_front"] for m in ar)
-            text = f"4 D above the base, mean AR in front of a blade / elsewhere, revolutions 1-3: {front}"
+            revs = ", ".join(f"{m['revolution']:g}" for m in ar)
+            text = f"4 D above the base, mean AR in front of a blade / elsewhere, revolutions {revs}: {front}"
         else:
             ev = [m for m in maps if m["quantity"] != "mean_aspect_ratio"]
             front = ", ".join(f"{100 * m['front_fraction']:.0f} %" for m in ev)
             wall = ", ".join(f"{100 * m['wall_fraction']:.0f} %" for m in ev)
+            # Maps of a dozen breaks or fewer say nothing either way (a binomial z below 2 there).
+            told = [m for m in ev if m["events"] > 12]
             ok = all(m["front_fraction"] > 2 * m["front_fraction_uniform"] and m["wall_fraction"] > m["wall_fraction_uniform"]
-                     for m in ev)
+                     for m in told)
             text = f"4 D above the base, breaks within 30° in front of a blade {front} (17 % if uniform), near the wall {wall} (33 %)"
-        return row(text + " (default scene, half-size cell)", "agrees" if ok else "disagrees", path.with_suffix(".md"),
+        return row(text + f" ({label})", "agrees" if ok else "disagrees", path.with_suffix(".md"),
                    "" if ok else "not where the paper sees it")
     return ours
+
+
+def fig9_slabs(ctx):
+    """Breaks in the slab at 20 D against the one at 4 D, per revolution (full-size run)."""
+    path = ctx.results / "paper-fig9-full.json"
+    per = read_json(path)["breaks_per_revolution"]
+    up, low = per["slabs"][per["heights_D"].index(20.0)], per["slabs"][per["heights_D"].index(4.0)]
+    later_up, later_low = sum(up[1:]), sum(low[1:])
+    z = (later_up - later_low) / math.sqrt(later_up + later_low)
+    verdict = "agrees" if up[0] > low[0] and later_up > later_low else "partly" if later_up > later_low else "disagrees"
+    return row(f"breaks in the slabs at 20 D / 4 D: revolution 1 {up[0]} / {low[0]}, revolutions 2-{len(up)} "
+               f"{later_up} / {later_low} (Poisson z {z:.1f}; full-size section 5.5 case, one run)", verdict,
+               path.with_suffix(".md"),
+               "" if verdict == "agrees" else "the first revolution's burst, when breakage is switched on in a loaded bed, "
+               "falls at the base where the blades press it; after it the upper slab breaks more, as in the paper")
+
+
+def first_revolution(ctx):
+    path = ctx.results / "paper-fig9-full.json"
+    per = read_json(path)["breaks_per_revolution"]["all"]
+    share = per[0] / sum(per)
+    ok = share == max(p / sum(per) for p in per)
+    return row(f"{100 * share:.0f} % of the breaks of {len(per)} revolutions in the first; then "
+               + ", ".join(f"{n:,}" for n in per[1:]) + " (full-size section 5.5 case)", "agrees" if ok else "disagrees",
+               path.with_suffix(".md"), "")
 
 
 def fig12(ctx):
@@ -793,9 +820,17 @@ CLAIMS = [
          needs="needs blade-frame field maps of AR at 4D and 20D from the snapshots"),
     dict(where="Fig. 9c", claim="most breaks near the blade tips at the wall", paper="maps", ours=fig9("events"),
          needs="needs blade-frame maps of /events positions (full-size cell)"),
-    dict(where="Fig. 9c", claim="more breaks at 20D than at 4D above the base", paper="upper > lower", ours=None,
+    dict(where="Fig. 9b", claim="smaller particles near the blade and the base (full size)", paper="maps",
+         ours=fig9("ar", "paper-fig9-full.json", "full-size section 5.5 case"),
+         needs="needs bench/results/paper-fig9-full.json (bench/paper/fig9_maps.py on a full-size run)"),
+    dict(where="Fig. 9c", claim="most breaks near the blade tips at the wall (full size)", paper="maps",
+         ours=fig9("events", "paper-fig9-full.json", "full-size section 5.5 case"),
+         needs="needs bench/results/paper-fig9-full.json (bench/paper/fig9_maps.py on a full-size run)"),
+    dict(where="Fig. 9c", claim="more breaks at 20D than at 4D above the base", paper="upper > lower", ours=fig9_slabs,
          needs="needs the full-size cell: 20 D lies above the half-size bed (bench/paper/fig9_maps.py on a full-size run)"),
-    dict(where="Fig. 9c", claim="breakage falls with time, most in the first revolution", paper="falls",
+    dict(where="Fig. 9c", claim="most breaks in the first revolution", paper="first revolution most", ours=first_revolution,
+         needs="needs bench/results/paper-fig9-full.json (bench/paper/fig9_maps.py on a full-size run)"),
+    dict(where="Fig. 9c", claim="breakage falls with time", paper="falls",
          ours=rate_falls, per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json (bench/paper/kernel_study.py)"),
     dict(where="Fig. 10, §3.2", claim="fines (capping mass loss), AR ≥ 10", paper="< 3 % of the initial mass",
          ours=fines, needs="bench/dem/breakage_test_interval.py results"),
