@@ -420,8 +420,7 @@ def breaks_per_revolution(run, heights, thick, D):
     k = np.ceil(run.revs(run.ev_t) - 1e-9).astype(int)  # revolution (1, 2, ...) each break falls in
     z = run.ev_xyz[:, 2] - run.floor_z
     count = lambda sel: [int(np.sum(sel & (k == r))) for r in range(1, turns + 1)]
-    every = np.ones_like(z, dtype=bool)
-    all_ = count(every)
+    all_ = count(np.ones_like(z, dtype=bool))
     slabs = [count(np.abs(z - h * D) <= 0.5 * thick) for h in heights]
     return dict(all=all_, slabs=slabs, heights_D=heights, first_share=all_[0] / max(1, len(run.ev_t)) if all_ else None,
                 note="revolution r holds the breaks with r - 1 < revolutions since breakage began <= r")

@@ -345,10 +345,9 @@ void NeighborList::split(const Particles& p, const std::vector<Split>& splits) {
   }
   for (const Split& s : splits) added.emplace_back(s.parent, s.daughter);
   std::sort(added.begin(), added.end());
-  // Merged into the list, which stays ordered by (first, second). A pair with a split particle
-  // holds end springs; the others keep their layout.
-  std::vector<bool> split_particle(p.size(), false);
-  for (const Split& s : splits) split_particle[s.parent] = split_particle[s.daughter] = true;
+  // Merged into the list, which stays ordered by (first, second). A pair with a daughter (a
+  // split parent's index, or one appended) holds end springs; the others keep their layout.
+  auto daughter = [&](std::uint32_t i) { return i >= before_n || daughter_of[i] != kNoSplit; };
   PairsBefore before{std::move(first_), std::move(second_), std::move(ids_)};
   const std::vector<std::uint32_t>& old_ends = history_.end_slots;
   first_ = {}, second_ = {};
@@ -358,14 +357,14 @@ void NeighborList::split(const Particles& p, const std::vector<Split>& splits) {
   std::uint32_t ends = 0;
   auto push = [&](std::uint32_t a, std::uint32_t b, bool held) {
     first_.push_back(a), second_.push_back(b);
-    end_slots.push_back(held || split_particle[a] || split_particle[b] ? ends++ : ContactHistory::kNoEnds);
+    end_slots.push_back(held || daughter(a) || daughter(b) ? ends++ : ContactHistory::kNoEnds);
   };
   std::size_t q = 0;
   for (std::size_t k = 0; k < P; ++k) {
-    for (; q < added.size() && added[q] < std::make_pair(before.first[k], before.second[k]); ++q) push(added[q].first, added[q].second, true);
+    for (; q < added.size() && added[q] < std::make_pair(before.first[k], before.second[k]); ++q) push(added[q].first, added[q].second, false);
     push(before.first[k], before.second[k], old_ends[k] != ContactHistory::kNoEnds);
   }
-  for (; q < added.size(); ++q) push(added[q].first, added[q].second, true);
+  for (; q < added.size(); ++q) push(added[q].first, added[q].second, false);
   derive(p);
   history_.carryOver(before, first_, second_, ids_, std::move(end_slots));
   ends_.resize(endStride() * p.size());
@@ -379,8 +378,8 @@ void NeighborList::splitEnds(const Particles& p, const Split& s) {
   const std::size_t i = s.parent, j = s.daughter;
   double* r1 = &ends_[6 * i];
   double* r2 = &ends_[6 * j];
-  const double h = p.half[i] + p.half[j] + p.radius[i];
-  const double f1 = h > 0 ? p.half[i] / h : 0.0, f2 = h > 0 ? p.half[j] / h : 0.0;
+  const double h = p.half[i] + p.half[j] + p.radius[i];  // > 0: R is
+  const double f1 = p.half[i] / h, f2 = p.half[j] / h;
   for (int d = 0; d < 3; ++d) {
     const double plus = r1[d], minus = r1[3 + d], span = plus - minus;
     r2[d] = plus;
