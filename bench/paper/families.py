@@ -10,7 +10,10 @@ data/workflows/seed2.yaml, seed3.yaml). Each variant's final mean and sd of AR a
 the seeds; the yardstick is the seed sd pooled over the variants (or, with one sweep, that of
 the base scene's runs given by --seeds): a difference between variants counts where it exceeds
 twice the sd of a difference of two seed means ("same" claims: agrees within twice, partly within
-three times). Writes paper-families.md, .json and .svg into --out.
+three times). Fig. 20's claim that the daughter law is insensitive to materials and operation is
+judged the same way on each run's daughter fit (needle-extract's kernels.json: the truncated
+normal's sd by maximum likelihood), over the E/σ_Y, σ_lid/σ_Y and ω families. Writes
+paper-families.md, .json, .svg and -daughters.svg into --out.
 """
 import argparse
 import json
@@ -32,6 +35,70 @@ CLAIMS = [
     ("lid", ["lid329", "base", "lid657"], "Fig. 16: more breakage at larger σ_lid/σ_Y (3.29, 4.38, 6.57e-4)", "falls"),
     ("speed", ["rpm30", "base", "rpm60"], "Fig. 17: breakage per revolution independent of ω (30, 45, 60 rpm)", "same"),
 ]
+
+# Fig. 20: "the daughter distribution is insensitive to materials and operation" (section 5.4).
+DAUGHTER_FAMILIES = [("modulus", ["base", "e10", "e20"]), ("lid", ["lid329", "base", "lid657"]),
+                     ("speed", ["rpm30", "base", "rpm60"])]
+
+
+def daughter_fit(folder):
+    """The run's daughter law from needle-extract (kernels.json), and, as a check that does not
+    lean on the fit, the plain sd of the cut fraction of first-generation parents of AR 8.5-10.5."""
+    k = json.loads((folder / "kernels.json").read_text())["daughters"]
+    with h5py.File(folder / "dem.h5", "r") as f:
+        e = f["events"]
+        frac, ar, gen = e["cut_fraction"][...], e["parent_ar"][...], e["generation"][...]
+    first = (gen == 1) & (ar > 8.5) & (ar < 10.5)
+    return {"mean": k["mean"], "sd": k["sd"], "sd_se": k["standard_errors"]["sd"], "events": len(frac),
+            "first_generation_sd": float(np.std(frac[first])) if first.sum() > 2 else None}
+
+
+def daughter_claim(sweeps, spec):
+    """The daughter sd per variant (mean over seeds), each family's spread against twice the sd of
+    a difference of two seed means (the seed sd pooled over the families' variants)."""
+    names = sorted({n for _, v in DAUGHTER_FAMILIES for n in v})
+    fits = {n: [daughter_fit(pathlib.Path(sw) / n) for sw in sweeps] for n in names
+            if all((pathlib.Path(sw) / n / "kernels.json").is_file() for sw in sweeps)}
+    if len(fits) < len(names) or len(sweeps) < 2:
+        return {"family": "daughters", "claim": "Fig. 20: daughter law insensitive to materials and operation",
+                "verdict": "not yet reproduced"}, fits
+    seed_sd = float(np.sqrt(np.mean([np.var([f["sd"] for f in fits[n]], ddof=1) for n in names])))
+    tol = float(2 * np.sqrt(2.0 / len(sweeps)) * seed_sd)
+    parts, within = [], []
+    for family, variants in DAUGHTER_FAMILIES:
+        sds = [float(np.mean([f["sd"] for f in fits[n]])) for n in variants]
+        within.append(bool(max(sds) - min(sds) <= tol))
+        parts.append(f"{family} {' / '.join(spec['variants'][n]['label'].split(':')[0] for n in variants)}: "
+                     f"{', '.join(f'{v:.3f}' for v in sds)}")
+    text = (f"daughter sd (truncated normal, ML) {'; '.join(parts)}; twice the seed sd of a difference {tol:.3f}")
+    verdict = "agrees" if all(within) else "partly" if sum(within) >= 2 else "disagrees"
+    return {"family": "daughters", "claim": "Fig. 20: daughter law insensitive to materials and operation",
+            "verdict": verdict, "ours": text, "families_within": dict(zip([f for f, _ in DAUGHTER_FAMILIES], within)),
+            "seed_sd": seed_sd, "tolerance": tol}, fits
+
+
+def daughter_figure(fits, path):
+    # The base run sits in each family under that family's own label.
+    short = {"modulus": ["E/σ_Y 2", "E/σ_Y 10", "E/σ_Y 20"], "lid": ["σ_lid/σ_Y 3.29e-4", "4.38e-4", "6.57e-4"],
+             "speed": ["30 rpm", "45 rpm", "60 rpm"]}
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    ticks, labels, x = [], [], 0.0
+    for family, variants in DAUGHTER_FAMILIES:
+        for n, label in zip(variants, short[family]):
+            sd = [f["sd"] for f in fits[n]]
+            ax.plot([x] * len(sd), sd, "o", color="C0", alpha=0.6, label="seeds" if x == 0 else None)
+            ax.plot([x - 0.3, x + 0.3], [np.mean(sd)] * 2, color="C1", label="mean of the seeds" if x == 0 else None)
+            ticks.append(x), labels.append(label)
+            x += 1
+        x += 0.8
+    ax.axhline(0.11, color="grey", ls="--", lw=1, label="paper, Fig. 20 (0.11)")
+    ax.set_xticks(ticks, labels, rotation=25, ha="right", fontsize=8)
+    ax.set_ylabel("daughter fraction sd (ML fit)")
+    ax.set_title("Fig. 20: the daughter law's width by family, half-size cell (paper: insensitive)", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
 
 
 def histories(dem):
@@ -173,6 +240,21 @@ def main():
                      f"{r['mean_ar'][-1]:.3f} ({per(r['mean_ar_final_seeds'])}) | {r['sd_ar'][-1]:.3f} "
                      f"({per(r['sd_ar_final_seeds'])}) | {r['revolutions'][-1]:.2f} |")
     lines += ["", "![families](paper-families.svg)", ""]
+    claim, fits = daughter_claim(args.sweep, spec)
+    results["claims"].append(claim)
+    results["daughters"] = fits
+    if "ours" in claim:
+        lines += ["## Fig. 20: the daughter law across the families", "",
+                  "| claim | ours | verdict |", "|---|---|---|", f"| {claim['claim']} | {claim['ours']} | {claim['verdict']} |", "",
+                  "| variant | daughter mean (per seed) | daughter sd ± se (per seed) | plain sd, first-generation parents "
+                  "AR 8.5-10.5 (per seed) |", "|---|---|---|---|"]
+        for n, f in fits.items():
+            means = ", ".join(f"{x['mean']:.3f}" for x in f)
+            sds = ", ".join(f"{x['sd']:.3f} ± {x['sd_se']:.3f}" for x in f)
+            plain = ", ".join(f"{x['first_generation_sd']:.3f}" for x in f)
+            lines.append(f"| {spec['variants'][n]['label']} | {means} | {sds} | {plain} |")
+        lines += ["", "![daughters](paper-families-daughters.svg)", ""]
+        daughter_figure(fits, out / "paper-families-daughters.svg")
     if all(all(n in runs for n in c[1]) for c in CLAIMS):
         figure(runs, spec, out / "paper-families.svg")
     (out / "paper-families.json").write_text(json.dumps(results, indent=1) + "\n")

@@ -618,6 +618,9 @@ def stress_falls(ctx):
 FAMILY_WHY = {
     "initial_ar": "3 revolutions on the half-size cell are too little work: the AR 6 bed has hardly broken (83 breaks); "
                   "the paper's beds had 10 at full size",
+    "daughters": "the width narrows as the load grows (higher E/σ_Y or σ_lid/σ_Y), also for first-generation parents of "
+                 "AR 9-10 alone, so it is not the parents' mix; ω leaves it alone. Cause not found yet: half-size cell, "
+                 "3 revolutions",
 }
 
 
@@ -885,8 +888,8 @@ CLAIMS = [
          needs="bench/dem/timestep_study.py results"),
     dict(where="Fig. 20", claim="daughter law the same for every parent AR (6-10)", paper="self-similar",
          ours=daughters_per_parent, per_kernels=True, needs="needs daughters_by_parent in bench/results/paper-kernels-NAME.json"),
-    dict(where="Fig. 20", claim="daughter law insensitive to materials and operation", paper="insensitive", ours=None,
-         needs="needs the sweep-paper families' daughter fits"),
+    dict(where="Fig. 20", claim="daughter law insensitive to materials and operation", paper="insensitive",
+         ours=family("daughters"), needs="needs kernels.json in every run of the sweep-paper families"),
     dict(where="Fig. 21a", claim="in-sample PBM matches the DEM", paper="match well", ours=in_sample, per_kernels=True,
          needs="needs kernel_study.py --report on the run's pipeline"),
     dict(where="Fig. 21b", claim="log-normal a at 750 s", paper="3.60",
