@@ -355,6 +355,19 @@ def fig20_sd_seeds(ctx):
                "wider on the half-size AR 10 scene; an uncommitted full-size 12/2 run gave 0.106")
 
 
+def planes_over(ctx):
+    """Section 3.2 from bench/paper/planes_over.py: breaks with more than one separate place over
+    strength (neighbouring planes, R apart, over strength together are one place)."""
+    path = ctx.results / "paper-planes-over.json"
+    runs = read_json(path)["runs"]
+    pct = lambda s: f"{100 * s['share']:.1f} ± {100 * s['se']:.1f} %"  # noqa: E731
+    text = "; ".join(f"{label}: {pct(r['several_places'])} at separate places, {pct(r['several_planes'])} at "
+                     f"neighbouring planes ({r['breaks']} breaks)" for label, r in runs.items())
+    ok = all(r["several_places"]["share"] - 2 * r["several_places"]["se"] < 0.01 for r in runs.values())
+    return row(text, "agrees" if ok else "disagrees", path,
+               "" if ok else "the load has more than one peak over strength on that share of the breaks")
+
+
 # ---------------------------------------------------------------- Fig. 21b (the paper's kernels in our PBM)
 
 FIG21B = "paper-fig21b.md"
@@ -812,7 +825,7 @@ CLAIMS = [
     dict(where="Fig. 7", claim="mode of daughter/initial length", paper="0.5", ours=fig7,
          needs="bench/dem/chalk_study.py results"),
     dict(where="§3.2", claim="more than one plane over strength at once", paper="< 1 % of breaks",
-         ours=None, needs="needs needle-dem to count steps with several planes over strength"),
+         ours=planes_over, needs="bench/paper/planes_over.py results"),
     dict(where="Table 4", claim="base-case parameters (19 values), paper's cell", paper="16,200 needles, D_c 0.20 m, …",
          ours=table4_full, needs="data/scenes/agitation-cell.json"),
     dict(where="Table 4", claim="the same, in the default scene our DEM rows use", paper="as above",

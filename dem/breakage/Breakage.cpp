@@ -285,7 +285,8 @@ void BreakageEffect::afterForces(Simulation& sim) {
       const StrongestPlane best =
           strongestPlane(st, mine_c, s, tensile_[mat], shear_[mat], buckets, summed ? &resultant : nullptr);
       if (!best.bounded) swept += static_cast<long long>(s.size());
-      if (best.plane >= 0) mine.push_back({i, s[best.plane], best.sigma, best.tau, best.mode});
+      if (best.plane >= 0)
+        mine.push_back({i, s[best.plane], best.sigma, best.tau, best.mode, best.planes_over, best.places_over});
     }
 #pragma omp critical
     breaks.insert(breaks.end(), mine.begin(), mine.end());
@@ -439,6 +440,8 @@ std::size_t BreakageEffect::split(Simulation& sim, const Break& b, long long id1
   ev.daughter_2 = id2;
   ev.generation = gen;
   ev.mode = b.mode;
+  ev.planes_over = b.planes_over;
+  ev.places_over = b.places_over;
   ev.parent_length = L;
   ev.parent_ar = L / (2 * R);
   ev.length_1 = L1;
@@ -517,6 +520,10 @@ void BreakageEffect::write(const h5::Group& root) const {
   col("sigma_max", "Pa", "normal stress at the plane, Eq. 3", [](const BreakEvent& x) { return x.sigma; });
   col("tau_max", "Pa", "shear stress at the plane, Eq. 4", [](const BreakEvent& x) { return x.tau; });
   icol("mode", "1: tensile, 2: shear", [](const BreakEvent& x) { return x.mode; });
+  icol("planes_over_strength", "the parent's planes over its tensile or shear strength at the break (section 3.2)",
+       [](const BreakEvent& x) { return x.planes_over; });
+  icol("places_over_strength", "runs of neighbouring planes among them: separate places over strength",
+       [](const BreakEvent& x) { return x.places_over; });
   auto h = root.subgroup("histograms");
   histo_time_.write(h);
   h.column("edges", opt_.histogram_edges, "1", "aspect-ratio class edges");

@@ -36,6 +36,7 @@ struct BreakEvent {
   double time, work;
   long long step, parent_id, daughter_1, daughter_2;
   int generation, mode;  // mode 1: tensile, 2: shear
+  int planes_over, places_over;  // StrongestPlane's counts at the break
   double parent_length, parent_ar, length_1, length_2, ar_1, ar_2, cut_fraction, sigma, tau;
   Vec3 point;
 };
@@ -84,6 +85,7 @@ class BreakageEffect final : public Effect {
     std::size_t particle;
     double s, sigma, tau;  // plane (axial, from the centre), its stresses
     int mode;
+    int planes_over = 1, places_over = 1;  // StrongestPlane's counts
   };
   // Public for the tests: both ways of listing contacts must agree.
   // The wall contacts of every particle from the last force computation:

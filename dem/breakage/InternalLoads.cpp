@@ -336,8 +336,12 @@ StrongestPlane strongestPlane(const RigidState& st, std::span<const AxialContact
     const double rs = sk / tensile, rt = tk / shear;
     sig[k] = sk, ta[k] = tk, ratio[k] = rs < rt ? rt : rs;  // as std::max(rs, rt)
   }
-  for (std::size_t k = n; k-- > 0;)  // from the far tip inwards: a tie goes to the plane met first
+  for (std::size_t k = n; k-- > 0;) {  // from the far tip inwards: a tie goes to the plane met first
     if (ratio[k] > best.ratio) best.ratio = ratio[k], best.plane = static_cast<int>(k);
+    const bool over = ratio[k] > 1.0;
+    best.planes_over += over;
+    best.places_over += over && (k + 1 == n || !(ratio[k + 1] > 1.0));
+  }
   if (best.plane >= 0) {
     best.sigma = sig[best.plane];
     best.tau = ta[best.plane];

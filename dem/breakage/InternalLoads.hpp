@@ -113,6 +113,9 @@ struct StrongestPlane {
   double ratio = 1.0, sigma = 0, tau = 0;
   int mode = 0;  // 1: tensile, 2: shear
   bool bounded = false;  // ruled out by a bound on its loads, no plane visited
+  // The paper's section 3.2 counts breaks where more than one plane is over strength (< 1 %):
+  // the planes over strength, and the runs of neighbouring ones among them (separate places).
+  int planes_over = 0, places_over = 0;
 };
 // With `resultant` (the same contacts summed by the force kernels) the particle's motion is
 // taken from it instead of being summed again from the contacts.

@@ -117,7 +117,7 @@ void writeSnapshot(const std::filesystem::path& file, const Simulation& sim) {
 // -4: the neighbour skin and its build step (AdaptiveSkin); -5: the timings, and a SHA-256 of
 // the payload after it, so a damaged checkpoint is refused; -6: the break-test step counts
 // with the breakage effect.
-constexpr const char* kMagic = "needlebreak-dem-checkpoint-6";
+constexpr const char* kMagic = "needlebreak-dem-checkpoint-7";
 constexpr std::size_t kDigestChars = 64;
 
 void saveCheckpoint(const std::filesystem::path& file, Simulation& sim, const WorkClock& work, const State& st,

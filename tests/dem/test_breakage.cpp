@@ -150,11 +150,11 @@ TEST_CASE("internal loads of a spinning, accelerating rod equal a slice-by-slice
   }
 }
 
-TEST_CASE("the break test picks the plane of largest stress ratio that the full loads give", "[dem][breakage]") {
+TEST_CASE("the break test picks the plane of largest stress ratio that the full loads give, and counts those over strength", "[dem][breakage]") {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> g;
   BreakTestWork scratch;
-  int breaking = 0;
+  int breaking = 0, several_places = 0;
   for (int trial = 0; trial < 200; ++trial) {
     RigidState st{{g(rng), g(rng), g(rng)}, Vec3{0, 0, 1}, {g(rng), g(rng), g(rng)}, {0, 0, -9.81}, 1e-3, 9e-3, 1400};
     std::vector<AxialContact> contacts;
@@ -164,14 +164,23 @@ TEST_CASE("the break test picks the plane of largest stress ratio that the full 
     const auto planes = breakagePlanes(st.radius, st.half, st.radius);
     const double tensile = 2e6 * std::exp(2 * g(rng)), shear = 1.5e6 * std::exp(2 * g(rng));
     double r_max = 1.0;
-    int at = -1;
+    int at = -1, over = 0, places = 0;
+    bool previous_over = false;
     const auto L = internalLoads(st, contacts, planes);
     for (std::size_t k = 0; k < L.size(); ++k) {
       const double r = std::max(L[k].sigma / tensile, L[k].tau / shear);
       if (r > r_max) r_max = r, at = static_cast<int>(k);
+      over += r > 1;
+      places += r > 1 && !previous_over;
+      previous_over = r > 1;
     }
     const StrongestPlane best = strongestPlane(st, contacts, planes, tensile, shear, scratch);
     REQUIRE(best.plane == at);
+    if (!best.bounded) {  // (a bound settles it before any plane is counted)
+      CHECK(best.planes_over == over);
+      CHECK(best.places_over == places);
+      several_places += places > 1;
+    }
     if (at < 0) continue;
     ++breaking;
     CHECK(best.ratio == Approx(r_max).epsilon(1e-12));
@@ -180,6 +189,7 @@ TEST_CASE("the break test picks the plane of largest stress ratio that the full 
   }
   CHECK(breaking > 20);  // the strengths above make both outcomes common
   CHECK(breaking < 180);
+  CHECK(several_places > 0);  // the counts of separate places over strength were exercised
 }
 
 namespace {
