@@ -352,7 +352,8 @@ def fig20_sd_seeds(ctx):
     verdict = compare(m, 0.11, sd)
     return row(pm(m, sd, f"sd over {len(vals)} seeds, default scene"), verdict, path,
                "" if verdict == "agrees" else
-               "wider on the half-size AR 10 scene; an uncommitted full-size 12/2 run gave 0.106")
+               "wider on the half-size AR 10 scene; the full-size 12/2 case gives 0.107 ± 0.002 over two seeds "
+               "(paper-kernels-full-gaussian.md)")
 
 
 def planes_over(ctx):
