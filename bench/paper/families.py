@@ -37,8 +37,10 @@ CLAIMS = [
 ]
 
 # Fig. 20: "the daughter distribution is insensitive to materials and operation" (section 5.4).
-DAUGHTER_FAMILIES = [("modulus", ["base", "e10", "e20"]), ("lid", ["lid329", "base", "lid657"]),
-                     ("speed", ["rpm30", "base", "rpm60"])]
+# Each family's variants and their labels there (the base run sits in each under its own value).
+DAUGHTER_FAMILIES = [("modulus", ["base", "e10", "e20"], ["E/σ_Y 2", "E/σ_Y 10", "E/σ_Y 20"]),
+                     ("lid", ["lid329", "base", "lid657"], ["σ_lid/σ_Y 3.29e-4", "4.38e-4", "6.57e-4"]),
+                     ("speed", ["rpm30", "base", "rpm60"], ["30 rpm", "45 rpm", "60 rpm"])]
 
 
 def daughter_fit(folder):
@@ -53,10 +55,10 @@ def daughter_fit(folder):
             "first_generation_sd": float(np.std(frac[first])) if first.sum() > 2 else None}
 
 
-def daughter_claim(sweeps, spec):
+def daughter_claim(sweeps):
     """The daughter sd per variant (mean over seeds), each family's spread against twice the sd of
     a difference of two seed means (the seed sd pooled over the families' variants)."""
-    names = sorted({n for _, v in DAUGHTER_FAMILIES for n in v})
+    names = sorted({n for _, v, _ in DAUGHTER_FAMILIES for n in v})
     fits = {n: [daughter_fit(pathlib.Path(sw) / n) for sw in sweeps] for n in names
             if all((pathlib.Path(sw) / n / "kernels.json").is_file() for sw in sweeps)}
     if len(fits) < len(names) or len(sweeps) < 2:
@@ -65,34 +67,30 @@ def daughter_claim(sweeps, spec):
     seed_sd = float(np.sqrt(np.mean([np.var([f["sd"] for f in fits[n]], ddof=1) for n in names])))
     tol = float(2 * np.sqrt(2.0 / len(sweeps)) * seed_sd)
     parts, within = [], []
-    for family, variants in DAUGHTER_FAMILIES:
+    for family, variants, labels in DAUGHTER_FAMILIES:
         sds = [float(np.mean([f["sd"] for f in fits[n]])) for n in variants]
         within.append(bool(max(sds) - min(sds) <= tol))
-        parts.append(f"{family} {' / '.join(spec['variants'][n]['label'].split(':')[0] for n in variants)}: "
-                     f"{', '.join(f'{v:.3f}' for v in sds)}")
+        parts.append(f"{' / '.join(labels)}: {', '.join(f'{v:.3f}' for v in sds)}")
     text = (f"daughter sd (truncated normal, ML) {'; '.join(parts)}; twice the seed sd of a difference {tol:.3f}")
     verdict = "agrees" if all(within) else "partly" if sum(within) >= 2 else "disagrees"
     return {"family": "daughters", "claim": "Fig. 20: daughter law insensitive to materials and operation",
-            "verdict": verdict, "ours": text, "families_within": dict(zip([f for f, _ in DAUGHTER_FAMILIES], within)),
+            "verdict": verdict, "ours": text, "families_within": dict(zip([f for f, _, _ in DAUGHTER_FAMILIES], within)),
             "seed_sd": seed_sd, "tolerance": tol}, fits
 
 
 def daughter_figure(fits, path):
-    # The base run sits in each family under that family's own label.
-    short = {"modulus": ["E/σ_Y 2", "E/σ_Y 10", "E/σ_Y 20"], "lid": ["σ_lid/σ_Y 3.29e-4", "4.38e-4", "6.57e-4"],
-             "speed": ["30 rpm", "45 rpm", "60 rpm"]}
     fig, ax = plt.subplots(figsize=(8, 3.8))
-    ticks, labels, x = [], [], 0.0
-    for family, variants in DAUGHTER_FAMILIES:
-        for n, label in zip(variants, short[family]):
+    ticks, tick_labels, x = [], [], 0.0
+    for _, variants, labels in DAUGHTER_FAMILIES:
+        for n, label in zip(variants, labels):
             sd = [f["sd"] for f in fits[n]]
             ax.plot([x] * len(sd), sd, "o", color="C0", alpha=0.6, label="seeds" if x == 0 else None)
             ax.plot([x - 0.3, x + 0.3], [np.mean(sd)] * 2, color="C1", label="mean of the seeds" if x == 0 else None)
-            ticks.append(x), labels.append(label)
+            ticks.append(x), tick_labels.append(label)
             x += 1
         x += 0.8
     ax.axhline(0.11, color="grey", ls="--", lw=1, label="paper, Fig. 20 (0.11)")
-    ax.set_xticks(ticks, labels, rotation=25, ha="right", fontsize=8)
+    ax.set_xticks(ticks, tick_labels, rotation=25, ha="right", fontsize=8)
     ax.set_ylabel("daughter fraction sd (ML fit)")
     ax.set_title("Fig. 20: the daughter law's width by family, half-size cell (paper: insensitive)", fontsize=9)
     ax.legend(fontsize=7)
@@ -240,7 +238,7 @@ def main():
                      f"{r['mean_ar'][-1]:.3f} ({per(r['mean_ar_final_seeds'])}) | {r['sd_ar'][-1]:.3f} "
                      f"({per(r['sd_ar_final_seeds'])}) | {r['revolutions'][-1]:.2f} |")
     lines += ["", "![families](paper-families.svg)", ""]
-    claim, fits = daughter_claim(args.sweep, spec)
+    claim, fits = daughter_claim(args.sweep)
     results["claims"].append(claim)
     results["daughters"] = fits
     if "ours" in claim:
