@@ -8,3 +8,6 @@ target_link_libraries(needle-bench-checksum PRIVATE needle_common CLI11::CLI11)
 
 add_executable(needle-bench-histfit histfit/HistogramFitBench.cpp)
 target_link_libraries(needle-bench-histfit PRIVATE needle_coupling needle_synthetic_histograms CLI11::CLI11)
+
+add_executable(needle-bench-neighbor neighbor/NeighborBuildBench.cpp)
+target_link_libraries(needle-bench-neighbor PRIVATE needle_dem CLI11::CLI11)

@@ -4,6 +4,7 @@ add_library(needle_dem STATIC
   contact/PairForces.cpp
   contact/PairOwners.cpp
   neighbor/NeighborList.cpp
+  neighbor/PairSearch.cpp
   neighbor/ContactHistory.cpp
   walls/PrimitiveWalls.cpp
   walls/PlaneContacts.cpp
@@ -41,7 +42,7 @@ set(batched_loop_options -fvect-cost-model=unlimited)
 if(NEEDLE_NATIVE)
   list(APPEND batched_loop_options -march=native)
 endif()
-set_source_files_properties(contact/PairForces.cpp neighbor/NeighborList.cpp breakage/InternalLoads.cpp walls/PlaneContacts.cpp sim/VelocityVerlet.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(contact/PairForces.cpp neighbor/NeighborList.cpp neighbor/PairSearch.cpp breakage/InternalLoads.cpp walls/PlaneContacts.cpp sim/VelocityVerlet.cpp PROPERTIES COMPILE_OPTIONS
                             "${batched_loop_options}")
 
 add_executable(needle-dem app/main.cpp)

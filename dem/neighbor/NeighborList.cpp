@@ -10,6 +10,7 @@
 
 #include "common/errors/InputError.hpp"
 #include "dem/geometry/SegmentDistance.hpp"
+#include "dem/neighbor/PairSearch.hpp"
 #include "dem/parallel/Parallel.hpp"
 
 namespace needle::dem {
@@ -22,89 +23,6 @@ bool NeighborList::withinSkin(const Particles& p, std::size_t i, std::size_t j) 
   if (p.half[i] == 0 && p.half[j] == 0) return true;
   const SegmentPair s = closestPoints(p.position(i), p.axis(i), p.half[i], p.position(j), p.axis(j), p.half[j]);
   return norm2(s.p1 - s.p2) < reach * reach;
-}
-
-namespace {
-
-[[noreturn]] void throwNonFinitePosition(const Particles& p) {
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (!(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.z[i])))
-      throw ComputationError("particle " + std::to_string(p.id[i]) + " has a non-finite position (" + std::to_string(p.x[i]) +
-                             ", " + std::to_string(p.y[i]) + ", " + std::to_string(p.z[i]) +
-                             ") at a neighbour-list build: the run blew up (a time step too large for these contacts?)");
-  throw ComputationError("a non-finite particle position at a neighbour-list build");
-}
-// The particles' centres, radii and half-lengths copied in bin order, so that the bounding-
-// sphere test reads a bin's members from contiguous memory (one gather per candidate and
-// quantity was most of a rod build).
-struct BinnedCopy {
-  std::vector<double> x, y, z, R, h;
-  BinnedCopy(const Particles& p, const std::vector<std::uint32_t>& members) {
-    const std::size_t n = members.size();
-    x.resize(n), y.resize(n), z.resize(n), R.resize(n), h.resize(n);
-    for (std::size_t q = 0; q < n; ++q) {
-      const std::uint32_t j = members[q];
-      x[q] = p.x[j], y[q] = p.y[j], z[q] = p.z[j], R[q] = p.radius[j], h[q] = p.half[j];
-    }
-  }
-};
-
-// Appends to `out` the bin members [a, b) whose bounding spheres, grown by the skin, meet
-// particle i's: centre distance below R_i + R_j + skin + h_i + h_j. Compacted without branches:
-// which candidates pass is unpredictable.
-void appendWithinBounds(const Particles& p, std::size_t i, double skin, const BinnedCopy& B, const std::uint32_t* members,
-                        std::size_t a, std::size_t b, std::vector<std::uint32_t>& flags, std::vector<std::uint32_t>& out) {
-  const double cx = p.x[i], cy = p.y[i], cz = p.z[i], Ri = p.radius[i], hi = p.half[i];
-  flags.resize(b - a);
-  std::uint32_t* K = flags.data();  // as wide as the indices: a narrower flag would need longer vectors
-  const double *X = B.x.data() + a, *Y = B.y.data() + a, *Z = B.z.data() + a, *R = B.R.data() + a, *H = B.h.data() + a;
-#pragma GCC ivdep
-  for (std::size_t q = 0; q < b - a; ++q) {
-    const double bound = Ri + R[q] + skin + hi + H[q];
-    const double dx = cx - X[q], dy = cy - Y[q], dz = cz - Z[q];
-    K[q] = dx * dx + dy * dy + dz * dz < bound * bound;
-  }
-  std::size_t at = out.size();
-  out.resize(at + (b - a));
-  for (std::size_t q = 0; q < b - a; ++q) {
-    out[at] = members[a + q];
-    at += K[q];
-  }
-  out.resize(at);
-}
-}  // namespace
-
-// Of the candidates j of particle i within its bounding sphere (appendWithinBounds), those whose
-// cores come within R_i + R_j + skin, appended to `out` in their order: in a loop the compiler
-// vectorises (the neighbour search of an agitated needle bed, rebuilt every 20 steps, spent most
-// of its time testing candidates one by one). With bins as wide as the longest rod, about 85 %
-// of the candidates of a rod lie beyond its bounding sphere.
-void NeighborList::keepWithinSkin(const Particles& p, std::size_t i, const std::vector<std::uint32_t>& cand,
-                                  std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out, std::size_t& apart) const {
-  const Vec3 ci = p.position(i), ai = p.axis(i);
-  const double hi = p.half[i], Ri = p.radius[i];
-  const std::size_t m = cand.size();
-  keep.resize(m);
-  std::uint32_t* K = keep.data();
-  const std::uint32_t* J = cand.data();
-  std::size_t far = 0;
-#pragma GCC ivdep
-  for (std::size_t q = 0; q < m; ++q) {
-    const std::size_t j = J[q];
-    const double touch = Ri + p.radius[j], reach = touch + skin_;
-    const SegmentPair s = closestPoints(ci, ai, hi, p.position(j), p.axis(j), p.half[j]);
-    const double d2 = norm2(s.p1 - s.p2);
-    K[q] = d2 < reach * reach;
-    far += K[q] & (d2 >= touch * touch);
-  }
-  apart += far;
-  std::size_t at = out.size();
-  out.resize(at + m);
-  for (std::size_t q = 0; q < m; ++q) {
-    out[at] = J[q];
-    at += K[q];
-  }
-  out.resize(at);
 }
 
 std::vector<double> NeighborList::turnBounds(const Particles& p) const {
@@ -160,123 +78,21 @@ bool NeighborList::movedHalfSkin(const Particles& p, std::size_t first, std::siz
   return moved != 0;
 }
 
-struct NeighborList::Bins {
-  long nb[3];                                // bins per axis
-  std::vector<std::uint32_t> start, members;  // bin c holds members[start[c] .. start[c+1]), in index order
-  std::vector<long> cell;                    // per particle: its bin
-  BinnedCopy copy;                           // the members' geometry, in bin order
-};
-
+// Bins finer than the longest rod: a particle searches the bins its reach (its own R + h, the
+// largest R + h and the skin) meets, row by row, each row's bins one contiguous run of members.
+// Bins as wide as the longest rod held about 400 rods each on the full-size needle bed (two bins
+// in height), and all but 1 in 400 of the candidates they gave lay beyond reach.
 void NeighborList::build(const Particles& p, long step) {
   ++builds_;
   built_at_ = step;
   PairsBefore before{std::move(first_), std::move(second_), std::move(ids_)};  // to carry the histories over
-  findPairs(p, binParticles(p));
+  PairsWithinSkin found = pairsWithinSkin(p, skin_);
+  first_ = std::move(found.first);
+  second_ = std::move(found.second);
+  apart_ = found.apart;
   derive(p);
   history_.carryOver(before, first_, second_, ids_, endSlots(p));
   recordEnds(p);
-}
-
-NeighborList::Bins NeighborList::binParticles(const Particles& p) const {
-  const std::size_t n = p.size();
-  // Bins of edge >= the largest interaction reach (longest capsule + skin).
-  double reach = 0, lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (std::size_t i = 0; i < n; ++i) {
-    reach = std::max(reach, p.length[i]);
-    const double c[3] = {p.x[i], p.y[i], p.z[i]};
-    for (int d = 0; d < 3; ++d) {
-      lo[d] = std::min(lo[d], c[d]);
-      hi[d] = std::max(hi[d], c[d]);
-    }
-  }
-  for (int d = 0; d < 3; ++d)
-    if (n && !(std::isfinite(lo[d]) && std::isfinite(hi[d]))) throwNonFinitePosition(p);
-  // Bins no finer than about 64 per particle: a bed that blew apart would otherwise ask for a
-  // grid of its whole extent (a healthy bed has a few bins per particle, so this never binds).
-  double bin = reach + skin_;
-  const double max_cells = 64.0 * static_cast<double>(n) + 4096.0;
-  for (;;) {
-    double cells = 1;
-    for (int d = 0; d < 3; ++d) cells *= std::floor((hi[d] - lo[d]) / bin) + 1;
-    if (cells <= max_cells) break;
-    bin *= std::max(1.01, std::cbrt(cells / max_cells));
-  }
-  long nb[3];
-  for (int d = 0; d < 3; ++d) nb[d] = n ? std::max(1L, static_cast<long>((hi[d] - lo[d]) / bin) + 1) : 1;
-  // Each bin's particles contiguous and in index order (a counting sort): walking linked lists
-  // of bins was two thirds of a build on the agitated needle bed.
-  const std::size_t cells = static_cast<std::size_t>(nb[0] * nb[1] * nb[2]);
-  std::vector<std::uint32_t> cell_start(cells + 1, 0), members(n);
-  std::vector<long> cell(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const long cx = std::min(nb[0] - 1, static_cast<long>((p.x[i] - lo[0]) / bin));
-    const long cy = std::min(nb[1] - 1, static_cast<long>((p.y[i] - lo[1]) / bin));
-    const long cz = std::min(nb[2] - 1, static_cast<long>((p.z[i] - lo[2]) / bin));
-    cell[i] = (cz * nb[1] + cy) * nb[0] + cx;
-    ++cell_start[static_cast<std::size_t>(cell[i]) + 1];
-  }
-  for (std::size_t c = 0; c < cells; ++c) cell_start[c + 1] += cell_start[c];
-  {
-    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[static_cast<std::size_t>(cell[i])]++] = static_cast<std::uint32_t>(i);
-  }
-  BinnedCopy copy(p, members);
-  return Bins{{nb[0], nb[1], nb[2]}, std::move(cell_start), std::move(members), std::move(cell), std::move(copy)};
-}
-
-void NeighborList::findPairs(const Particles& p, const Bins& bins) {
-  const std::size_t n = p.size();
-  const long* nb = bins.nb;
-  const std::vector<std::uint32_t>& members = bins.members;
-  // Candidates particle by particle, each particle's partners sorted: the list is ordered by
-  // (first, second) whatever the binning and the thread count. Threads take contiguous ranges
-  // of particles and their lists are joined in order.
-  // (Inside a parallel region the region below has one thread, whatever omp_get_max_threads
-  // says: the work is then not divided.)
-  const int threads = runParallel(n) && !omp_in_parallel() ? omp_get_max_threads() : 1;
-  std::vector<std::vector<std::uint32_t>> part_first(threads), part_second(threads);
-  std::vector<std::size_t> part_apart(threads, 0);
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = threads > 1 ? omp_get_thread_num() : 0;
-    const std::size_t i0 = n * t / threads, i1 = n * (t + 1) / threads;
-    auto& F = part_first[t];
-    auto& S = part_second[t];
-    std::vector<std::uint32_t> cand;
-    std::vector<std::uint32_t> keep;
-    std::size_t apart = 0;  // summed here, stored once: neighbouring counters share a cache line
-    for (std::size_t i = i0; i < i1; ++i) {
-      const std::size_t from = S.size();
-      cand.clear();
-      const long cell = bins.cell[i], cx = cell % nb[0], cy = (cell / nb[0]) % nb[1], cz = cell / (nb[0] * nb[1]);
-      for (long dz = -1; dz <= 1; ++dz)
-        for (long dy = -1; dy <= 1; ++dy)
-          for (long dx = -1; dx <= 1; ++dx) {
-            const long x = cx + dx, y = cy + dy, z = cz + dz;
-            if (x < 0 || y < 0 || z < 0 || x >= nb[0] || y >= nb[1] || z >= nb[2]) continue;
-            const std::size_t c = static_cast<std::size_t>((z * nb[1] + y) * nb[0] + x);
-            const std::uint32_t *first = members.data() + bins.start[c], *last = members.data() + bins.start[c + 1];
-            const std::size_t a = static_cast<std::size_t>(std::upper_bound(first, last, static_cast<std::uint32_t>(i)) - members.data());
-            appendWithinBounds(p, i, skin_, bins.copy, members.data(), a, bins.start[c + 1], keep, cand);  // j > i
-          }
-      keepWithinSkin(p, i, cand, keep, S, apart);
-      std::sort(S.begin() + static_cast<long>(from), S.end());
-      F.resize(S.size(), static_cast<std::uint32_t>(i));
-    }
-    part_apart[t] = apart;
-  }
-  std::size_t P = 0;
-  for (const auto& S : part_second) P += S.size();
-  apart_ = 0;
-  for (std::size_t a : part_apart) apart_ += a;
-  first_ = {};  // fresh, so that they hold no more than this build's pairs
-  second_ = {};
-  first_.reserve(P);
-  second_.reserve(P);
-  for (int t = 0; t < threads; ++t) {
-    first_.insert(first_.end(), part_first[t].begin(), part_first[t].end());
-    second_.insert(second_.end(), part_second[t].begin(), part_second[t].end());
-  }
 }
 
 // End springs for the rod pairs that can come within 6° of parallel (where end contacts begin,

@@ -1,5 +1,5 @@
-// Verlet neighbour list of spherocylinder pairs: bins on the centres, each candidate kept when
-// the capsule distance (segment distance − R_i − R_j) is below the skin. It is rebuilt when any
+// Verlet neighbour list of spherocylinder pairs: those whose capsule distance (segment distance
+// − R_i − R_j) is below the skin (PairSearch). It is rebuilt when any
 // segment end (translation and rotation) has moved more than half the skin since the last
 // build: a point of a segment moves by an affine mix of its ends' displacements, so no pair
 // outside the list can have come into contact. A pair holds only its two indices; what its
@@ -80,11 +80,6 @@ class NeighborList {
   void load(ArchiveReader& a, const Particles& p);
 
  private:
-  // Particles sorted into bins of edge >= the largest reach, each bin's members contiguous.
-  struct Bins;
-  Bins binParticles(const Particles& p) const;
-  // The pairs within the skin, ordered by (first, second): into first_, second_ and apart_.
-  void findPairs(const Particles& p, const Bins& bins);
   // The spring layout of the new pairs: which rod pairs can come near parallel (end slots).
   std::vector<std::uint32_t> endSlots(const Particles& p) const;
   // Both segment ends of each particle now (a sphere: its centre), for movedHalfSkin.
@@ -95,9 +90,6 @@ class NeighborList {
   // Per particle: how far (rad) its axis can turn before the next build, while no segment end
   // moves by more than half the skin (infinity for a sphere, which has no end contacts).
   std::vector<double> turnBounds(const Particles& p) const;
-  // (apart: += the kept pairs whose capsules do not touch)
-  void keepWithinSkin(const Particles& p, std::size_t i, const std::vector<std::uint32_t>& cand,
-                      std::vector<std::uint32_t>& keep, std::vector<std::uint32_t>& out, std::size_t& apart) const;
   // From the pairs: the particle ids they were formed between (and a new generation).
   void derive(const Particles& p);
   double skin_;

@@ -66,6 +66,35 @@ TEST_CASE("the neighbour list holds exactly the pairs within the skin", "[dem][n
   omp_set_num_threads(2);
 }
 
+TEST_CASE("the neighbour list holds exactly the pairs within the skin of rods of many lengths", "[dem][neighbor]") {
+  // The search looks for each pair from its particle of the larger reach R + h: spheres, short
+  // and long rods mixed (reaches tied and not, the longer of a pair at the lower index and at
+  // the higher), in a box crowded enough that most particles have partners, on one thread and two.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  Particles p;
+  for (int k = 0; k < 3000; ++k) {
+    const double R = k % 5 == 0 ? 0.6e-3 : 1e-3, L = k % 7 == 0 ? 2 * R : 2 * R * (1 + 14 * u(rng) * u(rng));
+    const Quat q = normalized(Quat{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5});
+    p.add(k + 1, 0, R, k % 11 == 0 ? 2 * R * 8 : L, 1500.0, {0.08 * u(rng), 0.08 * u(rng), 0.03 * u(rng)}, q);
+  }
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    NeighborList nl(0.5e-3, 3, true);
+    nl.build(p);
+    std::vector<std::pair<long long, long long>> listed;
+    for (std::size_t k = 0; k < nl.pairs(); ++k) {
+      CHECK(nl.first_[k] < nl.second_[k]);
+      if (k > 0) CHECK(std::pair{nl.first_[k - 1], nl.second_[k - 1]} < std::pair{nl.first_[k], nl.second_[k]});
+      listed.emplace_back(p.id[nl.first_[k]], p.id[nl.second_[k]]);
+    }
+    INFO(threads << " thread(s): " << listed.size() << " pairs");
+    CHECK(listed.size() > 3000);
+    CHECK(listed == nl.bruteForcePairs(p));
+  }
+  omp_set_num_threads(2);
+}
+
 TEST_CASE("the adaptive skin finds the least cost of builds and listed pairs", "[dem][neighbor]") {
   // The cost model AdaptiveSkin is derived from, played out: ends moving u per step, so a list
   // with skin s lasts floor(s / 2u) steps, and rho·s listed pairs apart. Per step it costs
