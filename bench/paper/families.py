@@ -12,8 +12,10 @@ the base scene's runs given by --seeds): a difference between variants counts wh
 twice the sd of a difference of two seed means ("same" claims: agrees within twice, partly within
 three times). Fig. 20's claim that the daughter law is insensitive to materials and operation is
 judged the same way on each run's daughter fit (needle-extract's kernels.json: the truncated
-normal's sd by maximum likelihood), over the E/σ_Y, σ_lid/σ_Y and ω families. Writes
-paper-families.md, .json, .svg and -daughters.svg into --out.
+normal's sd by maximum likelihood), over the E/σ_Y, σ_lid/σ_Y and ω families, and again with
+each run's breaks split at the blades' top edge (in their sweep and above them; --cell adds
+other cells' runs to that split). Writes paper-families.md, .json, .svg, -daughters.svg and
+-layers.svg into --out.
 """
 import argparse
 import json
@@ -25,6 +27,7 @@ import h5py
 import matplotlib
 
 matplotlib.use("Agg")
+matplotlib.rcParams["svg.hashsalt"] = "needlebreak"  # the same figure gives the same file
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -95,8 +98,112 @@ def daughter_figure(fits, path):
     ax.set_title("Fig. 20: the daughter law's width by family, half-size cell (paper: insensitive)", fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, metadata={"Date": None})
     plt.close(fig)
+
+
+def blades(scene):
+    """The heights of the impeller blades' lower and top edges: the lowest and highest vertex of
+    the impeller's mesh (data/meshes/, by the file name the scene gives)."""
+    wall = next(w for w in scene["walls"] if w.get("role") == "impeller")
+    mesh = pathlib.Path(__file__).resolve().parents[2] / "data" / "meshes" / pathlib.Path(wall["stl"]).name
+    z = [float(line.split()[3]) for line in mesh.read_text().splitlines() if line.strip().startswith("vertex")]
+    return min(z), max(z)
+
+
+def layer_split(dem):
+    """A run's breaks split at the blades' top edge: the plain sd of the cut fraction of the
+    breaks in the blades' sweep (the cut, /events/z, below the top edge) and above it, and the
+    share in the sweep; and of the breaks on the floor (the cut within one particle diameter of it)."""
+    with h5py.File(dem, "r") as f:
+        scene = json.loads(f["scene"]["json"][()])
+        frac, z = f["events"]["cut_fraction"][...], f["events"]["z"][...]
+    lower, top = blades(scene)
+    floor = 2 * max(g["radius"] for g in scene["particles"])
+    below, on_floor = z < top, z < floor
+    return {"blade_lower_edge": lower, "blade_top": top, "floor_layer": floor, "share_in_sweep": float(below.mean()),
+            "sd_in_sweep": float(np.std(frac[below])), "sd_above": float(np.std(frac[~below])),
+            "share_on_floor": float(on_floor.mean()), "sd_on_floor": float(np.std(frac[on_floor])), "events": int(len(frac))}
+
+
+def daughter_layers(sweeps):
+    """Fig. 20's family claim again, for the breaks above the blades and those in their sweep
+    apart: each run's split (layer_split), judged as daughter_claim does."""
+    names = sorted({n for _, v, _ in DAUGHTER_FAMILIES for n in v})
+    runs = {}
+    for n in names:
+        dems = [pathlib.Path(sw) / n / "dem.h5" for sw in sweeps]
+        if not all(d.is_file() for d in dems):
+            return None
+        runs[n] = [layer_split(d) for d in dems]
+    out = {"blade_top": runs[names[0]][0]["blade_top"], "runs": runs, "families": {}}
+    for key in ("sd_above", "sd_in_sweep"):
+        seed_sd = float(np.sqrt(np.mean([np.var([r[key] for r in runs[n]], ddof=1) for n in names])))
+        tol = float(2 * np.sqrt(2.0 / len(sweeps)) * seed_sd)
+        spreads = {}
+        for family, variants, _ in DAUGHTER_FAMILIES:
+            means = [np.mean([r[key] for r in runs[n]]) for n in variants]
+            spreads[family] = float(max(means) - min(means))
+        out["families"][key] = {"seed_sd": seed_sd, "tolerance": tol, "spreads": spreads,
+                                "verdict": "agrees" if all(v <= tol for v in spreads.values()) else "disagrees"}
+    return out
+
+
+def layers_figure(layers, path):
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 3.8), gridspec_kw={"width_ratios": [3, 2]})
+    ticks, tick_labels, x = [], [], 0.0
+    for _, variants, labels in DAUGHTER_FAMILIES:
+        for n, label in zip(variants, labels):
+            r = layers["runs"][n]
+            first = x == 0
+            ax.plot([x - 0.12] * len(r), [v["sd_in_sweep"] for v in r], "v", color="C3", alpha=0.7,
+                    label="in the blades' sweep (seeds)" if first else None)
+            ax.plot([x + 0.12] * len(r), [v["sd_above"] for v in r], "^", color="C0", alpha=0.7,
+                    label="above the blades (seeds)" if first else None)
+            bx.plot([x] * len(r), [v["share_in_sweep"] for v in r], "o", color="C3", alpha=0.7)
+            ticks.append(x), tick_labels.append(label)
+            x += 1
+        x += 0.8
+    ax.axhline(0.11, color="grey", ls="--", lw=1, label="paper, Fig. 20 (0.11)")
+    for a in (ax, bx):
+        a.set_xticks(ticks, tick_labels, rotation=25, ha="right", fontsize=8)
+    ax.set_ylabel("sd of the cut fraction")
+    ax.set_title(f"daughter width below and above the blades' top edge (z = {1e3 * layers['blade_top']:.1f} mm)", fontsize=9)
+    ax.legend(fontsize=7)
+    bx.set_ylabel("share of breaks in the blades' sweep")
+    bx.set_title("where the breaks are", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, metadata={"Date": None})
+    plt.close(fig)
+
+
+def layer_lines(layers, cells, labels):
+    """The markdown of the split: per variant, then the other cells given with --cell."""
+    fam = layers["families"]
+    lines = ["### Where the width comes from: breaks in the blades' sweep and above it", "",
+             f"Each run's breaks split at the blades' top edge (z = {1e3 * layers['blade_top']:.1f} mm, the impeller "
+             "mesh's highest vertex; z of the cut); plain sd of the cut fraction of all breaks. On the floor: the "
+             "breaks cut within one particle diameter of the floor (a subset of those in the sweep).", "",
+             "| variant | share in the sweep (per seed) | sd in the sweep (per seed) | sd above (per seed) | share on the floor | "
+             "sd on the floor |", "|---|---|---|---|---|---|"]
+    per = lambda rs, k: ", ".join(f"{r[k]:.3f}" for r in rs)  # noqa: E731
+    for n, rs in layers["runs"].items():
+        lines.append(f"| {labels[n]} | {per(rs, 'share_in_sweep')} | {per(rs, 'sd_in_sweep')} | {per(rs, 'sd_above')} | "
+                     f"{per(rs, 'share_on_floor')} | {per(rs, 'sd_on_floor')} |")
+    lines += ["", "| breaks | largest spread of a family's means (E/σ_Y, σ_lid/σ_Y, ω) | twice the seed sd of a difference | verdict |",
+              "|---|---|---|---|"]
+    for key, what in (("sd_above", "above the blades"), ("sd_in_sweep", "in the blades' sweep")):
+        sp = ", ".join(f"{v:.3f}" for v in fam[key]["spreads"].values())
+        lines.append(f"| {what} | {sp} | {fam[key]['tolerance']:.3f} | {fam[key]['verdict']} |")
+    if cells:
+        lines += ["", "Other cells (`--cell`), the same split:", "",
+                  "| cell | blades' lower edge, top, mm | runs | share in the sweep | sd in the sweep | sd above | "
+                  "share on the floor | sd on the floor |", "|---|---|---|---|---|---|---|---|"]
+        for label, rs in cells:
+            lines.append(f"| {label} | {1e3 * rs[0]['blade_lower_edge']:.1f}, {1e3 * rs[0]['blade_top']:.1f} | {len(rs)} | "
+                         f"{per(rs, 'share_in_sweep')} | {per(rs, 'sd_in_sweep')} | {per(rs, 'sd_above')} | "
+                         f"{per(rs, 'share_on_floor')} | {per(rs, 'sd_on_floor')} |")
+    return lines + ["", "![layers](paper-families-layers.svg)", ""]
 
 
 def histories(dem):
@@ -189,7 +296,7 @@ def figure(runs, spec, path):  # noqa: C901
         ax.legend(fontsize=7)
     fig.suptitle("The paper's families on the half-size cell (first seed's curves; the table averages the seeds)")
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, metadata={"Date": None})
     plt.close(fig)
 
 
@@ -199,6 +306,8 @@ def main():
     ap.add_argument("--config", default="data/workflows/sweep-paper.yaml")
     ap.add_argument("--seeds", nargs="+", default=[], help="with one sweep: run folders of the base scene with other seeds")
     ap.add_argument("--out", default="bench/results")
+    ap.add_argument("--cell", nargs="+", action="append", default=[], metavar="LABEL DEM_H5",
+                    help="another cell's runs for the daughter split: a label, then its dem.h5 files")
     args = ap.parse_args()
     import yaml  # Debian's python3-yaml, as snakemake needs it
 
@@ -253,6 +362,14 @@ def main():
             lines.append(f"| {spec['variants'][n]['label']} | {means} | {sds} | {plain} |")
         lines += ["", "![daughters](paper-families-daughters.svg)", ""]
         daughter_figure(fits, out / "paper-families-daughters.svg")
+        layers = daughter_layers(args.sweep)
+        if layers:
+            cells = [(c[0], [layer_split(pathlib.Path(d)) for d in c[1:]]) for c in args.cell]
+            labels = {n: spec["variants"][n]["label"] for n in layers["runs"]}
+            lines += layer_lines(layers, cells, labels)
+            layers["cells"] = [{"label": label, "runs": rs} for label, rs in cells]
+            results["daughter_layers"] = layers
+            layers_figure(layers, out / "paper-families-layers.svg")
     if all(all(n in runs for n in c[1]) for c in CLAIMS):
         figure(runs, spec, out / "paper-families.svg")
     (out / "paper-families.json").write_text(json.dumps(results, indent=1) + "\n")

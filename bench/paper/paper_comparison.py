@@ -632,9 +632,9 @@ def stress_falls(ctx):
 FAMILY_WHY = {
     "initial_ar": "3 revolutions on the half-size cell are too little work: the AR 6 bed has hardly broken (83 breaks); "
                   "the paper's beds had 10 at full size",
-    "daughters": "the width narrows as the load grows (higher E/σ_Y or σ_lid/σ_Y), also for first-generation parents of "
-                 "AR 9-10 alone, so it is not the parents' mix; ω leaves it alone. Cause not found yet: half-size cell, "
-                 "3 revolutions",
+    "daughters": "a mix of two populations: breaks above the blades have the same width in every variant (next row), "
+                 "those in the blades' sweep are wider (sd 0.13-0.18; on the half-size cell the blades' lower edge is "
+                 "at 1 mm, mid-height of a rod lying on the floor), and their share falls from 81 % to 54 % as the load grows",
 }
 
 
@@ -650,6 +650,20 @@ def family(name):
         why = "" if c["verdict"] == "agrees" else FAMILY_WHY.get(name, "half-size cell, 3 revolutions")
         return row(c["ours"] + f" (half-size cell, mean of {seeds} seed(s) per variant)", c["verdict"], path, why)
     return ours
+
+
+def daughters_above_blades(ctx):
+    """Fig. 20's family claim for the breaks above the blades alone (families.py's split)."""
+    path = ctx.results / "paper-families.json"
+    layers = read_json(path).get("daughter_layers")
+    if not layers:
+        raise Missing(f"no daughter_layers in {path.name}")
+    fam = layers["families"]["sd_above"]
+    sds = [r["sd_above"] for runs in layers["runs"].values() for r in runs]
+    text = (f"sd of the cut fraction above the blades {min(sds):.3f}-{max(sds):.3f} over {len(sds)} runs; families' "
+            f"spreads {', '.join(f'{v:.3f}' for v in fam['spreads'].values())} against twice the seed sd "
+            f"{fam['tolerance']:.3f} (half-size cell)")
+    return row(text, fam["verdict"], path, "" if fam["verdict"] == "agrees" else "see paper-families.md")
 
 
 def fig11(key):
@@ -904,6 +918,8 @@ CLAIMS = [
          ours=daughters_per_parent, per_kernels=True, needs="needs daughters_by_parent in bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 20", claim="daughter law insensitive to materials and operation", paper="insensitive",
          ours=family("daughters"), needs="needs kernels.json in every run of the sweep-paper families"),
+    dict(where="Fig. 20", claim="daughter law insensitive to materials and operation, breaks above the blades",
+         paper="insensitive", ours=daughters_above_blades, needs="needs families.py's split of the breaks"),
     dict(where="Fig. 21a", claim="in-sample PBM matches the DEM", paper="match well", ours=in_sample, per_kernels=True,
          needs="needs kernel_study.py --report on the run's pipeline"),
     dict(where="Fig. 21b", claim="log-normal a at 750 s", paper="3.60",
