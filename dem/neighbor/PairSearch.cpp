@@ -1,8 +1,8 @@
 // See PairSearch.hpp. Each pair is looked for from its particle of the larger reach r = R + h
 // (ties: the larger index), within 2 r + skin of that particle's centre: a rod looks as far as
 // its own length, not the longest rod's. The candidates come from rows of bins, each row one
-// contiguous run of members, and pass a bounding-sphere test and then the exact segment distance,
-// both in loops the compiler vectorises.
+// contiguous run of members, and pass a bounding-sphere test, two point-to-segment tests and then
+// the exact segment distance, each in a loop the compiler vectorises.
 #include "dem/neighbor/PairSearch.hpp"
 
 #include <algorithm>
