@@ -8,7 +8,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "common/errors/InputError.hpp"
 #include "dem/geometry/SegmentDistance.hpp"
 #include "dem/neighbor/PairSearch.hpp"
 #include "dem/parallel/Parallel.hpp"
