@@ -58,6 +58,19 @@ def daughter_fit(folder):
             "first_generation_sd": float(np.std(frac[first])) if first.sum() > 2 else None}
 
 
+def family_spreads(seeded):
+    """Of a quantity per variant and seed ({variant: [per seed]}): the seed sd pooled over the
+    variants, twice the sd of a difference of two seed means, and each daughter family's spread
+    of its variants' means."""
+    seed_sd = float(np.sqrt(np.mean([np.var(v, ddof=1) for v in seeded.values()])))
+    tol = float(2 * np.sqrt(2.0 / len(next(iter(seeded.values())))) * seed_sd)
+    spreads = {}
+    for family, variants, _ in DAUGHTER_FAMILIES:
+        means = [float(np.mean(seeded[n])) for n in variants]
+        spreads[family] = float(max(means) - min(means))
+    return seed_sd, tol, spreads
+
+
 def daughter_claim(sweeps):
     """The daughter sd per variant (mean over seeds), each family's spread against twice the sd of
     a difference of two seed means (the seed sd pooled over the families' variants)."""
@@ -67,12 +80,11 @@ def daughter_claim(sweeps):
     if len(fits) < len(names) or len(sweeps) < 2:
         return {"family": "daughters", "claim": "Fig. 20: daughter law insensitive to materials and operation",
                 "verdict": "not yet reproduced"}, fits
-    seed_sd = float(np.sqrt(np.mean([np.var([f["sd"] for f in fits[n]], ddof=1) for n in names])))
-    tol = float(2 * np.sqrt(2.0 / len(sweeps)) * seed_sd)
+    seed_sd, tol, spreads = family_spreads({n: [f["sd"] for f in fits[n]] for n in names})
     parts, within = [], []
     for family, variants, labels in DAUGHTER_FAMILIES:
         sds = [float(np.mean([f["sd"] for f in fits[n]])) for n in variants]
-        within.append(bool(max(sds) - min(sds) <= tol))
+        within.append(bool(spreads[family] <= tol))
         parts.append(f"{' / '.join(labels)}: {', '.join(f'{v:.3f}' for v in sds)}")
     text = (f"daughter sd (truncated normal, ML) {'; '.join(parts)}; twice the seed sd of a difference {tol:.3f}")
     verdict = "agrees" if all(within) else "partly" if sum(within) >= 2 else "disagrees"
@@ -138,12 +150,7 @@ def daughter_layers(sweeps):
         runs[n] = [layer_split(d) for d in dems]
     out = {"blade_top": runs[names[0]][0]["blade_top"], "runs": runs, "families": {}}
     for key in ("sd_above", "sd_in_sweep"):
-        seed_sd = float(np.sqrt(np.mean([np.var([r[key] for r in runs[n]], ddof=1) for n in names])))
-        tol = float(2 * np.sqrt(2.0 / len(sweeps)) * seed_sd)
-        spreads = {}
-        for family, variants, _ in DAUGHTER_FAMILIES:
-            means = [np.mean([r[key] for r in runs[n]]) for n in variants]
-            spreads[family] = float(max(means) - min(means))
+        seed_sd, tol, spreads = family_spreads({n: [r[key] for r in runs[n]] for n in names})
         out["families"][key] = {"seed_sd": seed_sd, "tolerance": tol, "spreads": spreads,
                                 "verdict": "agrees" if all(v <= tol for v in spreads.values()) else "disagrees"}
     return out
