@@ -345,6 +345,7 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
       std::array<double, 9> xi{};
       std::array<double, 3> offset{};
       std::uint8_t touching = 0;
+      bool opposed = false;
     };
     std::unordered_map<std::uint64_t, Moved> moved;
     for (std::size_t k = 0; k < nl.pairs(); ++k) {
@@ -359,12 +360,13 @@ void BreakageEffect::applyBreaks(Simulation& sim, std::vector<Break> breaks) {
         Moved& m = moved[ContactHistory::key(na, nc)];
         m.a = na;
         m.b = nc;
+        m.opposed = dot(p.axis(a), p.axis(c)) < 0;  // daughters keep the parent's axis
         if (const double* spring = h.spring(k, slot)) std::copy_n(spring, 3, &m.xi[3 * slot]);
         m.offset[slot] = h.offset[3 * k + slot];
         m.touching |= static_cast<std::uint8_t>(h.touching[k] & (1 << slot));
       }
     }
-    for (const auto& [key, m] : moved) h.handOver(m.a, m.b, m.xi.data(), m.offset.data(), m.touching);
+    for (const auto& [key, m] : moved) h.handOver(m.a, m.b, m.xi.data(), m.offset.data(), m.touching, m.opposed);
   }
   std::unordered_map<long long, int> born;
   std::vector<NeighborList::Split> splits;

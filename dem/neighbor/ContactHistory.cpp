@@ -13,11 +13,26 @@ std::uint64_t ContactHistory::key(long long a, long long b) {
   return (hi << 32) ^ lo;  // ids fit in 32 bits for any scene this code runs
 }
 
-void ContactHistory::handOver(long long a, long long b, const double* springs, const double* offsets, std::uint8_t touches) {
+void ContactHistory::handOver(long long a, long long b, const double* springs, const double* offsets, std::uint8_t touches,
+                              bool opposed) {
   Handed& h = handover_[key(a, b)];
+  h.first = a;
   h.xi.assign(springs, springs + 3 * slots_);
   if (offsets) h.offset.assign(offsets, offsets + slots_);
   h.touching = touches;
+  h.opposed = opposed;
+}
+
+ContactHistory::Handed ContactHistory::turnedRound(const Handed& h, int slots) {
+  Handed r = h;
+  for (double& x : r.xi) x = -x;
+  if (slots == 3 && h.opposed) {
+    std::swap_ranges(r.xi.begin() + 3, r.xi.begin() + 6, r.xi.begin() + 6);
+    if (r.offset.size() == 3) std::swap(r.offset[1], r.offset[2]);
+    const std::uint8_t t = h.touching;
+    r.touching = static_cast<std::uint8_t>((t & 1) | ((t & 2) << 1) | ((t & 4) >> 1));
+  }
+  return r;
 }
 
 void ContactHistory::carryOver(const PairsBefore& before, const std::vector<std::uint32_t>& first,
@@ -50,9 +65,10 @@ void ContactHistory::carryOver(const PairsBefore& before, const std::vector<std:
   for (std::size_t k = 0; k < P; ++k) {
     const auto ho = handover_.empty() ? handover_.end() : handover_.find(key(ids[first[k]], ids[second[k]]));
     if (ho != handover_.end()) {
-      take(k, [&](int slot) { return &ho->second.xi[3 * slot]; });
-      if (offsets_) std::copy(ho->second.offset.begin(), ho->second.offset.end(), &offset[k * slots_]);
-      touching[k] = ho->second.touching;
+      const Handed h = ho->second.first == ids[first[k]] ? ho->second : turnedRound(ho->second, slots_);
+      take(k, [&](int slot) { return &h.xi[3 * slot]; });
+      if (offsets_) std::copy(h.offset.begin(), h.offset.end(), &offset[k * slots_]);
+      touching[k] = h.touching;
       continue;
     }
     while (o < O && (before.first[o] < first[k] || (before.first[o] == first[k] && before.second[o] < second[k]))) ++o;

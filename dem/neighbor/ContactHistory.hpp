@@ -70,8 +70,11 @@ class ContactHistory {
   static std::uint64_t key(long long a, long long b);
   // History to give to the pair (a, b) at the next rebuild (breakage hands a parent's contact
   // histories to the daughter that holds each contact point): springs (slots × 3 values, in
-  // slot order), overlap offsets (slots; nullptr without offsets) and which slots touch.
-  void handOver(long long a, long long b, const double* xi, const double* offsets, std::uint8_t touching);
+  // slot order), overlap offsets (slots; nullptr without offsets) and which slots touch, as
+  // they were with a the pair's first particle. opposed: whether the two axes point opposite
+  // ways (dot < 0). If the new list makes b the first, carryOver turns the history round
+  // (turnedRound).
+  void handOver(long long a, long long b, const double* xi, const double* offsets, std::uint8_t touching, bool opposed);
   // After a rebuild: the histories of the new pairs (first, second, between particles of `ids`)
   // with the spring layout `end_slots`, each from the hand-over or else from the same pair of
   // `before`; every other pair starts untouched.
@@ -97,9 +100,17 @@ class ContactHistory {
   bool offsets_;
   std::vector<std::uint8_t> offset_blocks_;  // per block of kOffsetBlock pairs: whether it may hold an overlap
   struct Handed {
+    long long first;  // the id the history was the first particle's
     std::vector<double> xi, offset;
     std::uint8_t touching;
+    bool opposed;
   };
+  // A handed history for the pair taken the other way round. A spring is the first particle's
+  // tangential displacement relative to the second: it changes sign. The end slots 1 and 2 lie
+  // at the low and the high end of the overlap along the second rod's axis (capsuleSlots): of
+  // nearly parallel rods, the same ends along the other rod's axis if the axes point the same
+  // way, and swapped if they point opposite ways.
+  static Handed turnedRound(const Handed& h, int slots);
   std::unordered_map<std::uint64_t, Handed> handover_;
 };
 
