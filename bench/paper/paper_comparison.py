@@ -629,13 +629,23 @@ def stress_falls(ctx):
     raise Missing("no paper-kernels file with particle_stress")
 
 
-FAMILY_WHY = {
-    "initial_ar": "3 revolutions on the half-size cell are too little work: the AR 6 bed has hardly broken (83 breaks); "
-                  "the paper's beds had 10 at full size",
-    "daughters": "a mix of two populations: breaks above the blades have the same width in every variant (next row), "
-                 "those in the blades' sweep are wider (sd 0.13-0.18; on the half-size cell the blades' lower edge is "
-                 "at 1 mm, mid-height of a rod lying on the floor), and their share falls from 81 % to 54 % as the load grows",
-}
+def family_why(name, families):
+    """Why a family claim does not agree, with the numbers read from paper-families.json."""
+    if name == "initial_ar":
+        events = families["runs"]["ar6"]["events"]
+        return (f"3 revolutions on the half-size cell are too little work: the AR 6 bed has hardly broken "
+                f"({events} breaks); the paper's beds had 10 at full size")
+    if name == "daughters":
+        layers = families["daughter_layers"]
+        runs = [r for rs in layers["runs"].values() for r in rs]
+        sweep = [r["sd_in_sweep"] for r in runs]
+        edge = runs[0]["blade_lower_edge"]
+        share = [sum(r["share_in_sweep"] for r in rs) / len(rs) for rs in layers["runs"].values()]  # per variant
+        return (f"a mix of two populations: breaks above the blades have the same width in every variant (next row), "
+                f"those in the blades' sweep are wider (sd {min(sweep):.2f}-{max(sweep):.2f}; on the half-size cell the "
+                f"blades' lower edge is at {edge * 1e3:.0f} mm, mid-height of a rod lying on the floor), and their share "
+                f"falls from {100 * max(share):.0f} % to {100 * min(share):.0f} % as the load grows")
+    return "half-size cell, 3 revolutions"
 
 
 def family(name):
@@ -647,7 +657,7 @@ def family(name):
         if not c or "ours" not in c:
             raise Missing(f"no family {name} in {path.name}")
         seeds = len(next(iter(read_json(path)["runs"].values())).get("events_seeds", [1]))
-        why = "" if c["verdict"] == "agrees" else FAMILY_WHY.get(name, "half-size cell, 3 revolutions")
+        why = "" if c["verdict"] == "agrees" else family_why(name, read_json(path))
         return row(c["ours"] + f" (half-size cell, mean of {seeds} seed(s) per variant)", c["verdict"], path, why)
     return ours
 
