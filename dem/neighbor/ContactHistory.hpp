@@ -100,10 +100,10 @@ class ContactHistory {
   bool offsets_;
   std::vector<std::uint8_t> offset_blocks_;  // per block of kOffsetBlock pairs: whether it may hold an overlap
   struct Handed {
-    long long first;  // the id the history was the first particle's
+    long long first = 0;  // the id the history was the first particle's
     std::vector<double> xi, offset;
-    std::uint8_t touching;
-    bool opposed;
+    std::uint8_t touching = 0;
+    bool opposed = false;
   };
   // A handed history for the pair taken the other way round. A spring is the first particle's
   // tangential displacement relative to the second: it changes sign. The end slots 1 and 2 lie

@@ -626,37 +626,55 @@ TEST_CASE("touching rods that break in the same step hand their contact to the r
   CHECK(handed == Approx(spring).epsilon(1e-12));
 }
 
-// A contact handed to the daughter appended at the end changes the pair's order: the parent was
-// the pair's first particle, the daughter is its second. The spring is the first's tangential
+// A contact handed to the daughter appended at the end changes the pair's order when the parent
+// was the pair's first particle: the daughter is its second. The spring is the first's tangential
 // displacement relative to the second, so it must change sign with the order; kept as it was,
-// the friction force on the neighbour reverses at the split.
-TEST_CASE("a contact handed to a daughter keeps its force and torque on the unbroken neighbour", "[dem][breakage]") {
+// the friction force on the neighbour reverses at the split. A contact that goes to the daughter
+// in the parent's place, or to a daughter of the pair's second particle, keeps the order and its
+// spring as it was.
+TEST_CASE("a contact handed to a daughter keeps its force and torque on the unbroken rod", "[dem][breakage]") {
   Props m;
   nlohmann::json j = sceneJson(m, 1e-3, 10.0, 2, {"friction", "contact_damping", "breakage"}, nlohmann::json::array(), 0.05);
   j["materials"][0]["tensile_strength"] = 1e12;
-  for (const int lie : {0, 1, -1}) {  // crossing; parallel with the axes the same way; opposite ways
-    const bool parallel = lie != 0;
-    DYNAMIC_SECTION((lie == 0 ? "crossing rods" : lie > 0 ? "parallel rods (end slots)" : "antiparallel rods (end slots)")) {
+  struct Case {
+    const char* name;
+    int lie;         // 0: crossing; 1: parallel, axes the same way; -1: opposite ways
+    std::size_t rod; // the rod that breaks
+    double cut;      // where (along its axis, from its centre)
+  };
+  const Case cases[] = {
+      {"crossing; rod 0's appended daughter takes it (the pair turns round)", 0, 0, -3e-3},
+      {"crossing; rod 0's daughter in its place takes it (the same order)", 0, 0, 8e-3},
+      {"crossing; rod 1's appended daughter takes it (the same order)", 0, 1, -3e-3},
+      {"parallel; rod 0's appended daughter takes it (the pair turns round)", 1, 0, -3e-3},
+      {"parallel; rod 1's daughter in its place takes it (the same order)", 1, 1, 3e-3},
+      {"antiparallel; rod 0's appended daughter takes it (the pair turns round)", -1, 0, -3e-3},
+      {"antiparallel; rod 1's appended daughter takes it (the same order)", -1, 1, -3e-3},
+  };
+  for (const Case& c : cases) {
+    DYNAMIC_SECTION(c.name) {
+      const bool parallel = c.lie != 0;
       Simulation sim(makeScene(j), namedEffects());
       // Rod 1 lies on rod 0's +x half and slides along y (crossing) or x (parallel; the end
-      // contacts at x = 2 and 10 mm are the same on the parent and its +x daughter).
+      // contacts at x = 2 and 10 mm lie wholly on one daughter of either rod). Rod 1 turns about
+      // z, so that its two end springs differ.
       place(sim.particles(), 0, {0, 0, 0}, {1, 0, 0}, parallel ? Vec3{0.01, 0, 0} : Vec3{0, 0.01, 0});
-      // Rod 1 turns about z, so that its two end springs differ.
-      place(sim.particles(), 1, {parallel ? 12e-3 : 5e-3, 0, 2e-3 - 2e-6}, parallel ? Vec3{1.0 * lie, 0, 0} : Vec3{0, 1, 0}, {},
+      place(sim.particles(), 1, {parallel ? 12e-3 : 5e-3, 0, 2e-3 - 2e-6}, parallel ? Vec3{1.0 * c.lie, 0, 0} : Vec3{0, 1, 0}, {},
             {0, 0, 2.0});
       restart(sim);
       breakageOf(sim).setOn(sim, true);
       for (int s = 0; s < 20; ++s) sim.advance();
       REQUIRE(sim.pairContacts() == 1);
       const Particles& p = sim.particles();
-      const Vec3 before{p.fx[1], p.fy[1], p.fz[1]}, turn_before{p.tx[1], p.ty[1], p.tz[1]};
+      const std::size_t u = 1 - c.rod;  // the unbroken rod
+      const Vec3 before{p.fx[u], p.fy[u], p.fz[u]}, turn_before{p.tx[u], p.ty[u], p.tz[u]};
       const Vec3 along = parallel ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
-      REQUIRE(std::abs(dot(before, along)) > 0.05 * norm(before));  // friction is a sizeable part of it
-      breakageOf(sim).applyBreaks(sim, {{0, -3e-3, 0, 0, 1}});       // rod 0 only; its +x daughter is appended
+      REQUIRE(std::abs(dot(before, along)) > 0.05 * norm(before));  // friction (spring and damping) a sizeable part
+      breakageOf(sim).applyBreaks(sim, {{c.rod, c.cut, 0, 0, 1}});
       REQUIRE(p.size() == 3);
-      REQUIRE(p.x[2] > 0);
       sim.computeForces();
-      const Vec3 after{p.fx[1], p.fy[1], p.fz[1]}, turn_after{p.tx[1], p.ty[1], p.tz[1]};
+      REQUIRE(sim.pairContacts() == 1);  // the contact is on one daughter; no other is born
+      const Vec3 after{p.fx[u], p.fy[u], p.fz[u]}, turn_after{p.tx[u], p.ty[u], p.tz[u]};
       CHECK(norm(after - before) < 0.02 * norm(before));
       CHECK(norm(turn_after - turn_before) < 0.02 * norm(turn_before));
     }
