@@ -2,14 +2,17 @@
 """Paper Figs. 11b and 12 from the size sweep (data/workflows/sweep-sizes.yaml): breakable AR 10
 needles with the (L, D) pairs of Table 5 on the half-size cell.
 
-  /usr/bin/python3 bench/paper/fig11b_12.py --sweep run/sweep-sizes \
-      --seeds run/timestep-study/f0.2-s1 run/timestep-study/f0.2-s2 run/timestep-study/f0.2-s3 --out bench/results
+  /usr/bin/python3 bench/paper/fig11b_12.py --sweep run/sweep-sizes-s1 run/sweep-sizes-s2 run/sweep-sizes-s3 \
+      --out bench/results
 
 Fig. 12: the mean and sd of AR against W for the three sizes, which the dimensional analysis says
-coincide; judged against the seed spread of the D = 2 mm bed (--seeds: runs of the default scene
-with other seeds; a difference of two single runs). Fig. 11b: the distribution of the particles'
-largest stress over σ_Y after 0, 1, 2 and 3 revolutions with breakage, per size (the total
-variation between sizes at each time). Writes paper-fig11b-12.md, .json and .svg into --out.
+coincide. With several --sweep (the same sweep with other seeds: data/workflows/seed2.yaml), each
+size's final mean and sd are averaged over the seeds and judged against the seeds' sd pooled over
+the sizes; with one, against --seeds (runs of the default scene with other seeds; a difference
+of two single runs). Fig. 11b: the distribution of the particles' largest stress over σ_Y after
+0, 1, 2 and 3 revolutions with breakage, per size: the total variation between sizes (same
+seed) against that between seeds (same size). Writes paper-fig11b-12.md, .json and .svg into
+--out.
 """
 import argparse
 import itertools
@@ -24,6 +27,7 @@ import matplotlib
 from families import ratio as lid_ratio  # σ_lid/σ_Y of a scene (bench/paper/families.py)
 
 matplotlib.use("Agg")
+matplotlib.rcParams["svg.hashsalt"] = "needlebreak"  # the same figure gives the same file
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -78,85 +82,138 @@ def stress_at(r, revolution):
     return c / c.sum() if c.sum() else None
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sweep", default="run/sweep-sizes")
-    ap.add_argument("--seeds", nargs="+", required=True)
-    ap.add_argument("--out", default="bench/results")
-    args = ap.parse_args()
-    sweep, out = pathlib.Path(args.sweep), pathlib.Path(args.out)
-    runs = {n: read(sweep / n / "dem.h5") for n in SIZES if (sweep / n / "dem.h5").is_file()}
-    seeds = [read(pathlib.Path(s) / "dem.h5") for s in args.seeds]
-    k = np.sqrt(2.0)  # a difference of two single runs
-    tol_m = 2 * k * float(np.std([s["mean_ar"][-1] for s in seeds], ddof=1))
-    tol_s = 2 * k * float(np.std([s["sd_ar"][-1] for s in seeds], ddof=1))
-    m = [runs[n]["mean_ar"][-1] for n in runs]
-    s = [runs[n]["sd_ar"][-1] for n in runs]
-    verdict12 = ("agrees" if max(m) - min(m) <= tol_m and max(s) - min(s) <= tol_s else
-                 "partly" if max(m) - min(m) <= 1.5 * tol_m and max(s) - min(s) <= 1.5 * tol_s else "disagrees")
-    tv = {}
+def stress_tv(runs_by_seed):
+    """Per revolution: the largest total variation between two sizes' stress distributions of one
+    seed (the mean over seeds), and between two seeds' of one size (the largest over sizes)."""
+    sizes, seeds = {}, {}
     for rev in (0, 1, 2, 3):
-        d = {n: stress_at(r, rev) for n, r in runs.items() if "counts" in r}
-        d = {n: v for n, v in d.items() if v is not None}
-        if len(d) >= 2:
-            tv[rev] = max(0.5 * float(np.abs(a - b).sum()) for a, b in itertools.combinations(d.values(), 2))
-    means = {n: {rev: float(np.sum(stress_at(r, rev) * 0.5 * (r["edges"][1:] + r["edges"][:-1])))
-                 for rev in (0, 1, 2, 3) if stress_at(r, rev) is not None} for n, r in runs.items() if "counts" in r}
+        def tv(dists):
+            d = [v for v in dists if v is not None]
+            return [0.5 * float(np.abs(a - b).sum()) for a, b in itertools.combinations(d, 2)]
+        per_seed = [max(tv(stress_at(r, rev) for r in runs.values() if "counts" in r), default=None)
+                    for runs in runs_by_seed]
+        per_seed = [x for x in per_seed if x is not None]
+        if per_seed:
+            sizes[rev] = float(np.mean(per_seed))
+        per_size = [max(tv(stress_at(runs[n], rev) for runs in runs_by_seed if n in runs and "counts" in runs[n]), default=None)
+                    for n in SIZES]
+        per_size = [x for x in per_size if x is not None]
+        if per_size:
+            seeds[rev] = max(per_size)
+    return sizes, seeds
+
+
+def finals(runs_by_seed, key):
+    """Each size's final value of `key` in every seed."""
+    return {n: [runs[n][key][-1] for runs in runs_by_seed if n in runs] for n in SIZES if n in runs_by_seed[0]}
+
+
+def tolerance(runs_by_seed, seed_runs, key):
+    """Twice the sd of a difference of two sizes' values: of their means over the seeds (the seeds'
+    sd pooled over the sizes), or with one seed per size of two single runs (--seeds)."""
+    if len(runs_by_seed) > 1:
+        v = finals(runs_by_seed, key)
+        pooled = float(np.sqrt(np.mean([np.var(x, ddof=1) for x in v.values()])))
+        return 2 * pooled * np.sqrt(2.0 / len(runs_by_seed))
+    return 2 * np.sqrt(2.0) * float(np.std([r[key][-1] for r in seed_runs], ddof=1))
+
+
+def figure(runs_by_seed, path):
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
-    for n, r in runs.items():
-        axes[0].plot(r["work"], r["mean_ar"], label=SIZES[n])
-        axes[1].plot(r["work"], r["sd_ar"], label=SIZES[n])
+    for k, n in enumerate(n for n in SIZES if n in runs_by_seed[0]):
+        colour = f"C{k}"
+        for s, runs in enumerate(runs_by_seed):
+            r = runs[n]
+            label = SIZES[n] if s == 0 else None
+            axes[0].plot(r["work"], r["mean_ar"], color=colour, lw=1.5 if s == 0 else 0.7, label=label)
+            axes[1].plot(r["work"], r["sd_ar"], color=colour, lw=1.5 if s == 0 else 0.7, label=label)
+        r = runs_by_seed[0][n]
         if "counts" in r:
             e = r["edges"]
             c = 0.5 * (e[1:] + e[:-1])
             for rev, ls in zip((0, 1, 2, 3), ("-", "--", "-.", ":")):
                 p = stress_at(r, rev)
                 if p is not None:
-                    axes[2].plot(c, p / np.diff(e), ls, color=axes[0].lines[-1].get_color(),
-                                 label=f"{SIZES[n]}, rev {rev}" if n == "d20" or rev == 0 else None)
+                    axes[2].plot(c, p / np.diff(e), ls, color=colour, label=f"{SIZES[n]}, rev {rev}" if n == "d20" or rev == 0 else None)
     axes[0].set_ylabel("mean AR")
     axes[1].set_ylabel("sd of AR")
     for ax in axes[:2]:
         ax.set_xlabel("W since breakage began")
         ax.legend(fontsize=8)
-    axes[0].set_title("Fig. 12: mean AR, three sizes at AR 10")
-    axes[1].set_title("Fig. 12: sd of AR")
+    seeds = f" ({len(runs_by_seed)} seeds)" if len(runs_by_seed) > 1 else ""
+    axes[0].set_title("Fig. 12: mean AR, three sizes at AR 10" + seeds)
+    axes[1].set_title("Fig. 12: sd of AR" + seeds)
     axes[2].set_xlabel("σ_p/σ_Y")
     axes[2].set_ylabel("probability density")
     axes[2].set_yscale("log")
     axes[2].set_xlim(0, 1.0)
-    axes[2].set_title("Fig. 11b: stress after 0-3 revolutions")
+    axes[2].set_title("Fig. 11b: stress after 0-3 revolutions (first seed)")
     axes[2].legend(fontsize=6)
     fig.tight_layout()
-    fig.savefig(out / "paper-fig11b-12.svg")
+    fig.savefig(path, metadata={"Date": None})
     plt.close(fig)
-    result = {"command": "/usr/bin/python3 " + shlex.join(sys.argv), "final_mean_ar": dict(zip(runs, m)),
-              "final_sd_ar": dict(zip(runs, s)), "tolerance_mean": tol_m, "tolerance_sd": tol_s, "verdict_fig12": verdict12,
-              "stress_tv_between_sizes": tv, "stress_mean_by_revolution": means}
-    (out / "paper-fig11b-12.json").write_text(json.dumps(result, indent=1) + "\n")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sweep", nargs="+", default=["run/sweep-sizes"], help="the size sweep; repeat with other seeds")
+    ap.add_argument("--seeds", nargs="+", default=[], help="with one --sweep: runs of the default scene with other seeds")
+    ap.add_argument("--out", default="bench/results")
+    args = ap.parse_args()
+    sweeps, out = [pathlib.Path(x) for x in args.sweep], pathlib.Path(args.out)
+    runs_by_seed = [{n: read(sw / n / "dem.h5") for n in SIZES if (sw / n / "dem.h5").is_file()} for sw in sweeps]
+    if len(sweeps) == 1 and len(args.seeds) < 2:
+        sys.exit("fig11b_12.py: with one --sweep, give --seeds (at least two runs of the default scene)")
+    seed_runs = [read(pathlib.Path(x) / "dem.h5") for x in args.seeds]
+    tol_m, tol_s = tolerance(runs_by_seed, seed_runs, "mean_ar"), tolerance(runs_by_seed, seed_runs, "sd_ar")
+    fm, fs = finals(runs_by_seed, "mean_ar"), finals(runs_by_seed, "sd_ar")
+    m = [float(np.mean(v)) for v in fm.values()]
+    s = [float(np.mean(v)) for v in fs.values()]
+    verdict12 = ("agrees" if max(m) - min(m) <= tol_m and max(s) - min(s) <= tol_s else
+                 "partly" if max(m) - min(m) <= 1.5 * tol_m and max(s) - min(s) <= 1.5 * tol_s else "disagrees")
+    tv, tv_seeds = stress_tv(runs_by_seed)
+    first = runs_by_seed[0]
+    means = {n: {rev: float(np.sum(stress_at(r, rev) * 0.5 * (r["edges"][1:] + r["edges"][:-1])))
+                 for rev in (0, 1, 2, 3) if stress_at(r, rev) is not None} for n, r in first.items() if "counts" in r}
+    figure(runs_by_seed, out / "paper-fig11b-12.svg")
+    result = {"command": "/usr/bin/python3 " + shlex.join(sys.argv), "seeds": len(sweeps), "final_mean_ar": dict(zip(fm, m)),
+              "final_sd_ar": dict(zip(fs, s)), "final_mean_ar_seeds": fm, "final_sd_ar_seeds": fs,
+              "tolerance_mean": tol_m, "tolerance_sd": tol_s, "verdict_fig12": verdict12,
+              "stress_tv_between_sizes": tv, "stress_tv_between_seeds": tv_seeds, "stress_mean_by_revolution": means}
+    per = f"mean of {len(sweeps)} seeds" if len(sweeps) > 1 else "one seed"
     lines = ["# Paper Figs. 11b and 12: AR 10 needles of three sizes, half-size cell", "", f"`{result['command']}`", "",
-             "| size | final mean AR | final sd of AR | mean σ_p/σ_Y after 0, 1, 2, 3 revolutions |", "|---|---|---|---|"]
-    for n in runs:
+             f"| size | final mean AR ({per}) | final sd of AR | mean σ_p/σ_Y after 0, 1, 2, 3 revolutions (first seed) |",
+             "|---|---|---|---|"]
+    for n in fm:
         ms = ", ".join(f"{v:.3f}" for v in means.get(n, {}).values())
-        lines.append(f"| {SIZES[n]} | {result['final_mean_ar'][n]:.2f} | {result['final_sd_ar'][n]:.2f} | {ms} |")
+        each = f" ({', '.join(f'{x:.2f}' for x in fm[n])})" if len(sweeps) > 1 else ""
+        lines.append(f"| {SIZES[n]} | {result['final_mean_ar'][n]:.2f}{each} | {result['final_sd_ar'][n]:.2f} | {ms} |")
+    yard = "the seeds' sd pooled over the sizes, for a difference of two means" if len(sweeps) > 1 else \
+        "the sd of a difference of two seeds"
+    seeds_tv = (" against " + ", ".join(f"{v:.3f}" for v in tv_seeds.values()) + " between seeds of one size") if tv_seeds else \
+        " (no seed spread for it yet)"
     lines += ["", f"- Fig. 12, the sizes' mean and sd of AR coincide: **{verdict12}** (spreads {max(m) - min(m):.2f} and "
-              f"{max(s) - min(s):.2f} against twice the sd of a difference of two seeds, {tol_m:.2f} and {tol_s:.2f}).",
+              f"{max(s) - min(s):.2f} against twice {yard}, {tol_m:.2f} and {tol_s:.2f}).",
               "- Fig. 11b, the largest total variation between the sizes' stress distributions after 0, 1, 2, 3 revolutions: "
-              + ", ".join(f"{v:.3f}" for v in tv.values()) + " (no seed spread for it yet).", "",
+              + ", ".join(f"{v:.3f}" for v in tv.values()) + seeds_tv + ".", "",
               "![Figs. 11b and 12](paper-fig11b-12.svg)", ""]
-    causes = {n: cause_row(sweep / n / "dem.h5") for n in runs}
+    causes = {n: [cause_row(sw / n / "dem.h5") for sw in sweeps] for n in first}
     lines += ["## Looking for the cause", "",
-              "| size | originals | breaks | breaks per original (± Poisson) | records above 0.8 σ_Y | breaks within 1.5 mm of the wall | D_c/L |",
-              "|---|---|---|---|---|---|---|"]
-    for n, c in causes.items():
-        tail = "–" if c["stress_above_0.8"] is None else f"{100 * c['stress_above_0.8']:.2f} %"
-        lines.append(f"| {SIZES[n]} | {c['originals']} | {c['breaks']} | {c['breaks_per_particle']:.3f} ± {c['breaks_per_particle_se']:.3f} | "
-                     f"{tail} | {100 * c['breaks_near_wall']:.0f} % | {c['cell_diameter_over_L']:.1f} |")
-    lines += ["", "The sizes feel the same stresses (the mean at the start, above, and the share of records above 0.8 σ_Y over the run) and "
-              "break in the same places, yet the smallest breaks more per particle. Not the cause, then: the stress level, or "
-              "the gap of 2 mm between the blade tips and the wall (the larger needles break as often there as the smallest). "
-              "Still open: the cell against the particle (D_c/L from 5 down to 3.3 here, 10 to 6.7 in the paper's cell); the "
-              "same three sizes in the full-size cell would tell.", ""]
+              "| size | seed | originals | breaks | breaks per original (± Poisson) | records above 0.8 σ_Y | breaks within 1.5 mm of the wall | D_c/L |",
+              "|---|---|---|---|---|---|---|---|"]
+    for n, rows in causes.items():
+        for k, c in enumerate(rows):
+            tail = "–" if c["stress_above_0.8"] is None else f"{100 * c['stress_above_0.8']:.2f} %"
+            lines.append(f"| {SIZES[n]} | {k + 1} | {c['originals']} | {c['breaks']} | {c['breaks_per_particle']:.3f} ± "
+                         f"{c['breaks_per_particle_se']:.3f} | {tail} | {100 * c['breaks_near_wall']:.0f} % | {c['cell_diameter_over_L']:.1f} |")
+    bpp = {n: float(np.mean([c["breaks_per_particle"] for c in rows])) for n, rows in causes.items()}
+    result["breaks_per_original"] = bpp
+    lines += ["", "Breaks per original, mean over the seeds: " + ", ".join(f"{SIZES[n]} {v:.3f}" for n, v in bpp.items()) + ".",
+              "", "The sizes feel the same stresses (the mean at the start, above, and the share of records above 0.8 σ_Y "
+              "over the run) and break in much the same places, yet the smallest breaks more per particle. Not the cause, "
+              "then: the stress level, or the gap of 2 mm between the blade tips and the wall. Still open: the cell against "
+              "the particle (D_c/L from 5 down to 3.3 here, 10 to 6.7 in the paper's cell); the same three sizes in the "
+              "full-size cell would tell.", ""]
     result["causes"] = causes
     (out / "paper-fig11b-12.json").write_text(json.dumps(result, indent=1) + "\n")
     (out / "paper-fig11b-12.md").write_text("\n".join(lines))

@@ -694,6 +694,29 @@ def fig11(key):
     return ours
 
 
+def seeds_per_start(claim):
+    n = claim.get("seeds", 1)
+    return f"mean of {n} seeds per start" if n > 1 else "one seed each"
+
+
+def summed_over(test):
+    n = test.get("tests", 1)
+    return f"; the tests of {n} seeds summed" if n > 1 else ""
+
+
+def fig14_why(fam, c):
+    """Why the starts have not met, with the numbers of the claim."""
+    m, s = c["final_mean_ar"], c["final_sd_ar"]
+    if fam == "sd" and "initial_sd_ar" in c:
+        s0 = c["initial_sd_ar"]
+        return (f"3 revolutions on the half-size cell: the sd of AR has closed in (spread {max(s0) - min(s0):.2f} → "
+                f"{max(s) - min(s):.2f}), but the narrowest start, with the fewest long needles (which break most: c > 0), "
+                f"keeps the highest mean ({m[0] - m[-1]:+.2f} against the widest)")
+    m0 = c["initial_mean_ar"]
+    return (f"3 revolutions on the half-size cell: the starts have not met yet (spread of the means "
+            f"{max(m0) - min(m0):.2f} → {max(m) - min(m):.2f})")
+
+
 def fig14(fam):
     """Fig. 14's collapse claims from bench/paper/fig14_19.py (paper-fig14-19.json)."""
     def ours(ctx):
@@ -702,10 +725,10 @@ def fig14(fam):
         if not c or c.get("verdict") is None:
             raise Missing(f"no family {fam} in {path.name}")
         text = (f"final mean AR {', '.join(f'{x:.2f}' for x in c['final_mean_ar'])} from "
-                f"{', '.join(f'{x:.2f}' for x in c['initial_mean_ar'])}; sd {', '.join(f'{x:.2f}' for x in c['final_sd_ar'])} "
-                f"(half-size cell, 3 revolutions, one seed each)")
-        why = "" if c["verdict"] == "agrees" else "3 revolutions on the half-size cell: the starts have not met yet"
-        return row(text, c["verdict"], path, why)
+                f"{', '.join(f'{x:.2f}' for x in c['initial_mean_ar'])}; sd {', '.join(f'{x:.2f}' for x in c['final_sd_ar'])}; "
+                f"twice the seed sd of a difference {c['tolerance_mean']:.2f}, {c['tolerance_sd']:.2f} (half-size cell, "
+                f"3 revolutions, {seeds_per_start(c)})")
+        return row(text, c["verdict"], path, "" if c["verdict"] == "agrees" else fig14_why(fam, c))
     return ours
 
 
@@ -719,12 +742,13 @@ def fig19(fam):
         t, seeds = c["test"], c["seeds"]
         by_parent = ", ".join(f"AR {k}: p {t[k]['p']:.2g}" for k in ("6", "8", "10"))
         text = (f"one curve for all starts: LR {t['all']['lr']:.1f} on {t['all']['df']} df, p {t['all']['p']:.2g} ({by_parent}); "
-                f"between seeds of one start p {seeds['p']:.2g} (half-size cell, 3 revolutions)")
-        why = {"mean": f"at equal mean AR the start with more work behind it breaks less: ln W takes up "
-                       f"{t['all']['work_gain']:.1f} of the {t['all']['lr']:.1f} (our rate falls with W, Fig. 18b's p)",
-               "sd": "mostly AR 6, where the narrow starts hold almost no originals (a Gaussian of mean 10 puts 0.02 %, "
+                f"between seeds of a start p {seeds['p']:.2g} (half-size cell, 3 revolutions{summed_over(t['all'])})")
+        work = (f"at equal mean AR the start with more work behind it breaks less: ln W takes up "
+                f"{t['all']['work_gain']:.1f} of the {t['all']['lr']:.1f} (our rate falls with W, Fig. 18b's p)")
+        why = {"mean": work,
+               "sd": work + "; and at AR 6 the narrow starts hold almost no originals (a Gaussian of mean 10 puts 0.02 %, "
                      "1 % and 4 % below AR 6.5 for sd 1, 1.5, 2): their AR 6 parents are fresh daughters, whose rate "
-                     "differs (it depends on age, as in the mono bed)"}[fam]
+                     "depends on age, as in the mono bed"}[fam]
         return row(text, c["verdict"], path, "" if c["verdict"] == "agrees" else why)
     return ours
 
@@ -784,12 +808,16 @@ def fig12(ctx):
     d = read_json(path)
     m = ", ".join(f"{v:.2f}" for v in d["final_mean_ar"].values())
     sd = ", ".join(f"{v:.2f}" for v in d["final_sd_ar"].values())
+    seeds = d.get("seeds", 1)
+    per = f"mean of {seeds} seeds per size" if seeds > 1 else "one seed per size"
+    bpp = d.get("breaks_per_original", {})
+    breaks = ", ".join(f"{v:.2f}" for v in bpp.values())
     return row(f"final mean AR {m}, sd {sd} for D 2, 2.5, 3 mm; twice the seed sd of a difference {d['tolerance_mean']:.2f}, "
-               f"{d['tolerance_sd']:.2f} (half-size cell)", d["verdict_fig12"], path,
+               f"{d['tolerance_sd']:.2f} (half-size cell, {per})", d["verdict_fig12"], path,
                "" if d["verdict_fig12"] == "agrees" else
-               "the larger needles break less per particle (0.15 against 0.21 breaks per original) under the same stresses "
-               "and in the same places, so neither the stress level nor the 2 mm blade-tip gap; left: the cell against the "
-               "needle (D_c/L 5 to 3.3 here, 10 to 6.7 in the paper's cell; one seed per size; the full-size cell would tell)")
+               f"the larger needles break less per particle ({breaks} breaks per original for D 2, 2.5, 3 mm) under the "
+               "same stresses and in much the same places, so neither the stress level nor the 2 mm blade-tip gap; left: "
+               "the cell against the needle (D_c/L 5 to 3.3 here, 10 to 6.7 in the paper's cell; the full-size cell would tell)")
 
 
 def fig11b(ctx):
@@ -797,13 +825,20 @@ def fig11b(ctx):
     d = read_json(path)
     means = d["stress_mean_by_revolution"]
     falls = all(list(v.values())[-1] < list(v.values())[0] for v in means.values())  # after 3 revolutions below at 0
-    tv = ", ".join(f"{v:.3f}" for v in d["stress_tv_between_sizes"].values())
+    tv, tv_seeds = d["stress_tv_between_sizes"], d.get("stress_tv_between_seeds") or {}
     text = (f"mean σ_p/σ_Y after 0-3 revolutions: " + "; ".join(
         f"{n}: {', '.join(f'{x:.3f}' for x in v.values())}" for n, v in means.items())
-            + f"; total variation between sizes {tv} (half-size cell)")
-    return row(text, "partly" if falls else "disagrees", path,
-               "falls with the revolutions; the sizes' agreement has no seed spread to judge it by yet" if falls
-               else "the stress does not fall with the revolutions")
+            + f"; total variation between sizes {', '.join(f'{v:.3f}' for v in tv.values())}")
+    if not tv_seeds:
+        return row(text + " (half-size cell)", "partly" if falls else "disagrees", path,
+                   "falls with the revolutions; the sizes' agreement has no seed spread to judge it by yet" if falls
+                   else "the stress does not fall with the revolutions")
+    same = all(tv[r] <= 2 * tv_seeds[r] for r in tv if r in tv_seeds)
+    text += f", between seeds of one size {', '.join(f'{v:.3f}' for v in tv_seeds.values())} (half-size cell)"
+    verdict = "agrees" if falls and same else "partly" if falls or same else "disagrees"
+    why = "" if verdict == "agrees" else ("the stress does not fall with the revolutions" if same else
+                                          "the sizes' distributions differ by more than twice the seeds'")
+    return row(text, verdict, path, why)
 
 
 def table5(ctx):

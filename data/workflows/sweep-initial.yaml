@@ -1,7 +1,11 @@
 # The paper's initial-distribution families (Figs. 14 and 19) on the half-size cell: Gaussian
-# initial AR of mean 8, 10, 12 (sd 2) and of sd 1, 1.5, 2 (mean 10); one seed each. DEM runs:
-#   snakemake -s workflows/Snakefile --cores 2 --configfile data/workflows/sweep-initial.yaml
-# then bench/paper/fig14_19.py --sweep run/sweep-initial. About 15 minutes on 2 cores.
+# initial AR of mean 8, 10, 12 (sd 2) and of sd 1, 1.5, 2 (mean 10); three seeds (seed 1 here, 2
+# and 3 with a second --configfile, data/workflows/initial-seed2.yaml and initial-seed3.yaml, into
+# run/sweep-initial-s2, -s3). The DEM runs and their kernels, per seed:
+#   snakemake -s workflows/Snakefile --cores 2 --configfile data/workflows/sweep-initial.yaml \
+#       -- run/sweep-initial/{m8,m10,m12,sd1,sd15}/kernels.h5
+# then bench/paper/fig14_19.py --sweep run/sweep-initial run/sweep-initial-s2 run/sweep-initial-s3.
+# About 15 minutes a seed on 2 cores.
 description: "Figs. 14 and 19: Gaussian initial distributions of AR"
 base_scene: data/scenes/agitation-cell-small.json
 out: run/sweep-initial
