@@ -82,30 +82,64 @@ def stress_at(r, revolution):
     return c / c.sum() if c.sum() else None
 
 
-def stress_tv(runs_by_seed):
-    """Per revolution: the largest total variation between two sizes' stress distributions of one
-    seed (the mean over seeds), and between two seeds' of one size (the largest over sizes)."""
-    sizes, seeds = {}, {}
+def common_sizes(runs_by_seed):
+    """The sizes every seed has."""
+    return [n for n in SIZES if all(n in runs for runs in runs_by_seed)]
+
+
+def labelings(labels):
+    """Every distinct arrangement of the multiset `labels` (1,680 for three sizes of three seeds)."""
+    counts = {x: labels.count(x) for x in dict.fromkeys(labels)}
+
+    def rest(n):
+        if n == 0:
+            yield ()
+            return
+        for x in counts:
+            if counts[x]:
+                counts[x] -= 1
+                for tail in rest(n - 1):
+                    yield (x,) + tail
+                counts[x] += 1
+    yield from rest(len(labels))
+
+
+def stress_test(runs_by_seed):
+    """Per revolution, whether the sizes' stress distributions differ by more than the seeds':
+    the mean total variation between runs of different sizes and between runs of one size (other
+    seeds), and a permutation test of their difference over every relabelling of the runs by size
+    (under "the size does not matter" each is as likely). Needs two seeds or more."""
+    names = common_sizes(runs_by_seed)
+    if len(runs_by_seed) < 2 or len(names) < 2:
+        return {}
+    out = {}
     for rev in (0, 1, 2, 3):
-        def tv(dists):
-            d = [v for v in dists if v is not None]
-            return [0.5 * float(np.abs(a - b).sum()) for a, b in itertools.combinations(d, 2)]
-        per_seed = [max(tv(stress_at(r, rev) for r in runs.values() if "counts" in r), default=None)
-                    for runs in runs_by_seed]
-        per_seed = [x for x in per_seed if x is not None]
-        if per_seed:
-            sizes[rev] = float(np.mean(per_seed))
-        per_size = [max(tv(stress_at(runs[n], rev) for runs in runs_by_seed if n in runs and "counts" in runs[n]), default=None)
-                    for n in SIZES]
-        per_size = [x for x in per_size if x is not None]
-        if per_size:
-            seeds[rev] = max(per_size)
-    return sizes, seeds
+        runs = [(n, stress_at(rs[n], rev)) for rs in runs_by_seed for n in names if "counts" in rs[n]]
+        if any(d is None for _, d in runs) or len(runs) < 4:
+            continue
+        tv = np.array([[0.5 * float(np.abs(a - b).sum()) for _, b in runs] for _, a in runs])
+        pairs = list(itertools.combinations(range(len(runs)), 2))
+
+        def gap(labels):
+            cross = [tv[i, j] for i, j in pairs if labels[i] != labels[j]]
+            same = [tv[i, j] for i, j in pairs if labels[i] == labels[j]]
+            return float(np.mean(cross) - np.mean(same)), float(np.mean(cross)), float(np.mean(same))
+
+        observed = tuple(n for n, _ in runs)
+        g, cross, same = gap(observed)
+        null = [gap(lab)[0] for lab in labelings(observed)]
+        out[rev] = {"between_sizes": cross, "between_seeds": same, "p": float(np.mean([x >= g - 1e-15 for x in null]))}
+    return out
+
+
+def stress_means(r):
+    return {rev: float(np.sum(stress_at(r, rev) * 0.5 * (r["edges"][1:] + r["edges"][:-1])))
+            for rev in (0, 1, 2, 3) if stress_at(r, rev) is not None}
 
 
 def finals(runs_by_seed, key):
     """Each size's final value of `key` in every seed."""
-    return {n: [runs[n][key][-1] for runs in runs_by_seed if n in runs] for n in SIZES if n in runs_by_seed[0]}
+    return {n: [runs[n][key][-1] for runs in runs_by_seed] for n in common_sizes(runs_by_seed)}
 
 
 def tolerance(runs_by_seed, seed_runs, key):
@@ -171,18 +205,21 @@ def main():
     s = [float(np.mean(v)) for v in fs.values()]
     verdict12 = ("agrees" if max(m) - min(m) <= tol_m and max(s) - min(s) <= tol_s else
                  "partly" if max(m) - min(m) <= 1.5 * tol_m and max(s) - min(s) <= 1.5 * tol_s else "disagrees")
-    tv, tv_seeds = stress_tv(runs_by_seed)
-    first = runs_by_seed[0]
-    means = {n: {rev: float(np.sum(stress_at(r, rev) * 0.5 * (r["edges"][1:] + r["edges"][:-1])))
-                 for rev in (0, 1, 2, 3) if stress_at(r, rev) is not None} for n, r in first.items() if "counts" in r}
+    test = stress_test(runs_by_seed)
+    names = common_sizes(runs_by_seed)
+    recorded = [n for n in names if all("counts" in rs[n] for rs in runs_by_seed)]
+    means_seeds = {n: [stress_means(rs[n]) for rs in runs_by_seed] for n in recorded}
+    means = {n: {rev: float(np.mean([m[rev] for m in ms])) for rev in ms[0]} for n, ms in means_seeds.items()}
+    falls = all(m[max(m)] < m[min(m)] for ms in means_seeds.values() for m in ms)  # after 3 revolutions below at 0, every run
     figure(runs_by_seed, out / "paper-fig11b-12.svg")
     result = {"command": "/usr/bin/python3 " + shlex.join(sys.argv), "seeds": len(sweeps), "final_mean_ar": dict(zip(fm, m)),
               "final_sd_ar": dict(zip(fs, s)), "final_mean_ar_seeds": fm, "final_sd_ar_seeds": fs,
               "tolerance_mean": tol_m, "tolerance_sd": tol_s, "verdict_fig12": verdict12,
-              "stress_tv_between_sizes": tv, "stress_tv_between_seeds": tv_seeds, "stress_mean_by_revolution": means}
+              "stress_test": test, "stress_mean_by_revolution": means, "stress_mean_by_revolution_seeds": means_seeds,
+              "stress_falls": falls}
     per = f"mean of {len(sweeps)} seeds" if len(sweeps) > 1 else "one seed"
     lines = ["# Paper Figs. 11b and 12: AR 10 needles of three sizes, half-size cell", "", f"`{result['command']}`", "",
-             f"| size | final mean AR ({per}) | final sd of AR | mean σ_p/σ_Y after 0, 1, 2, 3 revolutions (first seed) |",
+             f"| size | final mean AR ({per}) | final sd of AR | mean σ_p/σ_Y after 0, 1, 2, 3 revolutions ({per}) |",
              "|---|---|---|---|"]
     for n in fm:
         ms = ", ".join(f"{v:.3f}" for v in means.get(n, {}).values())
@@ -190,14 +227,19 @@ def main():
         lines.append(f"| {SIZES[n]} | {result['final_mean_ar'][n]:.2f}{each} | {result['final_sd_ar'][n]:.2f} | {ms} |")
     yard = "the seeds' sd pooled over the sizes, for a difference of two means" if len(sweeps) > 1 else \
         "the sd of a difference of two seeds"
-    seeds_tv = (" against " + ", ".join(f"{v:.3f}" for v in tv_seeds.values()) + " between seeds of one size") if tv_seeds else \
-        " (no seed spread for it yet)"
+    if test:
+        stress_line = ("- Fig. 11b, the mean total variation between the stress distributions of runs of different sizes after "
+                       "0, 1, 2, 3 revolutions: " + ", ".join(f"{v['between_sizes']:.3f}" for v in test.values())
+                       + "; between seeds of one size " + ", ".join(f"{v['between_seeds']:.3f}" for v in test.values())
+                       + "; permutation p of the difference " + ", ".join(f"{v['p']:.2f}" for v in test.values())
+                       + f". The mean stress falls from 0 to 3 revolutions in {'every run' if falls else 'not every run'}.")
+    else:
+        stress_line = "- Fig. 11b: no seed spread for it (one seed)."
     lines += ["", f"- Fig. 12, the sizes' mean and sd of AR coincide: **{verdict12}** (spreads {max(m) - min(m):.2f} and "
               f"{max(s) - min(s):.2f} against twice {yard}, {tol_m:.2f} and {tol_s:.2f}).",
-              "- Fig. 11b, the largest total variation between the sizes' stress distributions after 0, 1, 2, 3 revolutions: "
-              + ", ".join(f"{v:.3f}" for v in tv.values()) + seeds_tv + ".", "",
+              stress_line, "",
               "![Figs. 11b and 12](paper-fig11b-12.svg)", ""]
-    causes = {n: [cause_row(sw / n / "dem.h5") for sw in sweeps] for n in first}
+    causes = {n: [cause_row(sw / n / "dem.h5") for sw in sweeps] for n in names}
     lines += ["## Looking for the cause", "",
               "| size | seed | originals | breaks | breaks per original (± Poisson) | records above 0.8 σ_Y | breaks within 1.5 mm of the wall | D_c/L |",
               "|---|---|---|---|---|---|---|---|"]
@@ -210,10 +252,11 @@ def main():
     result["breaks_per_original"] = bpp
     lines += ["", "Breaks per original, mean over the seeds: " + ", ".join(f"{SIZES[n]} {v:.3f}" for n, v in bpp.items()) + ".",
               "", "The sizes feel the same stresses (the mean at the start, above, and the share of records above 0.8 σ_Y "
-              "over the run) and break in much the same places, yet the smallest breaks more per particle. Not the cause, "
-              "then: the stress level, or the gap of 2 mm between the blade tips and the wall. Still open: the cell against "
-              "the particle (D_c/L from 5 down to 3.3 here, 10 to 6.7 in the paper's cell); the same three sizes in the "
-              "full-size cell would tell.", ""]
+              "over the run), and the share of breaks near the wall varies between seeds as much as between sizes, yet the "
+              "smallest breaks more per particle (the largest size's count also varies between seeds more than Poisson "
+              "would). Not the cause, then: the stress level, or the gap of 2 mm between the blade tips and the wall. Still "
+              "open: the cell against the particle (D_c/L from 5 down to 3.3 here, 10 to 6.7 in the paper's cell); the "
+              "same three sizes in the full-size cell would tell.", ""]
     result["causes"] = causes
     (out / "paper-fig11b-12.json").write_text(json.dumps(result, indent=1) + "\n")
     (out / "paper-fig11b-12.md").write_text("\n".join(lines))

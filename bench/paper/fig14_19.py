@@ -127,9 +127,11 @@ def figure(runs_by_seed, spec, path):
 def summed(tests):
     """Independent likelihood-ratio tests as one: the statistics and degrees of freedom add."""
     lr, df = sum(t["lr"] for t in tests), sum(t["df"] for t in tests)
+    lw, dw = sum(t["lr_with_work"] for t in tests), sum(t["df_with_work"] for t in tests)
     return {"lr": lr, "df": df, "p": rate_collapse.chi2_sf(lr, df), "tests": len(tests),
             "common_slope": float(np.mean([t["common_slope"] for t in tests])), "slopes": tests[0]["slopes"],
-            "work_gain": sum(t["work_gain"] for t in tests)}
+            "work_gain": sum(t["work_gain"] for t in tests),
+            "lr_with_work": lw, "df_with_work": dw, "p_with_work": rate_collapse.chi2_sf(lw, dw)}
 
 
 PARENTS = (("all", (6, 8, 10)), ("6", (6,)), ("8", (8,)), ("10", (10,)))
@@ -152,7 +154,7 @@ def fig19_claims(args, spec, sweeps, claims):
     lines = ["", "Fig. 19, one curve per family? Likelihood ratio of a curve per start against one for all "
              "(Poisson counts of breaks per interval and parent class; `bench/paper/rate_collapse.py`), summed over "
              f"{len(sweeps)} seed(s):", "",
-             "| runs | parents | LR | df | p | slope of ln S in mean AR: common (per run, first seed) | ln W takes up |",
+             "| runs | parents | LR | df | p | with ln W in both: LR, df, p | slope of ln S in mean AR: common (per run of the first group) |",
              "|---|---|---|---|---|---|---|"]
     if len(sweeps) > 1:
         names = [n for n in spec["variants"]]
@@ -164,7 +166,7 @@ def fig19_claims(args, spec, sweeps, claims):
     groups = {yard_label: (None, yard_groups)}
     groups.update({f"starts of different {f}": (f, [[sw / n / "kernels.h5" for n in FAMILIES[f]] for sw in sweeps])
                    for f in FAMILIES})
-    yard = None  # the seeds' test of all three parents together
+    yard = yard_by_parent = None  # the seeds' test of all three parents together, and by parent set
     for label, (fam, g) in groups.items():
         results = tested(g)
         if results is None:
@@ -172,17 +174,20 @@ def fig19_claims(args, spec, sweeps, claims):
         for key, parents in PARENTS:
             r = results[key]
             lines.append(f"| {label} | {', '.join(map(str, parents))} | {r['lr']:.1f} | {r['df']} | {r['p']:.2g} | "
-                         f"{r['common_slope']:.2f} ({', '.join(f'{x:.2f}' for x in r['slopes'])}) | {r['work_gain']:.1f} |")
+                         f"{r['lr_with_work']:.1f}, {r['df_with_work']}, {r['p_with_work']:.2g} | "
+                         f"{r['common_slope']:.2f} ({', '.join(f'{x:.2f}' for x in r['slopes'])}) |")
         if fam is None:
-            yard = results["all"]
+            yard, yard_by_parent = results["all"], results
             continue
         verdict = None if yard is None else ("agrees" if results["all"]["p"] >= 0.05 else "disagrees")
-        claims[f"fig19_{fam}"] = {"verdict": verdict, "test": results, "seeds": yard,
+        claims[f"fig19_{fam}"] = {"verdict": verdict, "test": results, "seeds": yard, "seeds_by_parent": yard_by_parent,
                                   "poisson_noise": yard is not None and yard["p"] >= 0.05}
     lines += ["", "LR: 2 (ℓ_separate − ℓ_common), χ² with df degrees of freedom where the starts share one curve and the "
-              "noise is Poisson (as the seeds' test shows it is when its p is not small). \"ln W takes up\": the rise in "
-              "the common curve's likelihood ratio from adding ln W (1 degree of freedom): the part of the difference "
-              "that the rate's fall with the work explains."]
+              "noise is Poisson (as the seeds' test shows it is when its p is not small). \"With ln W in both\": the same "
+              "test with a term in ln W added to the common curve and to each start's: whether the starts share one "
+              "curve once the rate may also fall with the work (a large p there: the work since breakage began "
+              "accounts for the difference). That test is calibrated only where the seeds' rows give a large p too: "
+              "within one run the mean AR and ln W move together, so a curve per run can trade one for the other."]
     return lines
 
 
@@ -252,10 +257,12 @@ def main():
         spread_m, spread_s = max(m) - min(m), max(s) - min(s)
         initial = [mean_of(runs_by_seed, n, lambda r: r["mean_ar"][0]) for n in names]
         initial_sd = [mean_of(runs_by_seed, n, lambda r: r["sd_ar"][0]) for n in names]
+        # The quantity the family varies (the mean or the sd of AR): has its spread shrunk?
+        varied, start = (s, initial_sd) if fam == "sd" else (m, initial)
         v = None
         if tol_m is not None:
             v = "agrees" if spread_m <= tol_m and spread_s <= tol_s else \
-                "partly" if spread_m < max(initial) - min(initial) else "disagrees"
+                "partly" if max(varied) - min(varied) < max(start) - min(start) else "disagrees"
         claims[fam] = {"verdict": v, "final_mean_ar": m, "final_sd_ar": s, "initial_mean_ar": initial, "initial_sd_ar": initial_sd,
                        "tolerance_mean": tol_m, "tolerance_sd": tol_s, "seeds": len(sweeps)}
     lines += [""]
@@ -266,16 +273,15 @@ def main():
                      f"{', '.join(f'{x:.2f}' for x in c['initial_mean_ar'])}), sd {', '.join(f'{x:.2f}' for x in c['final_sd_ar'])}; "
                      f"twice {yard}: {c['tolerance_mean'] and round(c['tolerance_mean'], 2)}, "
                      f"{c['tolerance_sd'] and round(c['tolerance_sd'], 2)}: **{c['verdict']}**"
-                     + (" (the spread shrank but is not yet within the seeds')" if c["verdict"] == "partly" else "") + ".")
+                     + (f" (the spread of the {fam} of AR shrank but is not yet within the seeds')" if c["verdict"] == "partly"
+                        else "") + ".")
     lines += fig19_claims(args, spec, sweeps, claims)
     lines += ["", "![Figs. 14 and 19](paper-fig14-19.svg)", ""]
     figure(runs_by_seed, spec, out / "paper-fig14-19.svg")
     result = {"command": "/usr/bin/python3 " + shlex.join(sys.argv), "seeds": len(sweeps), "claims": claims,
-              "runs": {n: {"final_mean_ar": float(r["mean_ar"][-1]), "final_sd_ar": float(r["sd_ar"][-1]),
-                           "lognormal": r["lognormal"], "rate_slope_in_mean_ar": r["rate_slope_in_mean_ar"]}
-                       for n, r in runs.items()},
               "runs_by_seed": [{n: {"final_mean_ar": float(r["mean_ar"][-1]), "final_sd_ar": float(r["sd_ar"][-1]),
-                                    "lognormal": r["lognormal"]} for n, r in rs.items()} for rs in runs_by_seed]}
+                                    "lognormal": r["lognormal"], "rate_slope_in_mean_ar": r["rate_slope_in_mean_ar"]}
+                                for n, r in rs.items()} for rs in runs_by_seed]}
     (out / "paper-fig14-19.json").write_text(json.dumps(result, indent=1) + "\n")
     (out / "paper-fig14-19.md").write_text("\n".join(lines))
     print("\n".join(lines))

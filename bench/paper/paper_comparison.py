@@ -632,9 +632,10 @@ def stress_falls(ctx):
 def family_why(name, families):
     """Why a family claim does not agree, with the numbers read from paper-families.json."""
     if name == "initial_ar":
-        events = families["runs"]["ar6"]["events"]
+        run = families["runs"]["ar6"]
+        events = run.get("events_seeds", [run["events"]])
         return (f"3 revolutions on the half-size cell are too little work: the AR 6 bed has hardly broken "
-                f"({events} breaks); the paper's beds had 10 at full size")
+                f"({sum(events) / len(events):.0f} breaks, mean of {len(events)} seed(s)); the paper's beds had 10 at full size")
     if name == "daughters":
         layers = families["daughter_layers"]
         runs = [r for rs in layers["runs"].values() for r in rs]
@@ -743,8 +744,23 @@ def fig19(fam):
         by_parent = ", ".join(f"AR {k}: p {t[k]['p']:.2g}" for k in ("6", "8", "10"))
         text = (f"one curve for all starts: LR {t['all']['lr']:.1f} on {t['all']['df']} df, p {t['all']['p']:.2g} ({by_parent}); "
                 f"between seeds of a start p {seeds['p']:.2g} (half-size cell, 3 revolutions{summed_over(t['all'])})")
-        work = (f"at equal mean AR the start with more work behind it breaks less: ln W takes up "
-                f"{t['all']['work_gain']:.1f} of the {t['all']['lr']:.1f} (our rate falls with W, Fig. 18b's p)")
+        a = t["all"]
+        if "p_with_work" not in a:
+            work = "at equal mean AR the start with more work behind it breaks less (our rate falls with W, Fig. 18b's p)"
+        elif min(v.get("p_with_work", 1.0) for v in c.get("seeds_by_parent", {"all": seeds}).values()) < 0.05:
+            worst = min(c.get("seeds_by_parent", {"all": seeds}).items(), key=lambda kv: kv[1]["p_with_work"])
+            work = ("at equal mean AR the starts' rates differ; our rate falls with W (Fig. 18b's p), so a start with "
+                    "more work behind it may break less, but whether the work accounts for the difference these runs "
+                    "cannot tell: with a term in ln W the test is not calibrated (between seeds of a start it gives p "
+                    f"{worst[1]['p_with_work']:.2g} for parents {'AR 6, 8, 10' if worst[0] == 'all' else 'AR ' + worst[0]}; "
+                    "within a run the mean AR and ln W move together)")
+        elif a["p_with_work"] >= 0.05:
+            work = (f"at equal mean AR the start with more work behind it breaks less: with a term in ln W the starts "
+                    f"share one curve (LR {a['lr_with_work']:.1f} on {a['df_with_work']} df, p {a['p_with_work']:.2g}; our "
+                    f"rate falls with W, Fig. 18b's p)")
+        else:
+            work = (f"not the work alone: with a term in ln W the starts still differ (LR {a['lr_with_work']:.1f} on "
+                    f"{a['df_with_work']} df, p {a['p_with_work']:.2g})")
         why = {"mean": work,
                "sd": work + "; and at AR 6 the narrow starts hold almost no originals (a Gaussian of mean 10 puts 0.02 %, "
                      "1 % and 4 % below AR 6.5 for sd 1, 1.5, 2): their AR 6 parents are fresh daughters, whose rate "
@@ -824,20 +840,22 @@ def fig11b(ctx):
     path = ctx.results / "paper-fig11b-12.json"
     d = read_json(path)
     means = d["stress_mean_by_revolution"]
-    falls = all(list(v.values())[-1] < list(v.values())[0] for v in means.values())  # after 3 revolutions below at 0
-    tv, tv_seeds = d["stress_tv_between_sizes"], d.get("stress_tv_between_seeds") or {}
-    text = (f"mean σ_p/σ_Y after 0-3 revolutions: " + "; ".join(
+    falls = d.get("stress_falls", all(list(v.values())[-1] < list(v.values())[0] for v in means.values()))
+    test = d.get("stress_test") or {}
+    text = "mean σ_p/σ_Y after 0-3 revolutions: " + "; ".join(
         f"{n}: {', '.join(f'{x:.3f}' for x in v.values())}" for n, v in means.items())
-            + f"; total variation between sizes {', '.join(f'{v:.3f}' for v in tv.values())}")
-    if not tv_seeds:
+    if not test:
         return row(text + " (half-size cell)", "partly" if falls else "disagrees", path,
                    "falls with the revolutions; the sizes' agreement has no seed spread to judge it by yet" if falls
                    else "the stress does not fall with the revolutions")
-    same = all(tv[r] <= 2 * tv_seeds[r] for r in tv if r in tv_seeds)
-    text += f", between seeds of one size {', '.join(f'{v:.3f}' for v in tv_seeds.values())} (half-size cell)"
+    p = min(v["p"] for v in test.values())
+    same = p >= 0.05 / len(test)  # Bonferroni over the revolutions tested
+    text += ("; total variation between runs of different sizes " + ", ".join(f"{v['between_sizes']:.3f}" for v in test.values())
+             + ", of one size " + ", ".join(f"{v['between_seeds']:.3f}" for v in test.values())
+             + f", smallest permutation p {p:.2g} (half-size cell, {d.get('seeds', 1)} seeds per size)")
     verdict = "agrees" if falls and same else "partly" if falls or same else "disagrees"
-    why = "" if verdict == "agrees" else ("the stress does not fall with the revolutions" if same else
-                                          "the sizes' distributions differ by more than twice the seeds'")
+    why = "" if verdict == "agrees" else ("the stress does not fall with the revolutions in every run" if same else
+                                          "the sizes' distributions differ by more than the seeds'")
     return row(text, verdict, path, why)
 
 

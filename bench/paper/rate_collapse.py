@@ -8,7 +8,9 @@ reweighted least squares:
   separate: ln S = a_rk + b_r · meanAR_i          (a curve per run)
 The likelihood ratio 2 (ℓ_separate − ℓ_common) is χ² with (runs − 1)(parents + 1) degrees of
 freedom when the runs share one curve and the counts are Poisson; the same test between seeds of
-one start says whether bed-to-bed noise is Poisson (otherwise the p-values are too small).
+one start says whether bed-to-bed noise is Poisson (otherwise the p-values are too small). The
+test is also made with a term c · ln W in both models (the rate may fall with the work as well):
+whether the runs share one curve once that is allowed.
 """
 import math
 
@@ -51,14 +53,21 @@ def poisson_fit(X, y, offset, iterations=200):
 
 
 def chi2_sf(x, df):
-    """P(χ²_df ≥ x) for even df (closed form): exp(−x/2) Σ_{i<df/2} (x/2)^i / i!."""
-    if df % 2:
-        raise ValueError("chi2_sf: even degrees of freedom only")
-    h, term, total = x / 2.0, 1.0, 1.0
-    for i in range(1, df // 2):
-        term *= h / i
+    """P(χ²_df ≥ x), closed form. Even df: exp(−x/2) Σ_{i<df/2} (x/2)^i / i!. Odd df:
+    erfc(√(x/2)) + √(2x/π) exp(−x/2) Σ_{i=1}^{(df−1)/2} x^(i−1) / (1·3·…·(2i−1))
+    (Abramowitz and Stegun 26.4.4 and 26.4.5)."""
+    h = x / 2.0
+    if df % 2 == 0:
+        term, total = 1.0, 1.0
+        for i in range(1, df // 2):
+            term *= h / i
+            total += term
+        return math.exp(-h) * total
+    term, total = 1.0, 0.0
+    for i in range(1, (df - 1) // 2 + 1):
+        term = 1.0 if i == 1 else term * x / (2 * i - 1)
         total += term
-    return math.exp(-h) * total
+    return math.erfc(math.sqrt(h)) + math.sqrt(2 * x / math.pi) * math.exp(-h) * total
 
 
 def _design(data, separate, parents, with_work=False):
@@ -86,9 +95,14 @@ def collapse(data, parents=3):
     common, ll_common = poisson_fit(_design(data, False, parents), y, offset)
     separate, ll_separate = poisson_fit(_design(data, True, parents), y, offset)
     with_work, ll_work = poisson_fit(_design(data, False, parents, True), y, offset)
+    _, ll_separate_work = poisson_fit(_design(data, True, parents, True), y, offset)
     lr = max(0.0, 2 * (ll_separate - ll_common))
     df = (len(data) - 1) * (parents + 1)
+    # The same test with ln W in both models: do the runs share one curve once the rate may also
+    # fall with the work? (Each run then has its own ln W coefficient too: one more per run.)
+    lr_work, df_work = max(0.0, 2 * (ll_separate_work - ll_work)), (len(data) - 1) * (parents + 2)
     return {"lr": lr, "df": df, "p": chi2_sf(lr, df), "rows": int(len(y)), "common_slope": float(common[parents]),
             "slopes": [float(separate[r * (parents + 1) + parents]) for r in range(len(data))],
-            # What ln W added to the common curve takes up of the difference (1 degree of freedom).
-            "work_gain": max(0.0, 2 * (ll_work - ll_common)), "work_coefficient": float(with_work[parents + 1])}
+            # What ln W added to the common curve gains in likelihood (1 degree of freedom).
+            "work_gain": max(0.0, 2 * (ll_work - ll_common)), "work_coefficient": float(with_work[parents + 1]),
+            "lr_with_work": lr_work, "df_with_work": df_work, "p_with_work": chi2_sf(lr_work, df_work)}

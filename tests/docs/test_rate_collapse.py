@@ -23,8 +23,10 @@ def synthetic(rng, a, b, mean_ar, exposure=40.0, parents=3):
 
 class Collapse(unittest.TestCase):
     def test_chi2_tail(self):
-        # scipy.stats.chi2.sf(x, df) for these (x, df), computed once with SciPy 1.10.
-        for x, df, want in ((6.89, 8, 0.5485461305743853), (28.87, 8, 0.0003341917077404774), (9.4877, 4, 0.050000599541234675), (2.0, 2, np.exp(-1.0))):
+        # scipy.stats.chi2.sf(x, df) for these (x, df), computed once with SciPy 1.10 (even and odd df).
+        for x, df, want in ((6.89, 8, 0.5485461305743853), (28.87, 8, 0.0003341917077404774), (9.4877, 4, 0.050000599541234675),
+                            (2.0, 2, np.exp(-1.0)), (5.0, 5, 0.4158801869955079), (12.3, 3, 0.006423057576577938),
+                            (1.0, 1, 0.31731050786291115), (40.0, 25, 0.02916439562315211)):
             self.assertAlmostEqual(rate_collapse.chi2_sf(x, df), want, delta=1e-12)
 
     def test_one_curve_is_rarely_rejected_and_two_are(self):
