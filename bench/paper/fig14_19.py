@@ -263,8 +263,9 @@ def main():
         if tol_m is not None:
             v = "agrees" if spread_m <= tol_m and spread_s <= tol_s else \
                 "partly" if max(varied) - min(varied) < max(start) - min(start) else "disagrees"
+        lognormal_tv = [mean_of(runs_by_seed, n, lambda r: r["lognormal"]["total_variation"]) for n in names]
         claims[fam] = {"verdict": v, "final_mean_ar": m, "final_sd_ar": s, "initial_mean_ar": initial, "initial_sd_ar": initial_sd,
-                       "tolerance_mean": tol_m, "tolerance_sd": tol_s, "seeds": len(sweeps)}
+                       "tolerance_mean": tol_m, "tolerance_sd": tol_s, "seeds": len(sweeps), "lognormal_tv": lognormal_tv}
     lines += [""]
     yard = "the seeds' sd pooled over the starts, for a difference of two means" if len(sweeps) > 1 else \
         "the sd of a difference between seeds"

@@ -727,8 +727,10 @@ def fig14(fam):
             raise Missing(f"no family {fam} in {path.name}")
         text = (f"final mean AR {', '.join(f'{x:.2f}' for x in c['final_mean_ar'])} from "
                 f"{', '.join(f'{x:.2f}' for x in c['initial_mean_ar'])}; sd {', '.join(f'{x:.2f}' for x in c['final_sd_ar'])}; "
-                f"twice the seed sd of a difference {c['tolerance_mean']:.2f}, {c['tolerance_sd']:.2f} (half-size cell, "
-                f"3 revolutions, {seeds_per_start(c)})")
+                f"twice the seed sd of a difference {c['tolerance_mean']:.2f}, {c['tolerance_sd']:.2f}"
+                + (f"; a log-normal (Eq. 13) misses each final distribution by total variation "
+                   f"{', '.join(f'{x:.2f}' for x in c['lognormal_tv'])}" if "lognormal_tv" in c else "")
+                + f" (half-size cell, 3 revolutions, {seeds_per_start(c)})")
         return row(text, c["verdict"], path, "" if c["verdict"] == "agrees" else fig14_why(fam, c))
     return ours
 
