@@ -24,7 +24,7 @@ import sys
 import h5py
 import matplotlib
 
-from families import ratio as lid_ratio  # σ_lid/σ_Y of a scene (bench/paper/families.py)
+from families import pooled, ratio as lid_ratio  # bench/paper/families.py: the seeds' pooled sd, σ_lid/σ_Y
 
 matplotlib.use("Agg")
 matplotlib.rcParams["svg.hashsalt"] = "needlebreak"  # the same figure gives the same file
@@ -146,9 +146,8 @@ def tolerance(runs_by_seed, seed_runs, key):
     """Twice the sd of a difference of two sizes' values: of their means over the seeds (the seeds'
     sd pooled over the sizes), or with one seed per size of two single runs (--seeds)."""
     if len(runs_by_seed) > 1:
-        v = finals(runs_by_seed, key)
-        pooled = float(np.sqrt(np.mean([np.var(x, ddof=1) for x in v.values()])))
-        return 2 * pooled * np.sqrt(2.0 / len(runs_by_seed))
+        p = pooled({n: [runs[n] for runs in runs_by_seed] for n in common_sizes(runs_by_seed)})
+        return 2 * p["sd_of_final_mean" if key == "mean_ar" else "sd_of_final_sd"]
     return 2 * np.sqrt(2.0) * float(np.std([r[key][-1] for r in seed_runs], ddof=1))
 
 

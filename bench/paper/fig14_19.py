@@ -33,6 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import families  # noqa: E402  (the seeds' pooled sd)
 import rate_collapse  # noqa: E402
 
 FAMILIES = {"mean": ["m8", "m10", "m12"], "sd": ["sd1", "sd15", "m10"]}
@@ -204,10 +205,8 @@ def tolerances(runs_by_seed, seed_dems):
     the seeds (the seeds' sd pooled over the starts), or with one seed of two single runs (--seeds)."""
     if len(runs_by_seed) > 1:
         names = [n for n in runs_by_seed[0] if all(n in runs for runs in runs_by_seed)]
-        def tol(key):
-            pooled = np.sqrt(np.mean([np.var([runs[n][key][-1] for runs in runs_by_seed], ddof=1) for n in names]))
-            return 2 * float(pooled) * np.sqrt(2.0 / len(runs_by_seed))
-        return tol("mean_ar"), tol("sd_ar")
+        p = families.pooled({n: [runs[n] for runs in runs_by_seed] for n in names})
+        return 2 * p["sd_of_final_mean"], 2 * p["sd_of_final_sd"]
     if len(seed_dems) < 2:
         return None, None
     h = [history(pathlib.Path(x)) for x in seed_dems]
