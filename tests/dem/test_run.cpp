@@ -133,3 +133,39 @@ TEST_CASE("needle-dem refuses bad scenes clearly and writes nothing", "[dem][cli
   CHECK(r.status == 2);
   CHECK_THAT(r.output, Catch::Contains("broken.json: line 1") && Catch::Contains("not valid JSON"));
 }
+
+TEST_CASE("needle-dem warns when breakage begins before the lid carries its load", "[dem][cli]") {
+  // A box of rods settles under a lid hung above it; breakage switched on at once warns (the lid
+  // carries nothing, yet W would count sigma_lid), switched on after a compression that ends
+  // when the lid carries its load does not.
+  const fs::path dir = fs::temp_directory_path() / "needle-dem-lid";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const double force = 0.05;  // N, about ten times the bed's weight
+  auto run = [&](const std::string& name, bool compress) {
+    nlohmann::json s = boxScene(40, 4.0, 0, 0.02);
+    s["materials"][0]["tensile_strength"] = 1e9;
+    s["effects"].push_back("breakage");
+    nlohmann::json lid = plane("lid", {0, 0, 0.03}, {0, 0, -1});
+    lid["role"] = "lid";
+    s["walls"].push_back(lid);
+    const nlohmann::json servo = {{"lid", {{"servo", {{"force", force}, {"max_speed", 0.5}}}}}};
+    s["phases"] = {{{"name", "settle"}, {"steps", 3000}}};
+    if (compress)
+      s["phases"].push_back({{"name", "compress"}, {"walls", servo}, {"until", {{"lid_force_reaches", 0.95 * force}, {"max_time", 1.0}}}, {"check_every", 10}});
+    s["phases"].push_back({{"name", "break"}, {"walls", servo}, {"steps", 10}, {"breakage", true}});
+    s["output"] = {{"folder", (dir / name).string()}};
+    std::ofstream(dir / (name + ".json")) << s.dump();
+    return needle::test::runCommand(std::string(NEEDLE_DEM_EXE) + " run -t 1 --no-frames " + (dir / (name + ".json")).string());
+  };
+  const auto hung = run("hung", false);
+  INFO(hung.output);
+  CHECK(hung.status == 0);
+  CHECK_THAT(hung.output, Catch::Contains("phase \"break\" turns breakage on while the lid carries 0 % of its servo load"));
+  const auto loaded = run("loaded", true);
+  INFO(loaded.output);
+  CHECK(loaded.status == 0);
+  CHECK_THAT(loaded.output, Catch::Contains("phase \"compress\" ended"));
+  CHECK_THAT(loaded.output, !Catch::Contains("turns breakage on"));
+  CHECK_THAT(loaded.output, !Catch::Contains("max_time"));
+}
