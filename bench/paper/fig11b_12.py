@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Paper Figs. 11b and 12 from the size sweep (data/workflows/sweep-sizes.yaml): breakable AR 10
-needles with the (L, D) pairs of Table 5 on the half-size cell.
+needles with the (L, D) pairs of Table 5 on the half-size cell, and with --full the same family in
+the full-size cell (data/workflows/sweep-sizes-full.yaml), to tell whether the small cell stands in.
 
-  /usr/bin/python3 bench/paper/fig11b_12.py --sweep run/sweep-sizes-s1 run/sweep-sizes-s2 run/sweep-sizes-s3 \
-      --out bench/results
+  /usr/bin/python3 bench/paper/fig11b_12.py --sweep run/sweep-sizes run/sweep-sizes-s2 run/sweep-sizes-s3 \
+      --full run/sweep-sizes-full run/sweep-sizes-full-s2 --out bench/results
 
 Fig. 12: the mean and sd of AR against W for the three sizes, which the dimensional analysis says
 coincide. With several --sweep (the same sweep with other seeds: data/workflows/seed2.yaml), each
@@ -25,6 +26,7 @@ import h5py
 import matplotlib
 
 from families import pooled, ratio as lid_ratio  # bench/paper/families.py: the seeds' pooled sd, σ_lid/σ_Y
+from fig9_maps import read_stl  # bench/paper/fig9_maps.py
 
 matplotlib.use("Agg")
 matplotlib.rcParams["svg.hashsalt"] = "needlebreak"  # the same figure gives the same file
@@ -32,6 +34,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 SIZES = {"d20": "D 2 mm", "d25": "D 2.5 mm", "d30": "D 3 mm"}
+FLOOR_LAYER = 5e-3  # m: breaks this close to the floor (under and just above the blades' lower edge)
 
 
 def read(dem):
@@ -50,16 +53,25 @@ def read(dem):
     return out
 
 
-def cause_row(dem):
+def blade_span(folder, scene):
+    """The impeller blades' lowest and highest points: its mesh's vertices (the mesh path is
+    relative to the variant's scene.json)."""
+    wall = next(w for w in scene["walls"] if w.get("role") == "impeller")
+    z = read_stl(folder / wall["stl"])[..., 2]
+    return float(z.min()), float(z.max())
+
+
+def cause_row(folder):
     """What might make one size break more than another: breaks per original particle, how often a
     particle's largest stress sits above 0.8 σ_Y in the stress records, where the breaks lie
-    (within 1.5 mm of the cell wall, the blade tips' gap), and the cell and blade against L."""
-    with h5py.File(dem, "r") as f:
+    (within 1.5 mm of the cell wall, the blade tips' gap; below the blades' top edge; within 5 mm
+    of the floor), and the cell and blades against L, the blades' gap to the floor against D)."""
+    with h5py.File(folder / "dem.h5", "r") as f:
         raw = f["scene"]["json"][()]
         scene = json.loads(raw.decode() if isinstance(raw, bytes) else raw)
         n0 = int(f["histograms/n_particles"][0])
         e = f["events"]
-        r = np.hypot(e["x"][...], e["y"][...])
+        r, z = np.hypot(e["x"][...], e["y"][...]), e["z"][...]
         g = f["particle_stress"] if "particle_stress" in f else None
         tail = None
         if g is not None:
@@ -69,9 +81,15 @@ def cause_row(dem):
     cell = next(w for w in scene["walls"] if w.get("role") != "shaft" and w["type"] == "cylinder" and w.get("inside", True))
     part = scene["particles"][0]
     length = 2 * part["radius"] * part["aspect_ratio"]
+    bottom, top = blade_span(folder, scene)
     return {"originals": n0, "breaks": int(len(r)), "breaks_per_particle": len(r) / n0, "breaks_per_particle_se": np.sqrt(len(r)) / n0,
             "stress_above_0.8": tail, "breaks_near_wall": float(np.mean(r > cell["radius"] - 1.5e-3)),
-            "cell_diameter_over_L": 2 * cell["radius"] / length, "diameter_mm": 2e3 * part["radius"]}
+            "breaks_below_blade_top_per_particle": float(np.sum(z < top)) / n0,
+            "breaks_above_blade_top_per_particle": float(np.sum(z >= top)) / n0,
+            "breaks_on_floor_per_particle": float(np.sum(z < FLOOR_LAYER)) / n0,
+            "cell_diameter_over_L": 2 * cell["radius"] / length, "blade_height_over_L": (top - bottom) / length,
+            "blade_gap_over_D": bottom / (2 * part["radius"]),
+            "diameter_mm": 2e3 * part["radius"]}
 
 
 def stress_at(r, revolution):
@@ -151,7 +169,9 @@ def tolerance(runs_by_seed, seed_runs, key):
     return 2 * np.sqrt(2.0) * float(np.std([r[key][-1] for r in seed_runs], ddof=1))
 
 
-def figure(runs_by_seed, path):
+def figure(runs_by_seed, full_by_seed, path):
+    """Fig. 12's mean and sd of AR (every seed; the full-size cell's dashed) and Fig. 11b's stress
+    distributions of the first half-size seed."""
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     for k, n in enumerate(n for n in SIZES if n in runs_by_seed[0]):
         colour = f"C{k}"
@@ -160,6 +180,11 @@ def figure(runs_by_seed, path):
             label = SIZES[n] if s == 0 else None
             axes[0].plot(r["work"], r["mean_ar"], color=colour, lw=1.5 if s == 0 else 0.7, label=label)
             axes[1].plot(r["work"], r["sd_ar"], color=colour, lw=1.5 if s == 0 else 0.7, label=label)
+        for s, runs in enumerate(full_by_seed):
+            r = runs[n]
+            label = f"{SIZES[n]}, full-size cell" if s == 0 else None
+            axes[0].plot(r["work"], r["mean_ar"], "--", color=colour, lw=1.5 if s == 0 else 0.7, label=label)
+            axes[1].plot(r["work"], r["sd_ar"], "--", color=colour, lw=1.5 if s == 0 else 0.7, label=label)
         r = runs_by_seed[0][n]
         if "counts" in r:
             e = r["edges"]
@@ -173,9 +198,10 @@ def figure(runs_by_seed, path):
     for ax in axes[:2]:
         ax.set_xlabel("W since breakage began")
         ax.legend(fontsize=8)
-    seeds = f" ({len(runs_by_seed)} seeds)" if len(runs_by_seed) > 1 else ""
-    axes[0].set_title("Fig. 12: mean AR, three sizes at AR 10" + seeds)
-    axes[1].set_title("Fig. 12: sd of AR" + seeds)
+    seeds = (f" (half-size cell {len(runs_by_seed)} seeds" + (f", full-size {len(full_by_seed)} dashed" if full_by_seed else "")
+             + ")") if len(runs_by_seed) > 1 else ""
+    axes[0].set_title("Fig. 12: mean AR, three sizes at AR 10" + seeds, fontsize=9)
+    axes[1].set_title("Fig. 12: sd of AR" + seeds, fontsize=9)
     axes[2].set_xlabel("σ_p/σ_Y")
     axes[2].set_ylabel("probability density")
     axes[2].set_yscale("log")
@@ -187,76 +213,183 @@ def figure(runs_by_seed, path):
     plt.close(fig)
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sweep", nargs="+", default=["run/sweep-sizes"], help="the size sweep; repeat with other seeds")
-    ap.add_argument("--seeds", nargs="+", default=[], help="with one --sweep: runs of the default scene with other seeds")
-    ap.add_argument("--out", default="bench/results")
-    args = ap.parse_args()
-    sweeps, out = [pathlib.Path(x) for x in args.sweep], pathlib.Path(args.out)
+def family(sweeps, seed_runs=(), yardstick=None):
+    """One cell's family over its seeds: each size's final mean and sd of AR, the yardstick (twice
+    the sd of a difference, from the seeds, else `yardstick`), the Fig. 12 verdict, the stress test
+    and the causes' table."""
     runs_by_seed = [{n: read(sw / n / "dem.h5") for n in SIZES if (sw / n / "dem.h5").is_file()} for sw in sweeps]
-    if len(sweeps) == 1 and len(args.seeds) < 2:
-        sys.exit("fig11b_12.py: with one --sweep, give --seeds (at least two runs of the default scene)")
-    seed_runs = [read(pathlib.Path(x) / "dem.h5") for x in args.seeds]
-    tol_m, tol_s = tolerance(runs_by_seed, seed_runs, "mean_ar"), tolerance(runs_by_seed, seed_runs, "sd_ar")
+    if len(sweeps) > 1 or len(seed_runs) > 1:
+        tol_m, tol_s = tolerance(runs_by_seed, seed_runs, "mean_ar"), tolerance(runs_by_seed, seed_runs, "sd_ar")
+        spread = None
+    else:
+        tol_m, tol_s = yardstick
+        spread = "one seed: the half-size cell's yardstick"
+    if len(sweeps) > 1:
+        p = pooled({n: [runs[n] for runs in runs_by_seed] for n in common_sizes(runs_by_seed)})
+        seed_sd = p["seed_sd_final_mean"]
+    else:
+        seed_sd = None
     fm, fs = finals(runs_by_seed, "mean_ar"), finals(runs_by_seed, "sd_ar")
     m = [float(np.mean(v)) for v in fm.values()]
     s = [float(np.mean(v)) for v in fs.values()]
     verdict12 = ("agrees" if max(m) - min(m) <= tol_m and max(s) - min(s) <= tol_s else
                  "partly" if max(m) - min(m) <= 1.5 * tol_m and max(s) - min(s) <= 1.5 * tol_s else "disagrees")
-    test = stress_test(runs_by_seed)
     names = common_sizes(runs_by_seed)
     recorded = [n for n in names if all("counts" in rs[n] for rs in runs_by_seed)]
     means_seeds = {n: [stress_means(rs[n]) for rs in runs_by_seed] for n in recorded}
-    means = {n: {rev: float(np.mean([m[rev] for m in ms])) for rev in ms[0]} for n, ms in means_seeds.items()}
-    falls = all(m[max(m)] < m[min(m)] for ms in means_seeds.values() for m in ms)  # after 3 revolutions below at 0, every run
-    figure(runs_by_seed, out / "paper-fig11b-12.svg")
-    result = {"command": "/usr/bin/python3 " + shlex.join(sys.argv), "seeds": len(sweeps), "final_mean_ar": dict(zip(fm, m)),
-              "final_sd_ar": dict(zip(fs, s)), "final_mean_ar_seeds": fm, "final_sd_ar_seeds": fs,
-              "tolerance_mean": tol_m, "tolerance_sd": tol_s, "verdict_fig12": verdict12,
-              "stress_test": test, "stress_mean_by_revolution": means, "stress_mean_by_revolution_seeds": means_seeds,
-              "stress_falls": falls}
-    per = f"mean of {len(sweeps)} seeds" if len(sweeps) > 1 else "one seed"
-    lines = ["# Paper Figs. 11b and 12: AR 10 needles of three sizes, half-size cell", "", f"`{result['command']}`", "",
-             f"| size | final mean AR ({per}) | final sd of AR | mean σ_p/σ_Y after 0, 1, 2, 3 revolutions ({per}) |",
+    causes = {n: [cause_row(sw / n) for sw in sweeps] for n in names}
+    return {"runs_by_seed": runs_by_seed, "seeds": len(sweeps), "final_mean_ar": dict(zip(fm, m)),
+            "final_sd_ar": dict(zip(fs, s)), "final_mean_ar_seeds": fm, "final_sd_ar_seeds": fs,
+            "seed_sd_final_mean": seed_sd, "tolerance_mean": tol_m, "tolerance_sd": tol_s, "tolerance_from": spread,
+            "verdict_fig12": verdict12, "stress_test": stress_test(runs_by_seed),
+            "stress_mean_by_revolution": {n: {rev: float(np.mean([m[rev] for m in ms])) for rev in ms[0]}
+                                          for n, ms in means_seeds.items()},
+            "stress_mean_by_revolution_seeds": means_seeds,
+            "stress_falls": all(m[max(m)] < m[min(m)] for ms in means_seeds.values() for m in ms),
+            "causes": causes,
+            "breaks_per_original": {n: float(np.mean([c["breaks_per_particle"] for c in rows])) for n, rows in causes.items()}}
+
+
+def size_gap(fam):
+    """The smallest size's final mean AR less the largest's, and the sd of that difference from
+    the seeds (None with one seed)."""
+    fm = fam["final_mean_ar_seeds"]
+    gap = float(np.mean(fm["d30"]) - np.mean(fm["d20"]))
+    sd = None if fam["seed_sd_final_mean"] is None else fam["seed_sd_final_mean"] * np.sqrt(2.0 / fam["seeds"])
+    return gap, sd
+
+
+def family_lines(fam, per):
+    """The table of a family's sizes and its verdicts."""
+    fm, means = fam["final_mean_ar_seeds"], fam["stress_mean_by_revolution"]
+    lines = [f"| size | final mean AR ({per}) | final sd of AR | mean σ_p/σ_Y after 0, 1, 2, 3 revolutions ({per}) |",
              "|---|---|---|---|"]
     for n in fm:
         ms = ", ".join(f"{v:.3f}" for v in means.get(n, {}).values())
-        each = f" ({', '.join(f'{x:.2f}' for x in fm[n])})" if len(sweeps) > 1 else ""
-        lines.append(f"| {SIZES[n]} | {result['final_mean_ar'][n]:.2f}{each} | {result['final_sd_ar'][n]:.2f} | {ms} |")
-    yard = "the seeds' sd pooled over the sizes, for a difference of two means" if len(sweeps) > 1 else \
-        "the sd of a difference of two seeds"
+        each = f" ({', '.join(f'{x:.2f}' for x in fm[n])})" if fam["seeds"] > 1 else ""
+        lines.append(f"| {SIZES[n]} | {fam['final_mean_ar'][n]:.2f}{each} | {fam['final_sd_ar'][n]:.2f} | {ms} |")
+    m, s = list(fam["final_mean_ar"].values()), list(fam["final_sd_ar"].values())
+    yard = fam["tolerance_from"] or ("the seeds' sd pooled over the sizes, for a difference of two means" if fam["seeds"] > 1
+                                     else "the sd of a difference of two seeds")
+    test = fam["stress_test"]
     if test:
         stress_line = ("- Fig. 11b, the mean total variation between the stress distributions of runs of different sizes after "
                        "0, 1, 2, 3 revolutions: " + ", ".join(f"{v['between_sizes']:.3f}" for v in test.values())
                        + "; between seeds of one size " + ", ".join(f"{v['between_seeds']:.3f}" for v in test.values())
                        + "; permutation p of the difference " + ", ".join(f"{v['p']:.2f}" for v in test.values())
-                       + f". The mean stress falls from 0 to 3 revolutions in {'every run' if falls else 'not every run'}.")
+                       + f". The mean stress falls from 0 to 3 revolutions in {'every run' if fam['stress_falls'] else 'not every run'}.")
     else:
         stress_line = "- Fig. 11b: no seed spread for it (one seed)."
-    lines += ["", f"- Fig. 12, the sizes' mean and sd of AR coincide: **{verdict12}** (spreads {max(m) - min(m):.2f} and "
-              f"{max(s) - min(s):.2f} against twice {yard}, {tol_m:.2f} and {tol_s:.2f}).",
-              stress_line, "",
-              "![Figs. 11b and 12](paper-fig11b-12.svg)", ""]
-    causes = {n: [cause_row(sw / n / "dem.h5") for sw in sweeps] for n in names}
-    lines += ["## Looking for the cause", "",
-              "| size | seed | originals | breaks | breaks per original (± Poisson) | records above 0.8 σ_Y | breaks within 1.5 mm of the wall | D_c/L |",
-              "|---|---|---|---|---|---|---|---|"]
-    for n, rows in causes.items():
+    return lines + ["", f"- Fig. 12, the sizes' mean and sd of AR coincide: **{fam['verdict_fig12']}** (spreads "
+                    f"{max(m) - min(m):.2f} and {max(s) - min(s):.2f} against twice {yard}, {fam['tolerance_mean']:.2f} "
+                    f"and {fam['tolerance_sd']:.2f}).", stress_line]
+
+
+def cause_lines(fam):
+    lines = ["| size | seed | originals | breaks | breaks per original (± Poisson) | of them within 5 mm of the floor | "
+             "below / above the blades' top | records above 0.8 σ_Y | breaks within 1.5 mm of the wall | D_c/L | B/L | "
+             "blades' gap to the floor / D |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for n, rows in fam["causes"].items():
         for k, c in enumerate(rows):
             tail = "–" if c["stress_above_0.8"] is None else f"{100 * c['stress_above_0.8']:.2f} %"
             lines.append(f"| {SIZES[n]} | {k + 1} | {c['originals']} | {c['breaks']} | {c['breaks_per_particle']:.3f} ± "
-                         f"{c['breaks_per_particle_se']:.3f} | {tail} | {100 * c['breaks_near_wall']:.0f} % | {c['cell_diameter_over_L']:.1f} |")
-    bpp = {n: float(np.mean([c["breaks_per_particle"] for c in rows])) for n, rows in causes.items()}
-    result["breaks_per_original"] = bpp
-    lines += ["", "Breaks per original, mean over the seeds: " + ", ".join(f"{SIZES[n]} {v:.3f}" for n, v in bpp.items()) + ".",
-              "", "The sizes feel the same stresses (the mean at the start, above, and the share of records above 0.8 σ_Y "
-              "over the run), and the share of breaks near the wall varies between seeds as much as between sizes, yet the "
-              "smallest breaks more per particle (the largest size's count also varies between seeds more than Poisson "
-              "would). Not the cause, then: the stress level, or the gap of 2 mm between the blade tips and the wall. Still "
-              "open: the cell against the particle (D_c/L from 5 down to 3.3 here, 10 to 6.7 in the paper's cell); the "
-              "same three sizes in the full-size cell would tell.", ""]
-    result["causes"] = causes
+                         f"{c['breaks_per_particle_se']:.3f} | {c['breaks_on_floor_per_particle']:.3f} | "
+                         f"{c['breaks_below_blade_top_per_particle']:.3f} / {c['breaks_above_blade_top_per_particle']:.3f} | "
+                         f"{tail} | {100 * c['breaks_near_wall']:.0f} % | {c['cell_diameter_over_L']:.1f} | "
+                         f"{c['blade_height_over_L']:.2f} | {c['blade_gap_over_D']:.2f} |")
+    return lines + ["", "Breaks per original, mean over the seeds: "
+                    + ", ".join(f"{SIZES[n]} {v:.3f}" for n, v in fam["breaks_per_original"].items()) + "."]
+
+
+def cell_lines(half, full):
+    """Whether the half-size cell stands in for the full one: each size's final mean AR in the two
+    cells, and the size gap (D 3 mm less D 2 mm) in each, against the seeds' spread."""
+    lines = ["| size | final mean AR, half-size cell | full-size cell | full − half (± sd from the seeds) | breaks per original, half | full |",
+             "|---|---|---|---|---|---|"]
+    out = {}
+    for n in full["final_mean_ar"]:
+        d = full["final_mean_ar"][n] - half["final_mean_ar"][n]
+        sds = [f["seed_sd_final_mean"] / np.sqrt(f["seeds"]) for f in (half, full) if f["seed_sd_final_mean"] is not None]
+        sd = float(np.sqrt(sum(x * x for x in sds))) if len(sds) == 2 else None
+        out[n] = {"difference": d, "sd": sd}
+        lines.append(f"| {SIZES[n]} | {half['final_mean_ar'][n]:.2f} | {full['final_mean_ar'][n]:.2f} | {d:+.2f}"
+                     + (f" ± {sd:.2f}" if sd is not None else "") + f" | {half['breaks_per_original'][n]:.3f} | "
+                     f"{full['breaks_per_original'][n]:.3f} |")
+    gh, sh = size_gap(half)
+    gf, sf = size_gap(full)
+    out["size_gap"] = {"half": gh, "half_sd": sh, "full": gf, "full_sd": sf}
+    fmt = lambda g, s: f"{g:+.2f}" + (f" ± {s:.2f}" if s is not None else " (one seed)")  # noqa: E731
+    lines += ["", f"The size gap, final mean AR of D 3 mm less that of D 2 mm: {fmt(gh, sh)} in the half-size cell, "
+              f"{fmt(gf, sf)} in the full-size cell."]
+    for name, fam in (("half-size", half), ("full-size", full)):
+        share = floor_share(fam)
+        out[f"floor_share_{name}"] = share
+        lines.append(f"- {name} cell: breaks per original, D 3 mm less D 2 mm, {share['all']:+.3f}, of which "
+                     f"{share['floor']:+.3f} ({100 * share['floor'] / share['all']:.0f} %) within 5 mm of the floor.")
+    return lines, out
+
+
+def conclusion_lines(half, full, cells):
+    """What the two cells say together, from their numbers."""
+    gh, gf = cells["size_gap"]["half"], cells["size_gap"]["full"]
+    sh, sf = cells["floor_share_half-size"], cells["floor_share_full-size"]
+    gap = lambda fam: ", ".join(f"{c[0]['blade_gap_over_D']:.2f}" for c in fam["causes"].values())  # noqa: E731
+    turn = "changes sign" if gh * gf < 0 else "keeps its sign"
+    mm = lambda fam: next(iter(fam["causes"].values()))[0]["blade_gap_over_D"] * next(iter(fam["causes"].values()))[0]["diameter_mm"]  # noqa: E731
+    return [f"The size gap {turn} from the half-size cell to the full-size one, so the small cell does not stand in "
+            f"for this family. In both cells most of the difference in breaks per original lies within 5 mm of the floor "
+            f"({100 * sh['floor'] / sh['all']:.0f} % half-size, {100 * sf['floor'] / sf['all']:.0f} % full-size), where "
+            f"the blades pass over the floor with a gap fixed in millimetres ({mm(half):.1f} mm in the half-size cell, "
+            f"{mm(full):.1f} mm in the full-size one): the gap over D runs {gap(half)} (half-size) and {gap(full)} (full-size) along the family. "
+            "Table 2 of the paper has no such length, and Table 5's pairs do not scale it, so the dimensional analysis "
+            "does not hold it fixed; D_c/D, which it sets aside as large, varies too.", ""]
+
+
+def floor_share(fam):
+    """How much of the difference in breaks per original between the largest and the smallest
+    size lies within FLOOR_LAYER of the floor (means over the seeds)."""
+    mean = lambda n, k: float(np.mean([c[k] for c in fam["causes"][n]]))  # noqa: E731
+    return {"all": mean("d30", "breaks_per_particle") - mean("d20", "breaks_per_particle"),
+            "floor": mean("d30", "breaks_on_floor_per_particle") - mean("d20", "breaks_on_floor_per_particle")}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sweep", nargs="+", default=["run/sweep-sizes"], help="the size sweep; repeat with other seeds")
+    ap.add_argument("--seeds", nargs="+", default=[], help="with one --sweep: runs of the default scene with other seeds")
+    ap.add_argument("--full", nargs="+", default=[], help="the same family in the full-size cell "
+                    "(data/workflows/sweep-sizes-full.yaml), one folder per seed")
+    ap.add_argument("--out", default="bench/results")
+    args = ap.parse_args()
+    sweeps, out = [pathlib.Path(x) for x in args.sweep], pathlib.Path(args.out)
+    if len(sweeps) == 1 and len(args.seeds) < 2:
+        sys.exit("fig11b_12.py: with one --sweep, give --seeds (at least two runs of the default scene)")
+    half = family(sweeps, [read(pathlib.Path(x) / "dem.h5") for x in args.seeds])
+    full = family([pathlib.Path(x) for x in args.full], yardstick=(half["tolerance_mean"], half["tolerance_sd"])) \
+        if args.full else None
+    figure(half["runs_by_seed"], full["runs_by_seed"] if full else [], out / "paper-fig11b-12.svg")
+    command = "/usr/bin/python3 " + shlex.join(sys.argv)
+    result = {"command": command, **{k: v for k, v in half.items() if k != "runs_by_seed"}}
+    per = f"mean of {len(sweeps)} seeds" if len(sweeps) > 1 else "one seed"
+    lines = ["# Paper Figs. 11b and 12: AR 10 needles of three sizes", "", f"`{command}`", "",
+             "## The half-size cell (data/workflows/sweep-sizes.yaml)", ""]
+    lines += family_lines(half, per) + ["", "![Figs. 11b and 12](paper-fig11b-12.svg)", ""]
+    lines += ["### Looking for the cause", ""] + cause_lines(half)
+    start = [v[0] for v in half["stress_mean_by_revolution"].values() if 0 in v]
+    lines += ["", f"At the start of breakage the sizes feel the same stresses (mean σ_p/σ_Y {min(start):.3f}–{max(start):.3f}), "
+              "yet the smaller needles break more per original. Left: the cell "
+              "and the blades against the particle (D_c/L from 5 down to 3.3 here, 10 to 6.7 in the paper's cell; blades "
+              "12.5 mm high here, 25 mm there), " + ("which the full-size family below tests." if args.full
+                                                    else "which the full-size family would test."), ""]
+    if full:
+        fper = f"mean of {full['seeds']} seeds" if full["seeds"] > 1 else "one seed"
+        lines += ["## The full-size cell (data/workflows/sweep-sizes-full.yaml)", "",
+                  "The same needles, counts eight times larger (the solid volume of 16,200 needles of D = 2 mm), the "
+                  "same phases; in the figure, dashed.", ""]
+        lines += family_lines(full, fper) + [""] + cause_lines(full) + ["", "### Can the half-size cell stand in?", ""]
+        cl, result["cells"] = cell_lines(half, full)
+        lines += cl + [""] + conclusion_lines(half, full, result["cells"])
+        result["full"] = {k: v for k, v in full.items() if k != "runs_by_seed"}
     (out / "paper-fig11b-12.json").write_text(json.dumps(result, indent=1) + "\n")
     (out / "paper-fig11b-12.md").write_text("\n".join(lines))
     print("\n".join(lines))

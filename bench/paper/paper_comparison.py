@@ -821,21 +821,42 @@ def first_revolution(ctx):
                path.with_suffix(".md"), "")
 
 
-def fig12(ctx):
-    path = ctx.results / "paper-fig11b-12.json"
-    d = read_json(path)
+def fig12_cell(d):
+    """One cell's final mean and sd of AR per size, against twice the seed sd of a difference."""
     m = ", ".join(f"{v:.2f}" for v in d["final_mean_ar"].values())
     sd = ", ".join(f"{v:.2f}" for v in d["final_sd_ar"].values())
     seeds = d.get("seeds", 1)
     per = f"mean of {seeds} seeds per size" if seeds > 1 else "one seed per size"
-    bpp = d.get("breaks_per_original", {})
-    breaks = ", ".join(f"{v:.2f}" for v in bpp.values())
-    return row(f"final mean AR {m}, sd {sd} for D 2, 2.5, 3 mm; twice the seed sd of a difference {d['tolerance_mean']:.2f}, "
-               f"{d['tolerance_sd']:.2f} (half-size cell, {per})", d["verdict_fig12"], path,
-               "" if d["verdict_fig12"] == "agrees" else
-               f"the larger needles break less per particle ({breaks} breaks per original for D 2, 2.5, 3 mm) under the "
-               "same stresses and in much the same places, so neither the stress level nor the 2 mm blade-tip gap; left: "
-               "the cell against the needle (D_c/L 5 to 3.3 here, 10 to 6.7 in the paper's cell; the full-size cell would tell)")
+    return f"final mean AR {m}, sd {sd} for D 2, 2.5, 3 mm; twice the seed sd of a difference {d['tolerance_mean']:.2f}, " \
+           f"{d['tolerance_sd']:.2f} ({per})"
+
+
+def fig12(ctx):
+    """Fig. 12 in the paper's (full-size) cell where that family ran, beside the half-size cell."""
+    path = ctx.results / "paper-fig11b-12.json"
+    d = read_json(path)
+    bpp = lambda x: ", ".join(f"{v:.2f}" for v in x.get("breaks_per_original", {}).values())  # noqa: E731
+    full = d.get("full")
+    if not full:
+        return row(fig12_cell(d) + " (half-size cell)", d["verdict_fig12"], path,
+                   "" if d["verdict_fig12"] == "agrees" else
+                   f"the larger needles break less per original ({bpp(d)} for D 2, 2.5, 3 mm) under the same stresses; "
+                   "left: the cell against the needle (the full-size family would tell)")
+    gap = d["cells"]["size_gap"]
+    fmt = lambda g, s: f"{g:+.2f}" + (f" ± {s:.2f}" if s is not None else "")  # noqa: E731
+    floor = lambda s: f"{100 * s['floor'] / s['all']:.0f} %"  # noqa: E731
+    text = f"full-size cell: {fig12_cell(full)}; half-size cell: {fig12_cell(d)}"
+    if full["verdict_fig12"] == "agrees":
+        why = ""
+    else:
+        why = (f"the size does not drop out in either cell, and the small cell does not stand in for the full one: D 3 mm "
+               f"ends {fmt(gap['full'], gap['full_sd'])} in mean AR against D 2 mm in the full-size cell, "
+               f"{fmt(gap['half'], gap['half_sd'])} in the half-size one (breaks per original {bpp(full)} full, {bpp(d)} "
+               "half); most of that difference in breaks lies within 5 mm of the floor "
+               f"({floor(d['cells']['floor_share_full-size'])} full-size, {floor(d['cells']['floor_share_half-size'])} "
+               "half-size), under the blades, whose gap to the floor is fixed in mm, so that its ratio to D varies along "
+               "Table 5's family: a length the paper's dimensional analysis does not list")
+    return row(text, full["verdict_fig12"], path.with_suffix(".md"), why)
 
 
 def fig11b(ctx):
