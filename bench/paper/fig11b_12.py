@@ -18,6 +18,7 @@ seed) against that between seeds (same size). Writes paper-fig11b-12.md, .json a
 import argparse
 import itertools
 import json
+import math
 import pathlib
 import shlex
 import sys
@@ -146,7 +147,11 @@ def stress_test(runs_by_seed):
         observed = tuple(n for n, _ in runs)
         g, cross, same = gap(observed)
         null = [gap(lab)[0] for lab in labelings(observed)]
-        out[rev] = {"between_sizes": cross, "between_seeds": same, "p": float(np.mean([x >= g - 1e-15 for x in null]))}
+        # Renaming the sizes gives the same gap: the smallest p the test can give is k!/labelings
+        # (6/90 with two seeds of three sizes, 6/1,680 with three).
+        p_min = math.factorial(len(set(observed))) / len(null)
+        out[rev] = {"between_sizes": cross, "between_seeds": same, "p": float(np.mean([x >= g - 1e-15 for x in null])),
+                    "p_min": p_min}
     return out
 
 
@@ -277,6 +282,7 @@ def family_lines(fam, per):
                        "0, 1, 2, 3 revolutions: " + ", ".join(f"{v['between_sizes']:.3f}" for v in test.values())
                        + "; between seeds of one size " + ", ".join(f"{v['between_seeds']:.3f}" for v in test.values())
                        + "; permutation p of the difference " + ", ".join(f"{v['p']:.2f}" for v in test.values())
+                       + f" (the smallest p these seeds allow: {min(v['p_min'] for v in test.values()):.3f})"
                        + f". The mean stress falls from 0 to 3 revolutions in {'every run' if fam['stress_falls'] else 'not every run'}.")
     else:
         stress_line = "- Fig. 11b: no seed spread for it (one seed)."

@@ -859,23 +859,40 @@ def fig12(ctx):
     return row(text, full["verdict_fig12"], path.with_suffix(".md"), why)
 
 
-def fig11b(ctx):
-    path = ctx.results / "paper-fig11b-12.json"
-    d = read_json(path)
+def fig11b_cell(d, cell):
+    """One cell's Fig. 11b: the mean stress by revolution, and the permutation test of the sizes'
+    distributions against the seeds' (Bonferroni over the revolutions tested)."""
     means = d["stress_mean_by_revolution"]
     falls = d.get("stress_falls", all(list(v.values())[-1] < list(v.values())[0] for v in means.values()))
     test = d.get("stress_test") or {}
     text = "mean σ_p/σ_Y after 0-3 revolutions: " + "; ".join(
         f"{n}: {', '.join(f'{x:.3f}' for x in v.values())}" for n, v in means.items())
     if not test:
-        return row(text + " (half-size cell)", "partly" if falls else "disagrees", path,
-                   "falls with the revolutions; the sizes' agreement has no seed spread to judge it by yet" if falls
-                   else "the stress does not fall with the revolutions")
+        return text + f" ({cell})", falls, None
     p = min(v["p"] for v in test.values())
-    same = p >= 0.05 / len(test)  # Bonferroni over the revolutions tested
+    p_min = max(v.get("p_min", 0.0) for v in test.values())
+    if p_min > 0.05 / len(test):  # too few seeds: the test cannot reject
+        return text + f" ({cell}, {d.get('seeds', 1)} seeds per size: too few for the permutation test, whose smallest p " \
+                      f"is {p_min:.3f})", falls, None
     text += ("; total variation between runs of different sizes " + ", ".join(f"{v['between_sizes']:.3f}" for v in test.values())
              + ", of one size " + ", ".join(f"{v['between_seeds']:.3f}" for v in test.values())
-             + f", smallest permutation p {p:.2g} (half-size cell, {d.get('seeds', 1)} seeds per size)")
+             + f", smallest permutation p {p:.2g} ({cell}, {d.get('seeds', 1)} seeds per size)")
+    return text, falls, p >= 0.05 / len(test)
+
+
+def fig11b(ctx):
+    """Fig. 11b in the paper's (full-size) cell where that family ran, beside the half-size cell."""
+    path = ctx.results / "paper-fig11b-12.json"
+    d = read_json(path)
+    text, falls, same = fig11b_cell(d, "half-size cell")
+    if d.get("full"):
+        full_text, falls, same = fig11b_cell(d["full"], "full-size cell")
+        text = f"full-size cell: {full_text}; half-size cell: {text}"
+        path = path.with_suffix(".md")
+    if same is None:
+        return row(text, "partly" if falls else "disagrees", path,
+                   "falls with the revolutions; the sizes' agreement cannot be judged against the seeds yet" if falls
+                   else "the stress does not fall with the revolutions")
     verdict = "agrees" if falls and same else "partly" if falls or same else "disagrees"
     why = "" if verdict == "agrees" else ("the stress does not fall with the revolutions in every run" if same else
                                           "the sizes' distributions differ by more than the seeds'")
