@@ -165,12 +165,9 @@ def finals(runs_by_seed, key):
     return {n: [runs[n][key][-1] for runs in runs_by_seed] for n in common_sizes(runs_by_seed)}
 
 
-def tolerance(runs_by_seed, seed_runs, key):
-    """Twice the sd of a difference of two sizes' values: of their means over the seeds (the seeds'
-    sd pooled over the sizes), or with one seed per size of two single runs (--seeds)."""
-    if len(runs_by_seed) > 1:
-        p = pooled({n: [runs[n] for runs in runs_by_seed] for n in common_sizes(runs_by_seed)})
-        return 2 * p["sd_of_final_mean" if key == "mean_ar" else "sd_of_final_sd"]
+def single_seed_tolerance(seed_runs, key):
+    """With one seed per size: twice the sd of a difference of two single runs, from runs of the
+    default scene with other seeds (--seeds)."""
     return 2 * np.sqrt(2.0) * float(np.std([r[key][-1] for r in seed_runs], ddof=1))
 
 
@@ -223,17 +220,17 @@ def family(sweeps, seed_runs=(), yardstick=None):
     the sd of a difference, from the seeds, else `yardstick`), the Fig. 12 verdict, the stress test
     and the causes' table."""
     runs_by_seed = [{n: read(sw / n / "dem.h5") for n in SIZES if (sw / n / "dem.h5").is_file()} for sw in sweeps]
-    if len(sweeps) > 1 or len(seed_runs) > 1:
-        tol_m, tol_s = tolerance(runs_by_seed, seed_runs, "mean_ar"), tolerance(runs_by_seed, seed_runs, "sd_ar")
-        spread = None
+    # Twice the sd of a difference of two sizes' values: of their means over the seeds (the seeds'
+    # sd pooled over the sizes), else of two single runs.
+    spread, seed_sd = None, None
+    if len(sweeps) > 1:
+        p = pooled({n: [runs[n] for runs in runs_by_seed] for n in common_sizes(runs_by_seed)})
+        tol_m, tol_s, seed_sd = 2 * p["sd_of_final_mean"], 2 * p["sd_of_final_sd"], p["seed_sd_final_mean"]
+    elif len(seed_runs) > 1:
+        tol_m, tol_s = single_seed_tolerance(seed_runs, "mean_ar"), single_seed_tolerance(seed_runs, "sd_ar")
     else:
         tol_m, tol_s = yardstick
         spread = "one seed: the half-size cell's yardstick"
-    if len(sweeps) > 1:
-        p = pooled({n: [runs[n] for runs in runs_by_seed] for n in common_sizes(runs_by_seed)})
-        seed_sd = p["seed_sd_final_mean"]
-    else:
-        seed_sd = None
     fm, fs = finals(runs_by_seed, "mean_ar"), finals(runs_by_seed, "sd_ar")
     m = [float(np.mean(v)) for v in fm.values()]
     s = [float(np.mean(v)) for v in fs.values()]
@@ -341,7 +338,8 @@ def conclusion_lines(half, full, cells):
     sh, sf = cells["floor_share_half-size"], cells["floor_share_full-size"]
     gap = lambda fam: ", ".join(f"{c[0]['blade_gap_over_D']:.2f}" for c in fam["causes"].values())  # noqa: E731
     turn = "changes sign" if gh * gf < 0 else "keeps its sign"
-    mm = lambda fam: next(iter(fam["causes"].values()))[0]["blade_gap_over_D"] * next(iter(fam["causes"].values()))[0]["diameter_mm"]  # noqa: E731
+    first = lambda fam: next(iter(fam["causes"].values()))[0]  # noqa: E731
+    mm = lambda fam: first(fam)["blade_gap_over_D"] * first(fam)["diameter_mm"]  # noqa: E731
     return [f"The size gap {turn} from the half-size cell to the full-size one, so the small cell does not stand in "
             f"for this family. In both cells most of the difference in breaks per original lies within 5 mm of the floor "
             f"({100 * sh['floor'] / sh['all']:.0f} % half-size, {100 * sf['floor'] / sf['all']:.0f} % full-size), where "
