@@ -335,7 +335,6 @@ class SceneRun {
   Recorder rec_;
   State st_;
   Wall* lid_ = nullptr;
-  double lid_servo_force_ = 0;  // the lid servo's target force, N, as the last phase that set it (0: none)
   Wall* impeller_ = nullptr;
   Vec3 impeller_axis_{0, 0, 1};
   double sigma_y_ = 0;
@@ -490,14 +489,14 @@ void SceneRun::beginPhase(const PhaseSpec& ph) {
     if (act.stop) {
       w->setRotation(0);
       w->setVelocity({});
-      if (w == lid_) st_.servo_stress = 0, lid_servo_force_ = 0;
+      if (w == lid_) st_.servo_stress = 0;
     }
     if (act.rotate_rad_s) w->setRotation(*act.rotate_rad_s);
     if (act.velocity) w->setVelocity(*act.velocity);
     if (act.servo_stress || act.servo_force) {
       const double force = act.servo_force ? *act.servo_force : *act.servo_stress * act.servo_area;
       w->setServo(force, act.servo_max_speed, act.servo_direction);
-      if (w == lid_) st_.servo_stress = act.servo_stress ? *act.servo_stress : 0.0, lid_servo_force_ = force;
+      if (w == lid_) st_.servo_stress = act.servo_stress ? *act.servo_stress : 0.0;
     }
   }
   st_.breakage = ph.breakage;
@@ -516,13 +515,14 @@ constexpr double kLoadedLidShare = 0.8;
 // first step, yet the bed is not under it, and the paper lets particles break only once the bed is
 // steady under the lid (section 3.5). A warning, not a refusal: a scene may mean it.
 void SceneRun::warnIfLidUnloaded(const PhaseSpec& ph) const {
-  if (!lid_ || lid_servo_force_ <= 0) return;
+  const double target = lid_ ? lid_->servoTarget() : 0.0;
+  if (target <= 0) return;
   const double f = norm(lid_->force());
-  if (f >= kLoadedLidShare * lid_servo_force_) return;
+  if (f >= kLoadedLidShare * target) return;
   spdlog::warn("phase \"{}\" turns breakage on while the lid carries {:.0f} % of its servo load ({:.3g} of {:.3g} N): "
                "the bed is not yet under sigma_lid, yet W counts it; end the compression on \"until\": "
                "{{\"lid_force_reaches\": ...}} and agitate to steady before breakage",
-               ph.name, 100 * f / lid_servo_force_, f, lid_servo_force_);
+               ph.name, 100 * f / target, f, target);
 }
 
 // The work clock (Eq. 11): W advances while breakage is on, at the impeller's rate and the lid stress.

@@ -30,6 +30,7 @@ class PlaneWall final : public Wall {
   void setServo(double target_force, double max_speed, const Vec3& direction) override {
     motion_ = {{}, norm2(direction) > 0 ? direction : normal_, true, target_force, max_speed};
   }
+  double servoTarget() const override { return motion_.servo ? motion_.target : 0; }
   double position() const override { return dot(point_, normal_); }
   const Vec3& point() const { return point_; }
   const Vec3& normal() const { return normal_; }
@@ -60,6 +61,7 @@ class CylinderWall final : public Wall {
   void setServo(double target_force, double max_speed, const Vec3& direction) override {
     motion_ = {{}, (1.0 / norm(direction)) * direction, true, target_force, max_speed};
   }
+  double servoTarget() const override { return motion_.servo ? motion_.target : 0; }
   void resize(std::size_t particles) override {
     hist_.resize(particles);
     near_.invalidate();

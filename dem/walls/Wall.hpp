@@ -107,6 +107,7 @@ class Wall {
   virtual void setVelocity(const Vec3& /*v*/) {}
   // direction: the way the wall moves to press harder (a plane's normal when zero).
   virtual void setServo(double /*target_force*/, double /*max_speed*/, const Vec3& /*direction*/) {}
+  virtual double servoTarget() const { return 0; }  // the force a servo holds (N); 0 without one
   virtual double rotationRate() const { return 0; }
   virtual double position() const { return 0; }  // along the normal or axis, for the series (m)
 
