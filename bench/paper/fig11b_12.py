@@ -26,8 +26,7 @@ import sys
 import h5py
 import matplotlib
 
-from families import pooled, ratio as lid_ratio  # bench/paper/families.py: the seeds' pooled sd, σ_lid/σ_Y
-from fig9_maps import read_stl  # bench/paper/fig9_maps.py
+from families import blades, pooled, ratio as lid_ratio  # bench/paper/families.py: blade edges, pooled seed sd, σ_lid/σ_Y
 
 matplotlib.use("Agg")
 matplotlib.rcParams["svg.hashsalt"] = "needlebreak"  # the same figure gives the same file
@@ -54,14 +53,6 @@ def read(dem):
     return out
 
 
-def blade_span(folder, scene):
-    """The impeller blades' lowest and highest points: its mesh's vertices (the mesh path is
-    relative to the variant's scene.json)."""
-    wall = next(w for w in scene["walls"] if w.get("role") == "impeller")
-    z = read_stl(folder / wall["stl"])[..., 2]
-    return float(z.min()), float(z.max())
-
-
 def cause_row(folder):
     """What might make one size break more than another: breaks per original particle, how often a
     particle's largest stress sits above 0.8 σ_Y in the stress records, where the breaks lie
@@ -82,7 +73,7 @@ def cause_row(folder):
     cell = next(w for w in scene["walls"] if w.get("role") != "shaft" and w["type"] == "cylinder" and w.get("inside", True))
     part = scene["particles"][0]
     length = 2 * part["radius"] * part["aspect_ratio"]
-    bottom, top = blade_span(folder, scene)
+    bottom, top = blades(scene)
     return {"originals": n0, "breaks": int(len(r)), "breaks_per_particle": len(r) / n0, "breaks_per_particle_se": np.sqrt(len(r)) / n0,
             "stress_above_0.8": tail, "breaks_near_wall": float(np.mean(r > cell["radius"] - 1.5e-3)),
             "breaks_below_blade_top_per_particle": float(np.sum(z < top)) / n0,
