@@ -5,6 +5,7 @@ add_library(needle_dem STATIC
   contact/PairOwners.cpp
   neighbor/NeighborList.cpp
   neighbor/PairSearch.cpp
+  neighbor/SpatialOrder.cpp
   neighbor/ContactHistory.cpp
   walls/PrimitiveWalls.cpp
   walls/PlaneContacts.cpp

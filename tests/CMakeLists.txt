@@ -56,7 +56,7 @@ target_link_libraries(test_dem_geometry PRIVATE needle_dem)
 needle_test(test_dem_rods dem/test_rods.cpp)
 target_link_libraries(test_dem_rods PRIVATE needle_dem)
 needle_test(test_dem_engine dem/test_walls_near.cpp dem/test_neighbor.cpp dem/test_threads.cpp dem/test_kernel_breakage.cpp
-            dem/test_restart.cpp dem/test_run.cpp dem/test_effects.cpp)
+            dem/test_restart.cpp dem/test_run.cpp dem/test_effects.cpp dem/test_spatial_order.cpp)
 target_link_libraries(test_dem_engine PRIVATE needle_dem)
 target_compile_definitions(test_dem_engine PRIVATE NEEDLE_DEM_EXE="$<TARGET_FILE:needle-dem>")
 add_dependencies(test_dem_engine needle-dem)

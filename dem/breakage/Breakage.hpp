@@ -63,6 +63,9 @@ class BreakageEffect final : public Effect {
   void beforeForces(Simulation& sim) override;
   void afterForces(Simulation& sim) override;
   void stepTimed(const Simulation& sim, double seconds) override;
+  // The plane segments and strengths follow from each particle (updateSegments); the rest of
+  // what it keeps per particle is made again each step.
+  void particlesReordered(Simulation& sim, const std::vector<std::uint32_t>&) override { updateSegments(sim.particles()); }
   void sample(Simulation& sim) override;
   void write(const h5::Group& root) const override;
   void writeTimings(const h5::Group& timings) const override;

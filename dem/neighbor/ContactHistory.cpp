@@ -23,16 +23,48 @@ void ContactHistory::handOver(long long a, long long b, const double* springs, c
   h.opposed = opposed;
 }
 
+void ContactHistory::turnRound(double* const (&springs)[3], double* offsets, std::uint8_t& touches, bool opposed, int slots) {
+  for (int slot = 0; slot < slots; ++slot)
+    if (double* x = springs[slot]) x[0] = -x[0], x[1] = -x[1], x[2] = -x[2];
+  if (slots != 3 || !opposed) return;
+  if (springs[1] && springs[2]) std::swap_ranges(springs[1], springs[1] + 3, springs[2]);
+  if (offsets) std::swap(offsets[1], offsets[2]);
+  const std::uint8_t t = touches;
+  touches = static_cast<std::uint8_t>((t & 1) | ((t & 2) << 1) | ((t & 4) >> 1));
+}
+
 ContactHistory::Handed ContactHistory::turnedRound(const Handed& h, int slots) {
   Handed r = h;
-  for (double& x : r.xi) x = -x;
-  if (slots == 3 && h.opposed) {
-    std::swap_ranges(r.xi.begin() + 3, r.xi.begin() + 6, r.xi.begin() + 6);
-    if (r.offset.size() == 3) std::swap(r.offset[1], r.offset[2]);
-    const std::uint8_t t = h.touching;
-    r.touching = static_cast<std::uint8_t>((t & 1) | ((t & 2) << 1) | ((t & 4) >> 1));
-  }
+  double* const springs[3] = {&r.xi[0], slots == 3 ? &r.xi[3] : nullptr, slots == 3 ? &r.xi[6] : nullptr};
+  turnRound(springs, r.offset.size() == static_cast<std::size_t>(slots) ? r.offset.data() : nullptr, r.touching, h.opposed, slots);
   return r;
+}
+
+void ContactHistory::reorder(const std::vector<std::uint32_t>& from, const std::vector<std::uint8_t>& turned) {
+  const std::size_t P = from.size();
+  if (P != pairs() || turned.size() != P) throw std::logic_error("ContactHistory::reorder: the order does not list every pair");
+  std::vector<double> xi0(3 * P);  // slot 0 of each pair; the end springs stay where they are
+  std::vector<std::uint32_t> ends(end_slots.empty() ? 0 : P);
+  std::vector<std::uint8_t> touches(P);
+  std::vector<double> offsets(offset.size());
+  for (std::size_t k = 0; k < P; ++k) {
+    const std::size_t o = from[k];
+    std::copy_n(&xi[3 * o], 3, &xi0[3 * k]);
+    if (!ends.empty()) ends[k] = end_slots[o];
+    touches[k] = touching[o];
+    if (offsets_) std::copy_n(&offset[o * slots_], slots_, &offsets[k * slots_]);
+  }
+  std::copy(xi0.begin(), xi0.end(), xi.begin());
+  end_slots = std::move(ends);
+  touching = std::move(touches);
+  offset = std::move(offsets);
+  for (std::size_t k = 0; k < P; ++k) {
+    if (turned[k] == kSameWay) continue;
+    double* const springs[3] = {spring(k, 0), slots_ == 3 ? spring(k, 1) : nullptr, slots_ == 3 ? spring(k, 2) : nullptr};
+    turnRound(springs, offsets_ ? &offset[k * slots_] : nullptr, touching[k], turned[k] == kTurnedOpposed, slots_);
+  }
+  records = {};
+  findOffsetsHeld();
 }
 
 void ContactHistory::carryOver(const PairsBefore& before, const std::vector<std::uint32_t>& first,

@@ -81,6 +81,13 @@ class ContactHistory {
   void carryOver(const PairsBefore& before, const std::vector<std::uint32_t>& first, const std::vector<std::uint32_t>& second,
                  const std::vector<long long>& ids, std::vector<std::uint32_t> end_slots);
 
+  // The pairs renumbered with their particles (NeighborList::renumber): new pair k is old pair
+  // from[k]; turned[k] says whether it is now taken the other way round (kTurned, with the axes
+  // opposed: kTurnedOpposed), as turnedRound turns a handed history. The end springs keep their
+  // places (end_slots moves with its pair); the records are dropped (the next forces make them).
+  static constexpr std::uint8_t kSameWay = 0, kTurned = 1, kTurnedOpposed = 2;
+  void reorder(const std::vector<std::uint32_t>& from, const std::vector<std::uint8_t>& turned);
+
   // The histories, so that a restarted run continues bit for bit (pairs: the list's).
   void save(ArchiveWriter& a) const;
   void load(ArchiveReader& a, std::size_t pairs);
@@ -111,6 +118,9 @@ class ContactHistory {
   // nearly parallel rods, the same ends along the other rod's axis if the axes point the same
   // way, and swapped if they point opposite ways.
   static Handed turnedRound(const Handed& h, int slots);
+  // The same in place, on one pair's springs (slot order; nullptr: a slot not held), overlap
+  // offsets (slots values; nullptr: none) and touching bits.
+  static void turnRound(double* const (&springs)[3], double* offsets, std::uint8_t& touches, bool opposed, int slots);
   std::unordered_map<std::uint64_t, Handed> handover_;
 };
 

@@ -4,6 +4,7 @@
 #include "dem/math/Capacity.hpp"
 
 #include <algorithm>
+#include <numeric>
 #include <atomic>
 #include <cmath>
 #include <stdexcept>
@@ -201,6 +202,36 @@ void NeighborList::splitEnds(const Particles& p, const Split& s) {
     r2[3 + d] = plus - f2 * span;
     r1[d] = minus + f1 * span;
   }
+}
+
+void NeighborList::renumber(const Particles& p, const std::vector<std::uint32_t>& order) {
+  const std::size_t n = p.size(), P = first_.size(), stride = endStride();
+  if (!builtFor(p) || order.size() != n || ids_.size() != n)
+    throw std::logic_error("NeighborList::renumber: the list was not built for these particles");
+  std::vector<std::uint32_t> now(n);  // the new index of each old one
+  for (std::uint32_t k = 0; k < n; ++k) now[order[k]] = k;
+  std::vector<std::uint32_t> a(P), b(P);
+  std::vector<std::uint8_t> turned(P, ContactHistory::kSameWay);
+  for (std::size_t k = 0; k < P; ++k) {
+    a[k] = now[first_[k]], b[k] = now[second_[k]];
+    if (a[k] < b[k]) continue;
+    std::swap(a[k], b[k]);
+    const bool opposed = p.ax[a[k]] * p.ax[b[k]] + p.ay[a[k]] * p.ay[b[k]] + p.az[a[k]] * p.az[b[k]] < 0;
+    turned[k] = opposed ? ContactHistory::kTurnedOpposed : ContactHistory::kTurned;
+  }
+  std::vector<std::uint32_t> from(P);  // new pair k is old pair from[k]
+  std::iota(from.begin(), from.end(), 0u);
+  std::sort(from.begin(), from.end(), [&](std::uint32_t u, std::uint32_t v) { return a[u] != a[v] ? a[u] < a[v] : b[u] < b[v]; });
+  std::vector<std::uint8_t> turned_new(P);
+  for (std::size_t k = 0; k < P; ++k) {
+    first_[k] = a[from[k]], second_[k] = b[from[k]];
+    turned_new[k] = turned[from[k]];
+  }
+  history_.reorder(from, turned_new);
+  std::vector<double> ends(ends_.size());
+  for (std::size_t k = 0; k < n; ++k) std::copy_n(&ends_[stride * order[k]], stride, &ends[stride * k]);
+  ends_ = std::move(ends);
+  derive(p);  // the ids in the new order, a new generation, the incidences to be made again
 }
 
 std::vector<std::pair<long long, long long>> NeighborList::bruteForcePairs(const Particles& p) const {

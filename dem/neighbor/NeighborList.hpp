@@ -58,6 +58,14 @@ class NeighborList {
   // were before the splits); if not, build() instead.
   bool canSplit(const Particles& p, const std::vector<Split>& splits) const;
   void split(const Particles& p, const std::vector<Split>& splits);
+  // The particles were renumbered (Particles::permute with `order`: p is already in the new
+  // order): the pairs, their histories and the reference ends follow, so the next build carries
+  // the histories over as if nothing had moved. Pairs stay stored with the smaller index first:
+  // one whose order the renumbering reversed is turned round (ContactHistory::reorder), exact
+  // for its closest-point spring, and for the end springs of nearly parallel rods the same
+  // approximation as breakage's hand-over (their slots lie along the second rod's axis).
+  // Needs a list built for these particles (builtFor).
+  void renumber(const Particles& p, const std::vector<std::uint32_t>& order);
   // Brute force over all pairs (the test oracle for build()).
   std::vector<std::pair<long long, long long>> bruteForcePairs(const Particles& p) const;
 

@@ -1,6 +1,8 @@
 // See Particles.hpp.
 #include "dem/particles/Particles.hpp"
 
+#include <stdexcept>
+
 #include <numbers>
 
 namespace needle::dem {
@@ -46,6 +48,27 @@ void Particles::removeLast() {
   material.pop_back();
   parent_id.pop_back();
   generation.pop_back();
+}
+
+namespace {
+template <class Column>
+void gather(Column& c, const std::vector<std::uint32_t>& order, Column& scratch) {
+  scratch.resize(c.size());
+  for (std::size_t i = 0; i < order.size(); ++i) scratch[i] = c[order[i]];
+  c.swap(scratch);
+}
+}  // namespace
+
+void Particles::permute(const std::vector<std::uint32_t>& order) {
+  if (order.size() != size()) throw std::logic_error("Particles::permute: the order does not list every particle");
+  ParticleColumn<double> scratch;
+  for (auto* v : doubleColumnsOf(*this)) gather(*v, order, scratch);
+  ParticleColumn<long long> wide;
+  gather(id, order, wide);
+  gather(parent_id, order, wide);
+  ParticleColumn<std::int32_t> narrow;
+  gather(material, order, narrow);
+  gather(generation, order, narrow);
 }
 
 void Particles::setOrientation(std::size_t i, const Quat& q0) {

@@ -64,6 +64,9 @@ struct Particles {
   std::size_t add(long long id, int material, double radius, double length, double density, const Vec3& centre,
                   const Quat& orientation);
   void removeLast();
+  // Renumbers the particles: particle i becomes the one that was order[i] (a permutation of
+  // 0 … n − 1; SpatialOrder). Every column moves; `ranges` is left to the next balance.
+  void permute(const std::vector<std::uint32_t>& order);
 
   Vec3 position(std::size_t i) const { return {x[i], y[i], z[i]}; }
   Vec3 velocity(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }

@@ -271,6 +271,7 @@ void writeTimings(const h5::Group& tim, const Simulation& sim) {
                                 {"body_forces", T.body}, {"effects", T.effects}, {"output", T.output}})
     tim.attribute(name, v);
   tim.attribute("neighbor_builds", static_cast<long long>(sim.neighbors().builds()));
+  tim.attribute("particle_sorts", sim.sorts());
   tim.attribute("threads", static_cast<long long>(omp_get_max_threads()));
   for (const auto& e : sim.effects()) e->writeTimings(tim);
 }

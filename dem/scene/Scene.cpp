@@ -393,14 +393,16 @@ Scene Scene::fromJson(nlohmann::json j, const std::string& name, const std::file
     s.dt_fraction = 0.2;
   }
   if (auto nb = r.find("neighbor")) {
-    nb->allowOnly({"skin"});
-    const JsonInput skin = nb->at("skin");
-    if (skin.isString()) {
-      skin.oneOf({"adaptive"});  // the only word it takes
-      s.adaptive_skin = true;
-    } else {
-      s.skin = skin.positive();
+    nb->allowOnly({"skin", "sort_every"});
+    if (auto skin = nb->find("skin")) {
+      if (skin->isString()) {
+        skin->oneOf({"adaptive"});  // the only word it takes
+        s.adaptive_skin = true;
+      } else {
+        s.skin = skin->positive();
+      }
     }
+    if (auto every = nb->find("sort_every")) s.sort_every = every->integerAtLeast(0);
   }
   readPhases(s, r);
   readOutput(s, r, folder);

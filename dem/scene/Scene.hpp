@@ -98,6 +98,9 @@ struct Scene {
   // 0.1 d for spheres); adaptive_skin: "adaptive" named for any particles.
   double skin = 0;
   bool adaptive_skin = false;
+  // Steps between renumberings of the particles in space (SpatialOrder) at a neighbour build;
+  // 0: never; unset: Simulation's default (kSortEvery from kSortMinParticles particles on).
+  std::optional<long> sort_every;
   std::vector<PhaseSpec> phases;
   OutputSpec output;
   nlohmann::json breakage;           // the breakage effect's parameters (issue 4), if named

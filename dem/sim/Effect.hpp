@@ -39,6 +39,10 @@ class Effect {
   // The wall time of a whole step it acted on, s.
   virtual void stepTimed(const Simulation&, double /*seconds*/) {}
 
+  // The particles were renumbered at a neighbour build (Particles::permute; order[i]: the old
+  // index of particle i), before the forces of the step: what it keeps per particle must follow.
+  virtual void particlesReordered(Simulation&, const std::vector<std::uint32_t>& /*order*/) {}
+
   // Its records: sampled at the histogram interval, written into dem.h5 at the end.
   virtual void sample(Simulation&) {}
   virtual void write(const h5::Group& /*root*/) const {}

@@ -1,6 +1,7 @@
 // See Simulation.hpp.
 #include "dem/parallel/Parallel.hpp"
 #include "dem/sim/Simulation.hpp"
+#include "dem/neighbor/SpatialOrder.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -129,8 +130,27 @@ void Simulation::buildNeighbors(bool moved) {
   // lifetime then says how fast they move), not where particles were added or removed.
   if (adaptive_skin_ && moved && nl_.builds() > 0)
     nl_.setSkin(adaptive_skin_->next(nl_.skin(), step_ - nl_.builtAt(), nl_.apartAtBuild(), p_.size()));
+  if (moved && sortDue()) sortParticles();
   nl_.build(p_, step_);
   for (auto& w : walls_) w->neighborsRebuilt(p_, wallReach(), 0.5 * nl_.skin());
+}
+
+bool Simulation::sortDue() const {
+  const long every = scene_.sort_every ? *scene_.sort_every : p_.size() >= kSortMinParticles ? kSortEvery : 0;
+  return every > 0 && nl_.builds() > 0 && nl_.builtFor(p_) && step_ / every != nl_.builtAt() / every;
+}
+
+void Simulation::sortParticles() {
+  // Bins of half the longest particle and the skin: about half the reach of a pair, as LAMMPS
+  // bins by half the neighbour cutoff.
+  double longest = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) longest = std::max(longest, p_.length[i]);
+  const std::vector<std::uint32_t> order = spatialOrder(p_, 0.5 * (longest + nl_.skin()));
+  p_.permute(order);
+  nl_.renumber(p_, order);
+  for (auto& w : walls_) w->permute(order);
+  for (auto& e : effects_) e->particlesReordered(*this, order);
+  ++sorts_;
 }
 
 void Simulation::computeForces() {

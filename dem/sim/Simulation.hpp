@@ -105,6 +105,8 @@ class Simulation {
   const Timings& timings() const { return timings_; }
   Timings& timings() { return timings_; }
   std::vector<std::string> builtEffects() const;
+  // How many times this process renumbered the particles in space (sortParticles).
+  long long sorts() const { return sorts_; }
 
   // After particles are added or removed outside the step (breakage): resize wall histories
   // and force a neighbour rebuild.
@@ -131,8 +133,16 @@ class Simulation {
   // and the body forces added first unless the opening pass did (`body_forces_done`).
   void computeForces(bool rebuild, bool body_forces_done);
   // And tells the walls. moved: a rebuild because a segment end moved half a skin (the
-  // adaptive skin changes only then).
+  // adaptive skin changes only then); the particles are renumbered in space first where due.
   void buildNeighbors(bool moved);
+  // Whether a rebuild for movement now renumbers the particles: the first after each multiple
+  // of the scene's sort_every steps (by default kSortEvery, from kSortMinParticles particles
+  // on). Decided from the step and the list alone, so a restart and any number of threads
+  // renumber at the same steps.
+  bool sortDue() const;
+  // Renumbers the particles in space (spatialOrder) and everything kept per particle with them:
+  // the neighbour list's pairs and histories, the walls' histories, the effects' state.
+  void sortParticles();
   // Several threads: the step in one parallel region (the team step), where each stage of
   // advance() had its own, when no effect acts and no contacts are recorded, the closing kick is
   // deferred and the list was built for these particles (teamReady). False, having done
@@ -146,6 +156,11 @@ class Simulation {
   void openTeamStep(TeamStep& s);
   void teamStages(TeamStep& s, SpinBarrier& barrier, int t, int team);
   void closeTeamStep(TeamStep& s);
+  // LAMMPS sorts every 1000 steps by default (atom_modify sort); below some ten thousand
+  // particles every particle's lines fit in the cache anyway, and small beds keep the order
+  // they were made in.
+  static constexpr long kSortEvery = 1000;
+  static constexpr std::size_t kSortMinParticles = 10000;
   Scene scene_;
   Particles p_;
   NeighborList nl_;
@@ -161,6 +176,7 @@ class Simulation {
   bool defer_closing_ = false, closing_due_ = false;
   std::vector<WallContact> wall_record_;
   Timings timings_;
+  long long sorts_ = 0;
 };
 
 // Rayleigh time step π R √(ρ/G)/(0.1631 ν + 0.8766), the smallest over the particles.

@@ -77,6 +77,14 @@ class EndHistories {
     std::fill_n(q.xi, 3, 0.0);
     q.offset[0] = std::max(0.0, parent_cap);
   }
+  // Particle i takes the entry of particle order[i] (Wall::permute).
+  void permute(const std::vector<std::uint32_t>& order) {
+    EndHistories moved;
+    moved.resize(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+      if (has(order[i])) moved.at(i) = pools_[order[i] / kBlock][slot_[order[i]]];
+    *this = std::move(moved);
+  }
   std::size_t bytes() const {
     std::size_t b = capacityBytes(slot_) + pools_.capacity() * sizeof(pools_[0]) + free_.capacity() * sizeof(free_[0]);
     for (const auto& p : pools_) b += p.capacity() * sizeof(Entry);

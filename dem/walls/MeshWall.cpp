@@ -306,6 +306,14 @@ double MeshWall::gapBound(const Particles& p, std::size_t i, double within) cons
 
 // Mesh contacts of a daughter's new end are not offset (a known limitation: a split on a mesh
 // can add elastic energy).
+void MeshWall::permute(const std::vector<std::uint32_t>& order) {
+  std::vector<History> moved(order.size() * kMaxContacts);
+  for (std::size_t i = 0; i < order.size(); ++i)
+    std::copy_n(&history_[order[i] * kMaxContacts], kMaxContacts, &moved[i * kMaxContacts]);
+  history_ = std::move(moved);
+  near_.invalidate();
+}
+
 void MeshWall::splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) {
   history_.resize(p.size() * kMaxContacts);
   near_.addDaughter(parent, daughter, p.size());

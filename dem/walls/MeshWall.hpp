@@ -26,6 +26,7 @@ class MeshWall final : public Wall {
   void neighborsRebuilt(const Particles& p, double reach, double travel) override;
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override;
+  void permute(const std::vector<std::uint32_t>& order) override;
   // Blocked within R of a face, or inside a closed mesh (a blade) by the parity of a ray.
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
   std::size_t bytes() const override { return capacityBytes(tris_, cell_start_, cell_tris_, history_) + near_.bytes(); }

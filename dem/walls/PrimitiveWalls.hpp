@@ -21,6 +21,10 @@ class PlaneWall final : public Wall {
   void neighborsRebuilt(const Particles& p, double reach, double travel) override;
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override { hist_.clear(particle); }
+  void permute(const std::vector<std::uint32_t>& order) override {
+    hist_.permute(order);
+    near_.invalidate();
+  }
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
   std::size_t bytes() const override { return hist_.bytes() + near_.bytes(); }
   void save(std::vector<double>& out) const override;
@@ -69,6 +73,10 @@ class CylinderWall final : public Wall {
   void neighborsRebuilt(const Particles& p, double reach, double travel) override;
   void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) override;
   void clearHistory(std::size_t particle) override { hist_.clear(particle); }
+  void permute(const std::vector<std::uint32_t>& order) override {
+    hist_.permute(order);
+    near_.invalidate();
+  }
   bool blocks(const Vec3& centre, const Vec3& axis, double half, double radius) const override;
   std::size_t bytes() const override { return hist_.bytes() + near_.bytes(); }
   void save(std::vector<double>& out) const override;

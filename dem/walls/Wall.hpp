@@ -82,6 +82,10 @@ class Wall {
   // parent was: NearParticles::addDaughter).
   virtual void splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) = 0;
   virtual void clearHistory(std::size_t particle) = 0;
+  // The particles were renumbered (Particles::permute): particle i is the one that was
+  // order[i]. The histories follow their particles; a near list is dropped (the neighbour build
+  // that follows makes it again).
+  virtual void permute(const std::vector<std::uint32_t>& order) = 0;
   // The neighbour list was just built: a wall may note which particles can reach it before the
   // next build (NearParticles), those within `reach` of it, while no particle's surface moves
   // more than `travel` before then (half the list's skin).
