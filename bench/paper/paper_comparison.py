@@ -508,6 +508,26 @@ def likelihood_param(key, paper, why):
     return ours
 
 
+C_WHY = ("c falls as that ratio rises (half-size cell, mono and Gaussian: 3.1 and 0.93, c −0.03 and 0.29; full size: "
+         "0.11 and 0.30, c 0.69 and 0.42): one exp(c AR) fitted over classes that hold originals and daughters measures "
+         "how soon daughters break again, far sooner in the half-size cell (paper-kernels-causes.md, item 2)")
+
+
+def c_param(ctx, src):
+    """Fig. 18b's c, explained by how often this bed's daughters break against its originals (AR 6-10)."""
+    data = src.data() if src.path.name != HISTORY else {}
+    # The mean over seeds where kernel_study.py summarised them, else the first run's groups.
+    ratio = next((r[1] for r in data.get("summary") or [] if r[0] == "daughters' rate / originals' rate"), None)
+    if ratio is None:
+        groups = (data.get("anatomy") or {}).get("groups") or {}
+        try:
+            ratio = groups["daughters"]["rate"] / groups["originals"]["rate"]
+        except (KeyError, TypeError, ZeroDivisionError):
+            ratio = None
+    here = f"daughters (AR 6–10) break at {ratio:.2g}× the originals' rate here; " if ratio is not None else ""
+    return likelihood_param("c", 0.5, here + C_WHY)(ctx, src)
+
+
 def rate_rises_with_ar(ctx, src):
     ml = likelihood(src)
     c, se = ml["c"], ml.get("c_se") or 0.0
@@ -1002,8 +1022,7 @@ CLAIMS = [
     dict(where="Fig. 18b", claim="p, by the paper's method (Eq. 12, three readings)", paper="0.5", ours=paper_method_p,
          per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 18b", claim="c in exp(−c AR)", paper="0.5",
-         ours=likelihood_param("c", 0.5, "mono AR 10: the classes below 10 hold only fresh daughters, which break again at once "
-                                         "(rate ∝ age^-1); a Gaussian bed gives 0.3, its originals alone 0.41"),
+         ours=c_param,
          per_kernels=True, needs="needs bench/results/paper-kernels-NAME.json"),
     dict(where="Fig. 18b", claim="mean particle stress σ_p/σ_Y falls with W", paper="dotted curve", ours=stress_falls,
          needs="needs a run with breakage.stress_every through bench/paper/kernel_study.py"),

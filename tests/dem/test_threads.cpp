@@ -42,11 +42,16 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
     long long rebuilds[4] = {};
     double skins[4] = {};
     std::size_t contacts = 0, walls_pressed = 0;
+    long long sorts = 0;
     double energy = 0;
     for (int run = 1; run <= 4; ++run) {
       const int t = run == 4 ? 2 : run;
       omp_set_num_threads(t);
-      Simulation sim(makeScene(boxScene(count, aspect, 1, height)), namedEffects());
+      // The rods are also renumbered in space every 100 steps (neighbor.sort_every), which must
+      // not depend on the number of threads either.
+      nlohmann::json j = boxScene(count, aspect, 1, height);
+      if (aspect > 1) j["neighbor"] = {{"sort_every", 100}};
+      Simulation sim(makeScene(j), namedEffects());
       // Random velocities of a metre per second: many pairs collide within the run.
       std::mt19937_64 rng(7);
       std::normal_distribution<double> g(0.0, 1.0);
@@ -72,6 +77,7 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
       }
       sim.finishStep();
       rebuilds[run - 1] = sim.neighbors().builds() - builds_before;
+      sorts += sim.sorts();
       skins[run - 1] = sim.neighbors().skin();  // adaptive for the rods: the same choices
       results[run - 1] = state(sim.particles());
       // The walls' reactions too: all walls' blocks share one parallel region (applyWalls).
@@ -87,6 +93,7 @@ TEST_CASE("results are bit-identical for one, two and three threads", "[dem][thr
     CHECK(walls_pressed >= 4 * 2);  // at least two walls pressed on in each run
     CHECK(contacts > static_cast<std::size_t>(4 * 400 * count / 50));  // on average 1 particle in 25 touching
     CHECK(rebuilds[0] >= 5);  // steps of both kinds: rebuilding, and in one region
+    if (aspect > 1) CHECK(sorts >= 4 * 3);
     CHECK(rebuilds[0] <= 200);
     CHECK(rebuilds[1] == rebuilds[0]);
     CHECK(rebuilds[3] == rebuilds[0]);
