@@ -75,8 +75,11 @@ TEST_CASE("a run stopped and restarted from its checkpoint continues the same tr
 TEST_CASE("a run stopped while its adaptive skin shrinks resumes with the same skins", "[dem][restart][neighbor]") {
   // The skin does not change the trajectory (see "an adaptive skin shrinks ..."), so only the
   // skins themselves show whether the checkpoint kept the skin and when its list was built.
+  // The particles are also renumbered in space every 500 steps (neighbor.sort_every): the
+  // resumed run must do so at the same steps, and its last snapshot list them alike.
   nlohmann::json j = boxScene(400, 6.0, 14000, 0.03);
-  j["output"] = {{"series_every", 100}};
+  j["output"] = {{"series_every", 100}, {"snapshot_every", 14000}};
+  j["neighbor"] = {{"sort_every", 500}};
   const auto [a, c] = runStoppedAndResumed(makeScene(j), fs::temp_directory_path() / "needle-restart-skin", 9001);
   h5::Reader ra(a.dem_h5), rc(c.dem_h5);
   const auto skin = ra.doubles("/series/neighbor_skin"), step = ra.doubles("/series/step");
@@ -90,6 +93,9 @@ TEST_CASE("a run stopped while its adaptive skin shrinks resumes with the same s
   REQUIRE(skin[at] > skin.back());
   CHECK(rc.doubles("/series/neighbor_skin") == skin);
   CHECK(ra.doubles("/series/kinetic_energy") == rc.doubles("/series/kinetic_energy"));
+  CHECK(ra.numberAttribute("/timings", "particle_sorts") >= 10);
+  CHECK(ra.integers("/snapshots/snapshot_000014000/id") == rc.integers("/snapshots/snapshot_000014000/id"));
+  CHECK(ra.doubles("/snapshots/snapshot_000014000/position") == rc.doubles("/snapshots/snapshot_000014000/position"));
 }
 
 TEST_CASE("a run stopped while a lid presses the bed resumes on the same trajectory", "[dem][restart][walls]") {
