@@ -304,8 +304,6 @@ double MeshWall::gapBound(const Particles& p, std::size_t i, double within) cons
   return dist - R;
 }
 
-// Mesh contacts of a daughter's new end are not offset (a known limitation: a split on a mesh
-// can add elastic energy).
 void MeshWall::permute(const std::vector<std::uint32_t>& order) {
   std::vector<History> moved(order.size() * kMaxContacts);
   for (std::size_t i = 0; i < order.size(); ++i)
@@ -314,6 +312,8 @@ void MeshWall::permute(const std::vector<std::uint32_t>& order) {
   near_.invalidate();
 }
 
+// Mesh contacts of a daughter's new end are not offset (a known limitation: a split on a mesh
+// can add elastic energy).
 void MeshWall::splitHistory(const Particles& p, std::size_t parent, std::size_t daughter) {
   history_.resize(p.size() * kMaxContacts);
   near_.addDaughter(parent, daughter, p.size());
