@@ -2,7 +2,8 @@
 # by ctest: the report's distance and band code against hand-computed cases, scene handling and
 # variants, the whole Makefile chain on the tiny scene with the report's refusals of bad input
 # (needs the three executables: it depends on them being built), and Snakemake dry runs of the
-# shipped sweep configs with and without the SLURM profile. About 40 s together on 2 cores.
+# shipped sweep configs with and without the SLURM profile, and every shipped sweep's variants
+# validated by needle-dem, each config writing into a folder of its own. About 45 s together on 2 cores.
 #
 # They need a python3 with numpy, h5py and matplotlib (Debian: python3-numpy python3-h5py
 # python3-matplotlib), make, and for the Snakemake test snakemake (skipped without it); the
@@ -44,3 +45,4 @@ needle_workflow_test(workflows_scene test_scene.py)
 needle_workflow_test(workflows_pipeline test_pipeline.py --build ${PROJECT_BINARY_DIR})
 needle_workflow_test(workflows_snakemake test_snakemake.py)
 needle_workflow_test(workflows_accuracy test_accuracy.py)
+needle_workflow_test(workflows_shipped_sweeps test_shipped_sweeps.py --build ${PROJECT_BINARY_DIR})
