@@ -116,11 +116,13 @@ def daughter_figure(fits, path):
 
 def blades(scene):
     """The heights of the impeller blades' lower and top edges: the lowest and highest vertex of
-    the impeller's mesh (data/meshes/, by the file name the scene gives)."""
+    the impeller's mesh (data/meshes/, by the file name the scene gives), placed as needle-dem
+    places it (scale × vertex + offset, docs/scene.md)."""
     wall = next(w for w in scene["walls"] if w.get("role") == "impeller")
     mesh = pathlib.Path(__file__).resolve().parents[2] / "data" / "meshes" / pathlib.Path(wall["stl"]).name
     z = [float(line.split()[3]) for line in mesh.read_text().splitlines() if line.strip().startswith("vertex")]
-    return min(z), max(z)
+    scale, dz = wall.get("scale", 1.0), wall.get("offset", [0.0, 0.0, 0.0])[2]
+    return scale * min(z) + dz, scale * max(z) + dz
 
 
 def layer_split(dem):

@@ -4,7 +4,9 @@ needles with the (L, D) pairs of Table 5 on the half-size cell, and with --full 
 the full-size cell (data/workflows/sweep-sizes-full.yaml), to tell whether the small cell stands in.
 
   /usr/bin/python3 bench/paper/fig11b_12.py --sweep run/sweep-sizes run/sweep-sizes-s2 run/sweep-sizes-s3 \
-      --full run/sweep-sizes-full run/sweep-sizes-full-s2 --out bench/results
+      --full run/sweep-sizes-full run/sweep-sizes-full-s2 run/sweep-sizes-full-s3 \
+      --gap run/sweep-sizes-gap run/sweep-sizes-gap-s2 run/sweep-sizes-gap-s3 \
+      --full-gap run/sweep-sizes-full-gap run/sweep-sizes-full-gap-s2 run/sweep-sizes-full-gap-s3 --out bench/results
 
 Fig. 12: the mean and sd of AR against W for the three sizes, which the dimensional analysis says
 coincide. With several --sweep (the same sweep with other seeds: data/workflows/seed2.yaml), each
@@ -12,8 +14,10 @@ size's final mean and sd are averaged over the seeds and judged against the seed
 the sizes; with one, against --seeds (runs of the default scene with other seeds; a difference
 of two single runs). Fig. 11b: the distribution of the particles' largest stress over σ_Y after
 0, 1, 2 and 3 revolutions with breakage, per size: the total variation between sizes (same
-seed) against that between seeds (same size). Writes paper-fig11b-12.md, .json and .svg into
---out.
+seed) against that between seeds (same size). --gap and --full-gap test one cause of the sizes'
+difference: the same families with the blades' gap to the floor scaled with D
+(data/workflows/sweep-sizes-gap.yaml). Writes paper-fig11b-12.md, .json and .svg (and
+paper-fig11b-12-gap.svg) into --out.
 """
 import argparse
 import itertools
@@ -206,15 +210,45 @@ def figure(runs_by_seed, full_by_seed, path):
     plt.close(fig)
 
 
-def family(sweeps, seed_runs=(), yardstick=None):
-    """One cell's family over its seeds: each size's final mean and sd of AR, the yardstick (twice
-    the sd of a difference, from the seeds, else `yardstick`), the Fig. 12 verdict, the stress test
-    and the causes' table."""
-    runs_by_seed = [{n: read(sw / n / "dem.h5") for n in SIZES if (sw / n / "dem.h5").is_file()} for sw in sweeps]
+def folders(sweep):
+    """One seed of a family: each size's run folder."""
+    return {n: sweep / n for n in SIZES if (sweep / n / "dem.h5").is_file()}
+
+
+def scene_seed(folder):
+    with h5py.File(folder / "dem.h5", "r") as f:
+        raw = f["scene"]["json"][()]
+    return json.loads(raw.decode() if isinstance(raw, bytes) else raw).get("seed")
+
+
+def gap_folders(gap_sweeps, size_sweeps):
+    """The family with the blades' floor gap scaled with D, seed by seed: its own D 2.5 and 3 mm
+    runs, and the D 2 mm run of the size family's sweep of the same seed (whose gap is the
+    reference, so it is not run again)."""
+    if len(gap_sweeps) != len(size_sweeps):
+        sys.exit(f"fig11b_12.py: {len(gap_sweeps)} gap-scaled sweeps for {len(size_sweeps)} size sweeps: give one per seed, in the same order")
+    out = []
+    for gap, size in zip(gap_sweeps, size_sweeps):
+        own = {n: f for n, f in folders(gap).items() if n != "d20"}
+        ref = size / "d20"
+        if not own or not (ref / "dem.h5").is_file():
+            sys.exit(f"fig11b_12.py: {gap} needs D 2.5 or 3 mm runs and {ref}/dem.h5")
+        seeds = {scene_seed(f) for f in (ref, *own.values())}
+        if len(seeds) != 1:
+            sys.exit(f"fig11b_12.py: {gap} and {size} are runs of different seeds ({sorted(seeds)}): give them in the same order")
+        out.append({"d20": ref, **own})
+    return out
+
+
+def family(seed_folders, seed_runs=(), yardstick=None):
+    """One cell's family over its seeds (each a dict of size → run folder): each size's final mean
+    and sd of AR, the yardstick (twice the sd of a difference, from the seeds, else `yardstick`),
+    the Fig. 12 verdict, the stress test and the causes' table."""
+    runs_by_seed = [{n: read(f / "dem.h5") for n, f in fs.items()} for fs in seed_folders]
     # Twice the sd of a difference of two sizes' values: of their means over the seeds (the seeds'
     # sd pooled over the sizes), else of two single runs.
     spread, seed_sd = None, None
-    if len(sweeps) > 1:
+    if len(seed_folders) > 1:
         p = pooled({n: [runs[n] for runs in runs_by_seed] for n in common_sizes(runs_by_seed)})
         tol_m, tol_s, seed_sd = 2 * p["sd_of_final_mean"], 2 * p["sd_of_final_sd"], p["seed_sd_final_mean"]
     elif len(seed_runs) > 1:
@@ -230,8 +264,8 @@ def family(sweeps, seed_runs=(), yardstick=None):
     names = common_sizes(runs_by_seed)
     recorded = [n for n in names if all("counts" in rs[n] for rs in runs_by_seed)]
     means_seeds = {n: [stress_means(rs[n]) for rs in runs_by_seed] for n in recorded}
-    causes = {n: [cause_row(sw / n) for sw in sweeps] for n in names}
-    return {"runs_by_seed": runs_by_seed, "seeds": len(sweeps), "final_mean_ar": dict(zip(fm, m)),
+    causes = {n: [cause_row(fs[n]) for fs in seed_folders] for n in names}
+    return {"runs_by_seed": runs_by_seed, "seeds": len(seed_folders), "final_mean_ar": dict(zip(fm, m)),
             "final_sd_ar": dict(zip(fs, s)), "final_mean_ar_seeds": fm, "final_sd_ar_seeds": fs,
             "seed_sd_final_mean": seed_sd, "tolerance_mean": tol_m, "tolerance_sd": tol_s, "tolerance_from": spread,
             "verdict_fig12": verdict12, "stress_test": stress_test(runs_by_seed),
@@ -348,20 +382,98 @@ def floor_share(fam):
             "floor": mean("d30", "breaks_on_floor_per_particle") - mean("d20", "breaks_on_floor_per_particle")}
 
 
+def per_seed_gap(fam, key):
+    """D 3 mm less D 2 mm in `key` of the causes' table, seed by seed: its mean and the sd of that
+    mean (None with one seed)."""
+    d = [a[key] - b[key] for a, b in zip(fam["causes"]["d30"], fam["causes"]["d20"])]
+    return float(np.mean(d)), (float(np.std(d, ddof=1) / np.sqrt(len(d))) if len(d) > 1 else None)
+
+
+def gap_summary(fixed, scaled):
+    """The size gap (D 3 mm less D 2 mm) in breaks per original, in those within 5 mm of the floor
+    and in final mean AR, with the blades' floor gap fixed in mm and scaled with D, and how much of
+    it scaling removes; the verdict on the floor gap as its cause, against twice the seeds' sd."""
+    out = {}
+    for name, fam in (("fixed", fixed), ("scaled", scaled)):
+        out[name] = {"breaks": per_seed_gap(fam, "breaks_per_particle"), "floor": per_seed_gap(fam, "breaks_on_floor_per_particle"),
+                     "mean_ar": size_gap(fam), "gap_over_D": [fam["causes"][n][0]["blade_gap_over_D"] for n in fam["causes"]]}
+    (g0, _), (g1, s1) = out["fixed"]["breaks"], out["scaled"]["breaks"]
+    out["removed"] = 1.0 - g1 / g0
+    gone = s1 is not None and abs(g1) <= 2 * s1
+    out["verdict"] = ("the cause" if gone else "most of the cause" if abs(g1) < 0.5 * abs(g0) else "not the cause")
+    return out
+
+
+def gap_lines(cell, fixed, scaled, summary, per):
+    """A cell's floor-gap test: each size's breaks and final mean AR with the gap fixed and scaled,
+    then the size gaps and the verdict."""
+    lines = ["| size | blades' gap / D, fixed → scaled | breaks per original, fixed | scaled | of them within 5 mm of the "
+             "floor, fixed | scaled | final mean AR, fixed | scaled |", "|---|---|---|---|---|---|---|---|"]
+    mean = lambda fam, n, k: float(np.mean([c[k] for c in fam["causes"][n]]))  # noqa: E731
+    for n in scaled["causes"]:
+        lines.append(f"| {SIZES[n]} | {fixed['causes'][n][0]['blade_gap_over_D']:.2f} → {scaled['causes'][n][0]['blade_gap_over_D']:.2f} | "
+                     f"{mean(fixed, n, 'breaks_per_particle'):.3f} | {mean(scaled, n, 'breaks_per_particle'):.3f} | "
+                     f"{mean(fixed, n, 'breaks_on_floor_per_particle'):.3f} | {mean(scaled, n, 'breaks_on_floor_per_particle'):.3f} | "
+                     f"{fixed['final_mean_ar'][n]:.2f} | {scaled['final_mean_ar'][n]:.2f} |")
+    fmt = lambda gs, d=3: f"{gs[0]:+.{d}f}" + (f" ± {gs[1]:.{d}f}" if gs[1] is not None else " (one seed)")  # noqa: E731
+    f, s = summary["fixed"], summary["scaled"]
+    lines += ["", f"D 3 mm less D 2 mm ({per}, ± the sd of that mean from the seeds), the gap fixed → scaled: breaks per "
+              f"original {fmt(f['breaks'])} → {fmt(s['breaks'])}; within 5 mm of the floor {fmt(f['floor'])} → "
+              f"{fmt(s['floor'])}; final mean AR {fmt(f['mean_ar'], 2)} → {fmt(s['mean_ar'], 2)}.",
+              f"- Scaling the blades' gap to the floor with D removes {100 * summary['removed']:.0f} % of the size gap in "
+              f"breaks per original in the {cell}: the floor gap is **{summary['verdict']}**."]
+    return lines + [""] + family_lines(scaled, per)
+
+
+def gap_figure(pairs, path):
+    """Breaks per original and final mean AR against D, the blades' floor gap fixed in mm (solid)
+    and scaled with D (dashed), each seed a dot, per cell."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for k, (cell, fixed, scaled) in enumerate(pairs):
+        for fam, ls, mk, how in ((fixed, "-", "o", "gap fixed in mm"), (scaled, "--", "s", "gap scaled with D")):
+            names = [n for n in SIZES if n in fam["causes"]]
+            d = [fam["causes"][n][0]["diameter_mm"] for n in names]
+            bpp = [[c["breaks_per_particle"] for c in fam["causes"][n]] for n in names]
+            ar = [fam["final_mean_ar_seeds"][n] for n in names]
+            for ax, ys in ((axes[0], bpp), (axes[1], ar)):
+                ax.plot(d, [np.mean(y) for y in ys], ls, marker=mk, color=f"C{k}", label=f"{cell}, {how}")
+                for x, y in zip(d, ys):
+                    ax.plot([x] * len(y), y, ".", color=f"C{k}", alpha=0.5, ms=4)
+    axes[0].set_ylabel("breaks per original needle")
+    axes[1].set_ylabel("final mean AR")
+    for ax in axes:
+        ax.set_xlabel("D (mm), AR 10")
+        ax.legend(fontsize=7)
+    axes[0].set_title("Breaks per original: the blades' floor gap fixed or scaled with D", fontsize=9)
+    axes[1].set_title("Final mean AR (Fig. 12's end point), dots: seeds", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, metadata={"Date": None})
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sweep", nargs="+", default=["run/sweep-sizes"], help="the size sweep; repeat with other seeds")
     ap.add_argument("--seeds", nargs="+", default=[], help="with one --sweep: runs of the default scene with other seeds")
     ap.add_argument("--full", nargs="+", default=[], help="the same family in the full-size cell "
                     "(data/workflows/sweep-sizes-full.yaml), one folder per seed")
+    ap.add_argument("--gap", nargs="+", default=[], help="the half-size family with the blades' floor gap scaled with D "
+                    "(data/workflows/sweep-sizes-gap.yaml), one folder per seed in --sweep's order")
+    ap.add_argument("--full-gap", nargs="+", default=[], help="the same in the full-size cell "
+                    "(data/workflows/sweep-sizes-full-gap.yaml), in --full's order")
     ap.add_argument("--out", default="bench/results")
     args = ap.parse_args()
     sweeps, out = [pathlib.Path(x) for x in args.sweep], pathlib.Path(args.out)
     if len(sweeps) == 1 and len(args.seeds) < 2:
         sys.exit("fig11b_12.py: with one --sweep, give --seeds (at least two runs of the default scene)")
-    half = family(sweeps, [read(pathlib.Path(x) / "dem.h5") for x in args.seeds])
-    full = family([pathlib.Path(x) for x in args.full], yardstick=(half["tolerance_mean"], half["tolerance_sd"])) \
+    half = family([folders(sw) for sw in sweeps], [read(pathlib.Path(x) / "dem.h5") for x in args.seeds])
+    full_sweeps = [pathlib.Path(x) for x in args.full]
+    full = family([folders(sw) for sw in full_sweeps], yardstick=(half["tolerance_mean"], half["tolerance_sd"])) \
         if args.full else None
+    if args.full_gap and not full:
+        sys.exit("fig11b_12.py: --full-gap needs --full")
+    gaps = [(cell, fixed, family(gap_folders([pathlib.Path(x) for x in g], sw), yardstick=(half["tolerance_mean"], half["tolerance_sd"])))
+            for cell, fixed, g, sw in (("half-size cell", half, args.gap, sweeps), ("full-size cell", full, args.full_gap, full_sweeps)) if g]
     figure(half["runs_by_seed"], full["runs_by_seed"] if full else [], out / "paper-fig11b-12.svg")
     command = "/usr/bin/python3 " + shlex.join(sys.argv)
     result = {"command": command, **{k: v for k, v in half.items() if k != "runs_by_seed"}}
@@ -385,6 +497,19 @@ def main():
         cl, result["cells"] = cell_lines(half, full)
         lines += cl + [""] + conclusion_lines(half, full, result["cells"])
         result["full"] = {k: v for k, v in full.items() if k != "runs_by_seed"}
+    if gaps:
+        gap_figure(gaps, out / "paper-fig11b-12-gap.svg")
+        lines += ["## Is it the blades' gap to the floor?", "",
+                  "The same families with the impeller raised for D 2.5 and 3 mm so that its lower edge clears the floor by "
+                  "the fraction of D it clears for D 2 mm (data/workflows/sweep-sizes-gap.yaml, sweep-sizes-full-gap.yaml; "
+                  "D 2 mm is the size family's own run of each seed). If the gap makes the size gap, scaling it removes it.", "",
+                  "![The floor gap test](paper-fig11b-12-gap.svg)", ""]
+        result["gap"] = {}
+        for cell, fixed, scaled in gaps:
+            summary = gap_summary(fixed, scaled)
+            per = f"mean of {scaled['seeds']} seeds" if scaled["seeds"] > 1 else "one seed"
+            lines += [f"### The {cell}", ""] + gap_lines(cell, fixed, scaled, summary, per) + [""]
+            result["gap"][cell] = {**summary, "family": {k: v for k, v in scaled.items() if k != "runs_by_seed"}}
     (out / "paper-fig11b-12.json").write_text(json.dumps(result, indent=1) + "\n")
     (out / "paper-fig11b-12.md").write_text("\n".join(lines))
     print("\n".join(lines))
