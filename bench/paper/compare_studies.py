@@ -2,7 +2,7 @@
 """Two kernel studies of the same seeds side by side (kernel_study.py's JSON, one per build):
 each quantity's mean ± sd between seeds in both, and the difference in units of its standard
 error, sqrt(sd_a^2/n_a + sd_b^2/n_b), so that a change of the code is judged against the seed
-spread.
+spread. A study of one run has no spread of its own: it is given the other study's sd.
 
   /usr/bin/python3 bench/paper/compare_studies.py --a OLD.json --b NEW.json [--label-a A --label-b B]
 """
@@ -29,9 +29,11 @@ def main():
         if name not in b or ma is None or b[name][0] is None:
             continue
         mb, sb, rb = b[name]
+        sa, sb = (sb if len(ra) == 1 else sa), (sa if len(rb) == 1 else sb)
         se = math.sqrt(sa * sa / len(ra) + sb * sb / len(rb))
         z = f"{(mb - ma) / se:+.1f}" if se > 0 else "–"
-        print(f"| {name} | {ma:.3g} ± {sa:.2g} | {mb:.3g} ± {sb:.2g} | {z} |")
+        one = lambda m, s, r: f"{m:.3g}" if len(r) == 1 else f"{m:.3g} ± {s:.2g}"  # noqa: E731
+        print(f"| {name} | {one(ma, sa, ra)} | {one(mb, sb, rb)} | {z} |")
 
 
 if __name__ == "__main__":

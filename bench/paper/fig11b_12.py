@@ -66,6 +66,7 @@ def cause_row(folder):
         raw = f["scene"]["json"][()]
         scene = json.loads(raw.decode() if isinstance(raw, bytes) else raw)
         n0 = int(f["histograms/n_particles"][0])
+        sorts = int(f["timings"].attrs.get("particle_sorts", 0)) if "timings" in f else 0
         e = f["events"]
         r, z = np.hypot(e["x"][...], e["y"][...]), e["z"][...]
         g = f["particle_stress"] if "particle_stress" in f else None
@@ -85,7 +86,7 @@ def cause_row(folder):
             "breaks_on_floor_per_particle": float(np.sum(z < FLOOR_LAYER)) / n0,
             "cell_diameter_over_L": 2 * cell["radius"] / length, "blade_height_over_L": (top - bottom) / length,
             "blade_gap_over_D": bottom / (2 * part["radius"]),
-            "diameter_mm": 2e3 * part["radius"]}
+            "diameter_mm": 2e3 * part["radius"], "particle_sorts": sorts}
 
 
 def stress_at(r, revolution):
@@ -325,8 +326,11 @@ def cause_lines(fam):
                          f"{c['breaks_below_blade_top_per_particle']:.3f} / {c['breaks_above_blade_top_per_particle']:.3f} | "
                          f"{tail} | {100 * c['breaks_near_wall']:.0f} % | {c['cell_diameter_over_L']:.1f} | "
                          f"{c['blade_height_over_L']:.2f} | {c['blade_gap_over_D']:.2f} |")
+    sorted_runs = [f"{SIZES[n]} seed {k + 1}" for n, rows in fam["causes"].items() for k, c in enumerate(rows) if c["particle_sorts"]]
+    sort_line = ([f"Renumbered in space as they ran (needle-dem does so from 10,000 particles; the kernels do not depend on "
+                  f"it, dem-spatial-sort.md): {', '.join(sorted_runs)}."] if sorted_runs else [])
     return lines + ["", "Breaks per original, mean over the seeds: "
-                    + ", ".join(f"{SIZES[n]} {v:.3f}" for n, v in fam["breaks_per_original"].items()) + "."]
+                    + ", ".join(f"{SIZES[n]} {v:.3f}" for n, v in fam["breaks_per_original"].items()) + "."] + sort_line
 
 
 def cell_lines(half, full):
@@ -392,15 +396,23 @@ def per_seed_gap(fam, key):
 def gap_summary(fixed, scaled):
     """The size gap (D 3 mm less D 2 mm) in breaks per original, in those within 5 mm of the floor
     and in final mean AR, with the blades' floor gap fixed in mm and scaled with D, and how much of
-    it scaling removes; the verdict on the floor gap as its cause, against twice the seeds' sd."""
+    it scaling removes; the verdict on the floor gap as its cause, against twice the seeds' sd: the
+    cause if no size gap in breaks is left, part of it if the gap shrinks by more than twice the
+    sd of the change, else not the cause."""
     out = {}
     for name, fam in (("fixed", fixed), ("scaled", scaled)):
         out[name] = {"breaks": per_seed_gap(fam, "breaks_per_particle"), "floor": per_seed_gap(fam, "breaks_on_floor_per_particle"),
                      "mean_ar": size_gap(fam), "gap_over_D": [fam["causes"][n][0]["blade_gap_over_D"] for n in fam["causes"]]}
-    (g0, _), (g1, s1) = out["fixed"]["breaks"], out["scaled"]["breaks"]
+    (g0, s0), (g1, s1) = out["fixed"]["breaks"], out["scaled"]["breaks"]
     out["removed"] = 1.0 - g1 / g0
-    gone = s1 is not None and abs(g1) <= 2 * s1
-    out["verdict"] = ("the cause" if gone else "most of the cause" if abs(g1) < 0.5 * abs(g0) else "not the cause")
+    if s0 is None or s1 is None:
+        out["verdict"] = "not judged (one seed)"
+    elif abs(g1) <= 2 * s1:
+        out["verdict"] = "the cause"
+    elif abs(g1) < abs(g0) and abs(g1 - g0) > 2 * np.hypot(s0, s1):
+        out["verdict"] = "part of the cause"
+    else:
+        out["verdict"] = "not the cause"
     return out
 
 
@@ -421,31 +433,35 @@ def gap_lines(cell, fixed, scaled, summary, per):
               f"original {fmt(f['breaks'])} → {fmt(s['breaks'])}; within 5 mm of the floor {fmt(f['floor'])} → "
               f"{fmt(s['floor'])}; final mean AR {fmt(f['mean_ar'], 2)} → {fmt(s['mean_ar'], 2)}.",
               f"- Scaling the blades' gap to the floor with D removes {100 * summary['removed']:.0f} % of the size gap in "
-              f"breaks per original in the {cell}: the floor gap is **{summary['verdict']}**."]
+              f"breaks per original in the {cell} (of its part within 5 mm of the floor, "
+              f"{100 * (1 - s['floor'][0] / f['floor'][0]):.0f} %): the floor gap is **{summary['verdict']}**."]
     return lines + [""] + family_lines(scaled, per)
 
 
 def gap_figure(pairs, path):
-    """Breaks per original and final mean AR against D, the blades' floor gap fixed in mm (solid)
-    and scaled with D (dashed), each seed a dot, per cell."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    """Breaks per original (all, and those within 5 mm of the floor) and final mean AR against D,
+    the blades' floor gap fixed in mm (solid) and scaled with D (dashed), each seed a dot, per cell."""
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     for k, (cell, fixed, scaled) in enumerate(pairs):
         for fam, ls, mk, how in ((fixed, "-", "o", "gap fixed in mm"), (scaled, "--", "s", "gap scaled with D")):
             names = [n for n in SIZES if n in fam["causes"]]
             d = [fam["causes"][n][0]["diameter_mm"] for n in names]
             bpp = [[c["breaks_per_particle"] for c in fam["causes"][n]] for n in names]
+            floor = [[c["breaks_on_floor_per_particle"] for c in fam["causes"][n]] for n in names]
             ar = [fam["final_mean_ar_seeds"][n] for n in names]
-            for ax, ys in ((axes[0], bpp), (axes[1], ar)):
+            for ax, ys in ((axes[0], bpp), (axes[1], floor), (axes[2], ar)):
                 ax.plot(d, [np.mean(y) for y in ys], ls, marker=mk, color=f"C{k}", label=f"{cell}, {how}")
                 for x, y in zip(d, ys):
                     ax.plot([x] * len(y), y, ".", color=f"C{k}", alpha=0.5, ms=4)
     axes[0].set_ylabel("breaks per original needle")
-    axes[1].set_ylabel("final mean AR")
+    axes[1].set_ylabel("breaks within 5 mm of the floor per original")
+    axes[2].set_ylabel("final mean AR")
     for ax in axes:
         ax.set_xlabel("D (mm), AR 10")
         ax.legend(fontsize=7)
     axes[0].set_title("Breaks per original: the blades' floor gap fixed or scaled with D", fontsize=9)
-    axes[1].set_title("Final mean AR (Fig. 12's end point), dots: seeds", fontsize=9)
+    axes[1].set_title("Of them within 5 mm of the floor", fontsize=9)
+    axes[2].set_title("Final mean AR (Fig. 12's end point); dots: seeds", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, metadata={"Date": None})
     plt.close(fig)

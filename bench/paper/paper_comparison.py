@@ -847,7 +847,8 @@ def fig12_cell(d):
     sd = ", ".join(f"{v:.2f}" for v in d["final_sd_ar"].values())
     seeds = d.get("seeds", 1)
     per = f"mean of {seeds} seeds per size" if seeds > 1 else "one seed per size"
-    return f"final mean AR {m}, sd {sd} for D 2, 2.5, 3 mm; twice the seed sd of a difference {d['tolerance_mean']:.2f}, " \
+    sizes = ", ".join({"d20": "2", "d25": "2.5", "d30": "3"}[n] for n in d["final_mean_ar"])
+    return f"final mean AR {m}, sd {sd} for D {sizes} mm; twice the seed sd of a difference {d['tolerance_mean']:.2f}, " \
            f"{d['tolerance_sd']:.2f} ({per})"
 
 
@@ -875,8 +876,35 @@ def fig12(ctx):
                "half); most of that difference in breaks lies within 5 mm of the floor "
                f"({floor(d['cells']['floor_share_full-size'])} full-size, {floor(d['cells']['floor_share_half-size'])} "
                "half-size), under the blades, whose gap to the floor is fixed in mm, so that its ratio to D varies along "
-               "Table 5's family: a length the paper's dimensional analysis does not list")
+               "Table 5's family: a length the paper's dimensional analysis does not list" + gap_test(d))
     return row(text, full["verdict_fig12"], path.with_suffix(".md"), why)
+
+
+def gap_test(d):
+    """What the families with the blades' floor gap scaled with D say (fig11b_12.py --gap)."""
+    parts = []
+    for cell, g in (d.get("gap") or {}).items():
+        (f, _), (s, sd) = g["fixed"]["breaks"], g["scaled"]["breaks"]
+        parts.append(f"{cell}: breaks per original, D 3 mm less D 2 mm, {f:+.3f} with the gap fixed, {s:+.3f}"
+                     + (f" ± {sd:.3f}" if sd is not None else "") + f" with it scaled with D ({100 * g['removed']:.0f} % "
+                     f"removed; {g['family']['seeds']} seeds): the floor gap is {g['verdict']}")
+    return "; scaling that gap with D, " + "; ".join(parts) if parts else ""
+
+
+def fig12_gap(ctx):
+    """Fig. 12 in the full-size cell with the blades' gap to the floor scaled with D
+    (fig11b_12.py --full-gap): whether the sizes coincide once that length scales too."""
+    path = ctx.results / "paper-fig11b-12.json"
+    g = read_json(path)["gap"]["full-size cell"]
+    fam = g["family"]
+    (f, _), (s, sd) = g["fixed"]["breaks"], g["scaled"]["breaks"]
+    verdict = fam["verdict_fig12"]
+    why = "" if verdict == "agrees" else (
+        f"the means coincide (spread {max(fam['final_mean_ar'].values()) - min(fam['final_mean_ar'].values()):.2f}) but the "
+        f"sd of AR spreads {max(fam['final_sd_ar'].values()) - min(fam['final_sd_ar'].values()):.2f} against "
+        f"{fam['tolerance_sd']:.2f}")
+    return row(fig12_cell(fam) + f"; breaks per original, D 3 mm less D 2 mm, {f:+.3f} with the gap fixed in mm, {s:+.3f}"
+               + (f" ± {sd:.3f}" if sd is not None else "") + " scaled", verdict, path.with_suffix(".md"), why)
 
 
 def fig11b_cell(d, cell):
@@ -1000,6 +1028,9 @@ CLAIMS = [
          needs="needs the Table 5 scenes (unbreakable) and the particle-stress observable"),
     dict(where="Fig. 12", claim="mean and sd of AR against W the same for L/D 20/2, 25/2.5, 30/3 mm",
          paper="identical", ours=fig12, needs="needs bench/paper/fig11b_12.py on the size sweep (data/workflows/sweep-sizes.yaml)"),
+    dict(where="Fig. 12", claim="the sizes coincide once the blades' gap to the floor scales with D too (full-size cell)",
+         paper="identical (Table 2 lists no such gap)", ours=fig12_gap,
+         needs="needs bench/paper/fig11b_12.py --full-gap on data/workflows/sweep-sizes-full-gap.yaml"),
     dict(where="Fig. 13", claim="AR 6, 8, 10 beds reach the same mean and sd of AR", paper="collapse", ours=family("initial_ar"),
          needs="needs the initial-AR family (data/workflows/sweep-paper.yaml) run and committed"),
     dict(where="Fig. 14a", claim="Gaussian starts mean 8, 10, 12 (sd 2) end the same, log-normal", paper="collapse",
