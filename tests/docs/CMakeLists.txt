@@ -24,7 +24,8 @@ add_test(NAME docs:rate-collapse
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # bench/paper/fig11b_12.py, Fig. 11b's permutation test: the relabellings counted, the same
-# distribution rarely rejected, different ones found. numpy, h5py, matplotlib; a few seconds.
+# distribution rarely rejected, different ones found; the floor-gap verdict on hand-made families.
+# numpy, h5py, matplotlib; a few seconds.
 add_test(NAME docs:size-permutation
          COMMAND ${NEEDLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_size_permutation.py
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
