@@ -467,6 +467,22 @@ def gap_figure(pairs, path):
     plt.close(fig)
 
 
+def gap_section(gaps):
+    """The floor-gap test of each cell given: its lines and its numbers."""
+    lines = ["## Is it the blades' gap to the floor?", "",
+             "The same families with the impeller raised for D 2.5 and 3 mm so that its lower edge clears the floor by "
+             "the fraction of D it clears for D 2 mm (data/workflows/sweep-sizes-gap.yaml, sweep-sizes-full-gap.yaml; "
+             "D 2 mm is the size family's own run of each seed). If the gap makes the size gap, scaling it removes it.", "",
+             "![The floor gap test](paper-fig11b-12-gap.svg)", ""]
+    numbers = {}
+    for cell, fixed, scaled in gaps:
+        summary = gap_summary(fixed, scaled)
+        per = f"mean of {scaled['seeds']} seeds" if scaled["seeds"] > 1 else "one seed"
+        lines += [f"### The {cell}", ""] + gap_lines(cell, fixed, scaled, summary, per) + [""]
+        numbers[cell] = {**summary, "family": {k: v for k, v in scaled.items() if k != "runs_by_seed"}}
+    return lines, numbers
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sweep", nargs="+", default=["run/sweep-sizes"], help="the size sweep; repeat with other seeds")
@@ -488,8 +504,11 @@ def main():
         if args.full else None
     if args.full_gap and not full:
         sys.exit("fig11b_12.py: --full-gap needs --full")
-    gaps = [(cell, fixed, family(gap_folders([pathlib.Path(x) for x in g], sw), yardstick=(half["tolerance_mean"], half["tolerance_sd"])))
-            for cell, fixed, g, sw in (("half-size cell", half, args.gap, sweeps), ("full-size cell", full, args.full_gap, full_sweeps)) if g]
+    gaps = []  # (cell, the family with the gap fixed, the family with it scaled)
+    for cell, fixed, given, size_sweeps in (("half-size cell", half, args.gap, sweeps), ("full-size cell", full, args.full_gap, full_sweeps)):
+        if given:
+            scaled = family(gap_folders([pathlib.Path(x) for x in given], size_sweeps), yardstick=(half["tolerance_mean"], half["tolerance_sd"]))
+            gaps.append((cell, fixed, scaled))
     figure(half["runs_by_seed"], full["runs_by_seed"] if full else [], out / "paper-fig11b-12.svg")
     command = "/usr/bin/python3 " + shlex.join(sys.argv)
     result = {"command": command, **{k: v for k, v in half.items() if k != "runs_by_seed"}}
@@ -515,17 +534,8 @@ def main():
         result["full"] = {k: v for k, v in full.items() if k != "runs_by_seed"}
     if gaps:
         gap_figure(gaps, out / "paper-fig11b-12-gap.svg")
-        lines += ["## Is it the blades' gap to the floor?", "",
-                  "The same families with the impeller raised for D 2.5 and 3 mm so that its lower edge clears the floor by "
-                  "the fraction of D it clears for D 2 mm (data/workflows/sweep-sizes-gap.yaml, sweep-sizes-full-gap.yaml; "
-                  "D 2 mm is the size family's own run of each seed). If the gap makes the size gap, scaling it removes it.", "",
-                  "![The floor gap test](paper-fig11b-12-gap.svg)", ""]
-        result["gap"] = {}
-        for cell, fixed, scaled in gaps:
-            summary = gap_summary(fixed, scaled)
-            per = f"mean of {scaled['seeds']} seeds" if scaled["seeds"] > 1 else "one seed"
-            lines += [f"### The {cell}", ""] + gap_lines(cell, fixed, scaled, summary, per) + [""]
-            result["gap"][cell] = {**summary, "family": {k: v for k, v in scaled.items() if k != "runs_by_seed"}}
+        gl, result["gap"] = gap_section(gaps)
+        lines += gl
     (out / "paper-fig11b-12.json").write_text(json.dumps(result, indent=1) + "\n")
     (out / "paper-fig11b-12.md").write_text("\n".join(lines))
     print("\n".join(lines))

@@ -944,7 +944,24 @@ def fig11b(ctx):
     verdict = "agrees" if falls and same else "partly" if falls or same else "disagrees"
     why = "" if verdict == "agrees" else ("the stress does not fall with the revolutions in every run" if same else
                                           "the sizes' distributions differ by more than the seeds'")
+    scaled = (d.get("gap") or {}).get("full-size cell")
+    if scaled and not same:
+        why += "; " + fig11b_scaled(scaled["family"])
     return row(text, verdict, path, why)
+
+
+def fig11b_scaled(fam):
+    """Fig. 11b's test in the full-size family with the blades' floor gap scaled with D."""
+    test = fam.get("stress_test") or {}
+    where = f"with the blades' gap to the floor scaled with D (full-size cell, {fam.get('seeds', 1)} seeds per size)"
+    if not test:
+        return where + ": no test (one seed)"
+    p, p_min = min(v["p"] for v in test.values()), max(v.get("p_min", 0.0) for v in test.values())
+    if p_min > 0.05 / len(test):
+        return where + f": too few runs for the permutation test (smallest p {p_min:.3f})"
+    return (where + ": total variation between sizes " + ", ".join(f"{v['between_sizes']:.3f}" for v in test.values())
+            + ", of one size " + ", ".join(f"{v['between_seeds']:.3f}" for v in test.values())
+            + f", smallest permutation p {p:.2g}: " + ("they do not differ" if p >= 0.05 / len(test) else "they still differ"))
 
 
 def table5(ctx):
