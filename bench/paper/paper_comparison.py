@@ -880,14 +880,17 @@ def fig12(ctx):
     return row(text, full["verdict_fig12"], path.with_suffix(".md"), why)
 
 
+def breaks_gap(g):
+    """One cell's floor-gap test: D 3 mm less D 2 mm in breaks per original, the gap fixed and scaled."""
+    (f, _), (s, sd) = g["fixed"]["breaks"], g["scaled"]["breaks"]
+    return (f"breaks per original, D 3 mm less D 2 mm, {f:+.3f} with the gap fixed in mm, {s:+.3f}"
+            + (f" ± {sd:.3f}" if sd is not None else "") + " with it scaled with D")
+
+
 def gap_test(d):
     """What the families with the blades' floor gap scaled with D say (fig11b_12.py --gap)."""
-    parts = []
-    for cell, g in (d.get("gap") or {}).items():
-        (f, _), (s, sd) = g["fixed"]["breaks"], g["scaled"]["breaks"]
-        parts.append(f"{cell}: breaks per original, D 3 mm less D 2 mm, {f:+.3f} with the gap fixed, {s:+.3f}"
-                     + (f" ± {sd:.3f}" if sd is not None else "") + f" with it scaled with D ({100 * g['removed']:.0f} % "
-                     f"removed; {g['family']['seeds']} seeds): the floor gap is {g['verdict']}")
+    parts = [f"{cell}: {breaks_gap(g)} ({100 * g['removed']:.0f} % removed; {g['family']['seeds']} seeds): the floor gap is "
+             f"{g['verdict']}" for cell, g in (d.get("gap") or {}).items()]
     return "; scaling that gap with D, " + "; ".join(parts) if parts else ""
 
 
@@ -897,14 +900,12 @@ def fig12_gap(ctx):
     path = ctx.results / "paper-fig11b-12.json"
     g = read_json(path)["gap"]["full-size cell"]
     fam = g["family"]
-    (f, _), (s, sd) = g["fixed"]["breaks"], g["scaled"]["breaks"]
     verdict = fam["verdict_fig12"]
     why = "" if verdict == "agrees" else (
         f"the means coincide (spread {max(fam['final_mean_ar'].values()) - min(fam['final_mean_ar'].values()):.2f}) but the "
         f"sd of AR spreads {max(fam['final_sd_ar'].values()) - min(fam['final_sd_ar'].values()):.2f} against "
         f"{fam['tolerance_sd']:.2f}")
-    return row(fig12_cell(fam) + f"; breaks per original, D 3 mm less D 2 mm, {f:+.3f} with the gap fixed in mm, {s:+.3f}"
-               + (f" ± {sd:.3f}" if sd is not None else "") + " scaled", verdict, path.with_suffix(".md"), why)
+    return row(fig12_cell(fam) + "; " + breaks_gap(g), verdict, path.with_suffix(".md"), why)
 
 
 def fig11b_cell(d, cell):
@@ -922,9 +923,7 @@ def fig11b_cell(d, cell):
     if p_min > 0.05 / len(test):  # too few seeds: the test cannot reject
         return text + f" ({cell}, {d.get('seeds', 1)} seeds per size: too few for the permutation test, whose smallest p " \
                       f"is {p_min:.3f})", falls, None
-    text += ("; total variation between runs of different sizes " + ", ".join(f"{v['between_sizes']:.3f}" for v in test.values())
-             + ", of one size " + ", ".join(f"{v['between_seeds']:.3f}" for v in test.values())
-             + f", smallest permutation p {p:.2g} ({cell}, {d.get('seeds', 1)} seeds per size)")
+    text += f"; {permutation_text(test)} ({cell}, {d.get('seeds', 1)} seeds per size)"
     return text, falls, p >= 0.05 / len(test)
 
 
@@ -959,9 +958,14 @@ def fig11b_scaled(fam):
     p, p_min = min(v["p"] for v in test.values()), max(v.get("p_min", 0.0) for v in test.values())
     if p_min > 0.05 / len(test):
         return where + f": too few runs for the permutation test (smallest p {p_min:.3f})"
-    return (where + ": total variation between sizes " + ", ".join(f"{v['between_sizes']:.3f}" for v in test.values())
+    return f"{where}: {permutation_text(test)}: " + ("they do not differ" if p >= 0.05 / len(test) else "they still differ")
+
+
+def permutation_text(test):
+    """Fig. 11b's permutation test in words: the total variations by revolution and the smallest p."""
+    return ("total variation between runs of different sizes " + ", ".join(f"{v['between_sizes']:.3f}" for v in test.values())
             + ", of one size " + ", ".join(f"{v['between_seeds']:.3f}" for v in test.values())
-            + f", smallest permutation p {p:.2g}: " + ("they do not differ" if p >= 0.05 / len(test) else "they still differ"))
+            + f", smallest permutation p {min(v['p'] for v in test.values()):.2g}")
 
 
 def table5(ctx):
