@@ -381,9 +381,7 @@ def conclusion_lines(half, full, cells):
 def floor_share(fam):
     """How much of the difference in breaks per original between the largest and the smallest
     size lies within FLOOR_LAYER of the floor (means over the seeds)."""
-    mean = lambda n, k: float(np.mean([c[k] for c in fam["causes"][n]]))  # noqa: E731
-    return {"all": mean("d30", "breaks_per_particle") - mean("d20", "breaks_per_particle"),
-            "floor": mean("d30", "breaks_on_floor_per_particle") - mean("d20", "breaks_on_floor_per_particle")}
+    return {"all": per_seed_gap(fam, "breaks_per_particle")[0], "floor": per_seed_gap(fam, "breaks_on_floor_per_particle")[0]}
 
 
 def per_seed_gap(fam, key):
