@@ -618,14 +618,22 @@ def fines_curve(ctx, src):
 
 
 def daughters_per_parent(ctx, src):
-    """Fig. 20's self-similarity: the parent classes' sd of the fraction against one common sd (χ²)."""
-    dp = (src.data().get("runs") or [{}])[0].get("daughters_by_parent") or {}
-    if "chi2" not in dp:
+    """Fig. 20's self-similarity: the parent classes' sd of the fraction against one common sd (χ²).
+    Seeds are independent, so their χ² and degrees of freedom add."""
+    per_run = [r.get("daughters_by_parent") or {} for r in src.data().get("runs") or []]
+    per_run = [dp for dp in per_run if "chi2" in dp]
+    if not per_run:
         raise Missing(f"no daughters_by_parent in {src.path.name}")
-    sds = ", ".join(f"AR {c['parent_ar']}: {c['sd']:.3f}" for c in dp["classes"])
-    ok = dp["chi2"] <= dp["dof"] + 2 * math.sqrt(2 * dp["dof"])  # within 2 sd of a chi-square's mean
-    return row(f"sd by parent class {sds}; χ² {dp['chi2']:.1f} on {dp['dof']} dof ({src.label()}, first seed)",
-               "agrees" if ok else "disagrees", src.path,
+    chi2, dof = sum(dp["chi2"] for dp in per_run), sum(dp["dof"] for dp in per_run)
+    sds = ", ".join(f"AR {c['parent_ar']}: {c['sd']:.3f}" for c in per_run[0]["classes"])
+    ok = chi2 <= dof + 2 * math.sqrt(2 * dof)  # within 2 sd of a chi-square's mean
+    if len(per_run) == 1:
+        ours = f"sd by parent class {sds}; χ² {chi2:.1f} on {dof} dof ({src.label()}, one seed)"
+    else:
+        each = ", ".join(f"{dp['chi2']:.1f}/{dp['dof']}" for dp in per_run)
+        ours = (f"sd by parent class {sds} (first seed); χ²/dof per seed {each}, "
+                f"summed {chi2:.1f} on {dof} dof ({src.label()}, {len(per_run)} seeds)")
+    return row(ours, "agrees" if ok else "disagrees", src.path,
                "" if ok else "the daughter law's width changes with the parent class")
 
 

@@ -92,6 +92,19 @@ class PaperComparison(unittest.TestCase):
         p_rows = {r["claim"].rsplit("`", 2)[1]: r for r in self.rows_of(page, "Fig. 18b", "p, by the likelihood")}
         self.assertEqual(p_rows["example"]["verdict"], "disagrees")
 
+    def test_daughter_law_chi2_adds_over_seeds(self):
+        """Fig. 20's self-similarity: one seed's χ² 12 on 4 dof is past 4 + 2 sqrt(8) = 9.7; with a
+        second seed's 2 on 4 the sum, 14 on 8, is within 8 + 2 sqrt(16) = 16."""
+        def run(chi2):
+            return {"daughters_by_parent": {"chi2": chi2, "dof": 4, "classes": [{"parent_ar": 6, "sd": 0.1}]}}
+        for name, runs in (("one", [run(12.0)]), ("two", [run(12.0), run(2.0)])):
+            (self.results / f"paper-kernels-{name}.json").write_text(json.dumps({**EXAMPLE, "runs": runs}))
+        rows = self.rows_of(self.run_generator(), "Fig. 20", "daughter law the same")
+        by = {r["claim"].rsplit("`", 2)[1]: r for r in rows}
+        self.assertEqual(by["one"]["verdict"], "disagrees")
+        self.assertEqual(by["two"]["verdict"], "agrees")
+        self.assertIn("summed 14.0 on 8 dof", by["two"]["ours"])
+
     def test_empty_results(self):
         shutil.rmtree(self.results)
         self.results.mkdir()
