@@ -415,11 +415,12 @@ def markdown(result, stem, title):
               f"run's W, at {fmt(b['rate_first_1pc_over_rest'])} times the later rate (all classes).", "",
               f"![anatomy]({stem}-anatomy.svg)", ""]
     if result.get("in_sample"):
-        ins = result["in_sample"]
         lines += ["### The in-sample PBM against the DEM (Fig. 21a)", "",
-                  f"Over the {ins['rows']} histogram times of the run, the PBM with these kernels differs from the DEM by at most "
-                  f"{ins['max_total_variation']:.3f} in total variation, {ins['max_wasserstein1']:.3f} in W1 (AR units) and "
-                  f"{ins['max_mean_ar_difference']:.3f} in mean AR (`{ins['report']}`).", ""]
+                  "Each run's PBM carries that run's own kernels over its histogram times; the largest distances to its DEM:", "",
+                  "| report | times | total variation | W1 (AR units) | mean AR |", "|---|---|---|---|---|"]
+        lines += [f"| `{r['report']}` | {r['rows']} | {r['max_total_variation']:.3f} | {r['max_wasserstein1']:.3f} | "
+                  f"{r['max_mean_ar_difference']:.3f} |" for r in result["in_sample"].get("per_run", [result["in_sample"]])]
+        lines.append("")
     dp = first["daughters_by_parent"]
     lines += ["### Daughters by parent class (Fig. 20) and fines (Fig. 10)", "",
               "| parent AR | events | sd of the fraction |", "|---|---|---|"]
@@ -457,6 +458,15 @@ def markdown(result, stem, title):
     return "\n".join(lines)
 
 
+def in_sample(report):
+    """Fig. 21a: the largest distances between a run's DEM histograms and its in-sample PBM."""
+    d = json.loads(pathlib.Path(report).read_text())["distances"]["all"]
+    return {"report": report, "rows": len(d),
+            "max_total_variation": max(r["total_variation"] for r in d),
+            "max_wasserstein1": max(r["wasserstein1"] for r in d),
+            "max_mean_ar_difference": max(abs(r["dem_mean_ar"] - r["pbm_mean_ar"]) for r in d)}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default="build")
@@ -465,10 +475,13 @@ def main():
     ap.add_argument("--out", default="bench/results")
     ap.add_argument("--title", default=None)
     ap.add_argument("--report", action="append", default=[],
-                    help="report/summary.json of the first run's pipeline (needle-report): its DEM-PBM distances are kept")
+                    help="report/summary.json of a run's pipeline (needle-report), in the order of --dem: its DEM-PBM "
+                         "distances are kept")
     ap.add_argument("--variant", action="store_true",
                     help="a variant of a study (e.g. another break-test interval): docs/paper-comparison.md leaves it out")
     args = ap.parse_args()
+    if len(args.report) > len(args.dem):
+        ap.error(f"{len(args.report)} --report for {len(args.dem)} --dem (at most one each, in order)")
     exe = str(pathlib.Path(args.build) / "coupling" / "needle-extract")
     title = args.title or args.name
     out = pathlib.Path(args.out)
@@ -486,12 +499,9 @@ def main():
     result = dict(runs[0])
     result.update({"role": "variant" if args.variant else "study", "runs": runs, "summary": summary_rows(runs), "paper": PAPER, "title": title,
                    "command": "/usr/bin/python3 " + shlex.join(sys.argv)})
-    if args.report:  # Fig. 21a: the in-sample PBM against the DEM it was fitted to
-        d = json.loads(pathlib.Path(args.report[0]).read_text())["distances"]["all"]
-        result["in_sample"] = {"report": args.report[0], "rows": len(d),
-                               "max_total_variation": max(r["total_variation"] for r in d),
-                               "max_wasserstein1": max(r["wasserstein1"] for r in d),
-                               "max_mean_ar_difference": max(abs(r["dem_mean_ar"] - r["pbm_mean_ar"]) for r in d)}
+    if args.report:  # Fig. 21a: the in-sample PBM against the DEM it was fitted to, per run
+        per_run = [in_sample(r) for r in args.report]
+        result["in_sample"] = dict(per_run[0], per_run=per_run)
     for k in ("A", "p", "c"):  # the spread between runs, for the paper-comparison page
         result["likelihood"][k + "_runs"] = [r["likelihood"][k] for r in runs]
     (out / f"{stem}.json").write_text(json.dumps(result, indent=1) + "\n")

@@ -105,6 +105,21 @@ class PaperComparison(unittest.TestCase):
         self.assertEqual(by["two"]["verdict"], "agrees")
         self.assertIn("summed 14.0 on 8 dof", by["two"]["ours"])
 
+    def test_in_sample_reads_the_seeds_mean(self):
+        """Fig. 21a over seeds: the verdict reads the mean of each seed's largest total variation."""
+        def run(tv):
+            return {"report": "r.json", "rows": 10, "max_total_variation": tv, "max_wasserstein1": 0.1,
+                    "max_mean_ar_difference": 0.1}
+        for name, tvs in (("near", [0.045, 0.054]), ("far", [0.046, 0.060])):
+            runs = [run(tv) for tv in tvs]
+            (self.results / f"paper-kernels-{name}.json").write_text(
+                json.dumps({**EXAMPLE, "in_sample": dict(runs[0], per_run=runs)}))
+        rows = self.rows_of(self.run_generator(), "Fig. 21a", "in-sample PBM")
+        by = {r["claim"].rsplit("`", 2)[1]: r for r in rows}
+        self.assertEqual(by["near"]["verdict"], "agrees")
+        self.assertEqual(by["far"]["verdict"], "disagrees")
+        self.assertIn("0.046, 0.060 (mean 0.053)", by["far"]["ours"])
+
     def test_empty_results(self):
         shutil.rmtree(self.results)
         self.results.mkdir()
