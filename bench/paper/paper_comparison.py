@@ -290,15 +290,17 @@ def fig5a_spacing(ctx):
     cols = [c for c in loads["R"] if c.endswith(" mm")]
     worst = None
     for c in cols:
-        pairs = [mean_sd(loads[s][c]) for s in BREAKABLE if s in loads]
-        spread = max(m for m, _ in pairs) - min(m for m, _ in pairs)
-        sd = sum(s for _, s in pairs) / len(pairs)
+        means = {s: mean_sd(loads[s][c]) for s in BREAKABLE if s in loads}
+        hi, lo = max(means, key=lambda s: means[s][0]), min(means, key=lambda s: means[s][0])
+        spread = means[hi][0] - means[lo][0]
+        sd = sum(v[1] for v in means.values()) / len(means)
         if worst is None or spread / sd > worst[0]:
-            worst = (spread / sd, c, spread, sd)
-    ratio, col, spread, sd = worst
+            worst = (spread / sd, c, spread, (hi, means[hi][0]), (lo, means[lo][0]))
+    ratio, col, spread, hi, lo = worst
     ours = f"means of spacings 2D–R/2 span at most {g(ratio, 2)} seed sd ({g(spread)} N at {col})"
     return row(ours, "agrees" if ratio <= K else "disagrees", ctx.results / CHALK,
-               "" if ratio <= K else "the load moves with the plane spacing by more than the seeds")
+               "" if ratio <= K else f"the load moves with the plane spacing by more than the seeds: at {col} "
+               f"spacing {hi[0]} {g(hi[1])} N, {lo[0]} {g(lo[1])} N")
 
 
 def fig5b(ctx):
@@ -509,7 +511,7 @@ def likelihood_param(key, paper, why):
 
 
 C_WHY = ("c falls as that ratio rises (half-size cell, mono and Gaussian: 3.1 and 0.93, c −0.03 and 0.29; full size: "
-         "0.11 and 0.30, c 0.69 and 0.42): one exp(c AR) fitted over classes that hold originals and daughters measures "
+         "0.12 and 0.30, c 0.67 and 0.42): one exp(c AR) fitted over classes that hold originals and daughters measures "
          "how soon daughters break again, far sooner in the half-size cell (paper-kernels-causes.md, item 2)")
 
 
@@ -558,10 +560,14 @@ def paper_method_p(ctx, src):
     seeds = seed_summary(src, "paper method (cumulative) p, power fit")
     what = f"mean ± sd over {seeds[2]} seeds; " if seeds else "SE; "
     verdict = compare(verdict_on[0], 0.5, verdict_on[1])
-    return row("; ".join(parts) + f" ({what}{src.label()})", verdict, src.path,
-               "read per interval the paper's method gives p < 0 like ours; read as cumulative breaks (a rate W^p becomes "
-               "W^(p+1)) it gives the paper's +0.5" if verdict == "agrees" else
-               "even Eq. 12's cumulative reading does not give 0.5 here")
+    lns = seed_summary(src, "paper method (cumulative) p, ln-S fit")
+    lns_agrees = bool(lns) and compare(lns[0], 0.5, lns[1]) == "agrees"
+    why = ("read per interval the paper's method gives p < 0 like ours; read as cumulative breaks (a rate W^p becomes "
+           "W^(p+1)) it gives the paper's +0.5" if verdict == "agrees" else
+           "the cumulative reading's power fit misses 0.5 here; its ln-S fit (a line through ln S against ln W) "
+           "gives 0.5 within the seeds' spread" if lns_agrees else
+           "even Eq. 12's cumulative reading does not give 0.5 here")
+    return row("; ".join(parts) + f" ({what}{src.label()})", verdict, src.path, why)
 
 
 def rate_falls(ctx, src):
