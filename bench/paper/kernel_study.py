@@ -419,7 +419,7 @@ def markdown(result, stem, title):
                   "Each run's PBM carries that run's own kernels over its histogram times; the largest distances to its DEM:", "",
                   "| report | times | total variation | W1 (AR units) | mean AR |", "|---|---|---|---|---|"]
         lines += [f"| `{r['report']}` | {r['rows']} | {r['max_total_variation']:.3f} | {r['max_wasserstein1']:.3f} | "
-                  f"{r['max_mean_ar_difference']:.3f} |" for r in result["in_sample"].get("per_run", [result["in_sample"]])]
+                  f"{r['max_mean_ar_difference']:.3f} |" for r in result["in_sample"]["per_run"]]
         lines.append("")
     dp = first["daughters_by_parent"]
     lines += ["### Daughters by parent class (Fig. 20) and fines (Fig. 10)", "",
@@ -500,8 +500,7 @@ def main():
     result.update({"role": "variant" if args.variant else "study", "runs": runs, "summary": summary_rows(runs), "paper": PAPER, "title": title,
                    "command": "/usr/bin/python3 " + shlex.join(sys.argv)})
     if args.report:  # Fig. 21a: the in-sample PBM against the DEM it was fitted to, per run
-        per_run = [in_sample(r) for r in args.report]
-        result["in_sample"] = dict(per_run[0], per_run=per_run)
+        result["in_sample"] = {"per_run": [in_sample(r) for r in args.report]}
     for k in ("A", "p", "c"):  # the spread between runs, for the paper-comparison page
         result["likelihood"][k + "_runs"] = [r["likelihood"][k] for r in runs]
     (out / f"{stem}.json").write_text(json.dumps(result, indent=1) + "\n")

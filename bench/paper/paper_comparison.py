@@ -1000,18 +1000,19 @@ def in_sample(ctx, src):
     ins = src.data().get("in_sample")
     if not ins:
         raise Missing(f"no in_sample distances in {src.path.name} (kernel_study.py --report)")
-    runs = ins.get("per_run") or [ins]
+    runs = ins.get("per_run") or [ins]  # files written before kernel_study kept one report's fields at the top
+    first = runs[0]
     if len(runs) == 1:
-        ok = ins["max_total_variation"] <= TV_MATCH
-        ours = (f"at {ins['rows']} times: total variation ≤ {ins['max_total_variation']:.3f}, W1 ≤ {ins['max_wasserstein1']:.3f}, "
-                f"mean AR within {ins['max_mean_ar_difference']:.3f} ({src.label()})")
+        ok = first["max_total_variation"] <= TV_MATCH
+        ours = (f"at {first['rows']} times: total variation ≤ {first['max_total_variation']:.3f}, "
+                f"W1 ≤ {first['max_wasserstein1']:.3f}, mean AR within {first['max_mean_ar_difference']:.3f} ({src.label()})")
     else:  # each seed's PBM runs with that seed's own kernels; the verdict reads the seeds' mean
         tv = [r["max_total_variation"] for r in runs]
         ok = sum(tv) / len(tv) <= TV_MATCH
         each = lambda k: ", ".join(f"{r[k]:.3f}" for r in runs)  # noqa: E731
         ours = (f"largest total variation per seed {each('max_total_variation')} (mean {sum(tv) / len(tv):.3f}), "
                 f"W1 {each('max_wasserstein1')}, mean AR {each('max_mean_ar_difference')} "
-                f"({src.label()}, {len(runs)} seeds, {ins['rows']} times each)")
+                f"({src.label()}, {len(runs)} seeds, {first['rows']} times each)")
     return row(ours, "agrees" if ok else "disagrees", src.path, "" if ok else f"total variation above {TV_MATCH}")
 
 

@@ -113,7 +113,7 @@ class PaperComparison(unittest.TestCase):
         for name, tvs in (("near", [0.045, 0.054]), ("far", [0.046, 0.060])):
             runs = [run(tv) for tv in tvs]
             (self.results / f"paper-kernels-{name}.json").write_text(
-                json.dumps({**EXAMPLE, "in_sample": dict(runs[0], per_run=runs)}))
+                json.dumps({**EXAMPLE, "in_sample": {"per_run": runs}}))
         rows = self.rows_of(self.run_generator(), "Fig. 21a", "in-sample PBM")
         by = {r["claim"].rsplit("`", 2)[1]: r for r in rows}
         self.assertEqual(by["near"]["verdict"], "agrees")
