@@ -12,7 +12,8 @@ import math
 
 
 def rows(study):
-    return {name: (mean, sd, runs) for name, mean, sd, runs in study["summary"]}
+    """name -> (mean, sd, the runs' values), leaving out runs without the value (a failed fit: None)."""
+    return {name: (mean, sd, [v for v in runs if v is not None]) for name, mean, sd, runs in study["summary"]}
 
 
 def main():
@@ -30,6 +31,8 @@ def main():
             continue
         mb, sb, rb = b[name]
         sa, sb = (sb if len(ra) == 1 else sa), (sa if len(rb) == 1 else sb)
+        if sa is None or sb is None:  # one run on each side: no spread to judge by
+            continue
         se = math.sqrt(sa * sa / len(ra) + sb * sb / len(rb))
         z = f"{(mb - ma) / se:+.1f}" if se > 0 else "–"
         one = lambda m, s, r: f"{m:.3g}" if len(r) == 1 else f"{m:.3g} ± {s:.2g}"  # noqa: E731

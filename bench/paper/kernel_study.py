@@ -292,7 +292,10 @@ def figure_methods(cells, fits, path, title):
             m = c["parent_ar"] == ar
             ax.plot(c["work"][m], c["S"][m] * np.exp(-f["c"] * ar), ".", ms=4, label=f"AR {ar:g}")
         W = np.linspace(max(c["work"].min(), 1e-9), c["work"].max(), 200)
-        ax.plot(W, f["A"] * W ** f["p"], "k-", label=f"power fit {f['A']:.3g} W^{f['p']:.2f}, c {f['c']:.2f}")
+        if f.get("converged", True):
+            ax.plot(W, f["A"] * W ** f["p"], "k-", label=f"power fit {f['A']:.3g} W^{f['p']:.2f}, c {f['c']:.2f}")
+        else:
+            ax.plot([], [], " ", label=f"power fit: none (needle-extract flags it), c {f['c']:.2f}")
         col = f["collapse"]
         ax.plot(W, col["A"] * W ** col["p"], "k--", label=f"ln-S fit {col['A']:.3g} W^{col['p']:.2f}")
         ax.set_xlabel("W = ω t σ_lid/σ_Y")
@@ -355,9 +358,17 @@ def study(exe, dem):
 
 
 def spread(runs, get):
-    """Mean and sample sd over the runs of one number (sd None for one run)."""
+    """Mean and sample sd over the runs where one number exists (sd None for one such run), and
+    the per-run values with None where a run has none (a fit that failed)."""
     v = np.array([get(r) for r in runs], dtype=float)
-    return float(v.mean()), (float(v.std(ddof=1)) if len(v) > 1 else None), v.tolist()
+    ok = v[np.isfinite(v)]
+    mean = float(ok.mean()) if len(ok) else None
+    return mean, (float(ok.std(ddof=1)) if len(ok) > 1 else None), [float(x) if np.isfinite(x) else None for x in v]
+
+
+def power_fit(fit, key):
+    """A or p of the paper method's power fit, NaN where needle-extract flags it as no fit."""
+    return fit[key] if fit.get("converged", True) and fit[key] is not None else np.nan
 
 
 def summary_rows(runs):
@@ -368,7 +379,7 @@ def summary_rows(runs):
         "daughter mean": lambda r: r["daughters"]["mean"], "daughter sd": lambda r: r["daughters"]["sd"],
     }
     for rd in READINGS:
-        get[f"paper method ({rd}) p, power fit"] = lambda r, rd=rd: r["paper_method"][rd]["p"]
+        get[f"paper method ({rd}) p, power fit"] = lambda r, rd=rd: power_fit(r["paper_method"][rd], "p")
         get[f"paper method ({rd}) p, ln-S fit"] = lambda r, rd=rd: r["paper_method"][rd]["collapse"]["p"]
         get[f"paper method ({rd}) c"] = lambda r, rd=rd: r["paper_method"][rd]["c"]
     get["originals' rate, slope in W"] = lambda r: r["anatomy"]["groups"]["originals"]["slope_in_W"] or np.nan
@@ -397,10 +408,17 @@ def markdown(result, stem, title):
     lines += ["| method | A | p | c | cells (S > 0) |", "|---|---|---|---|---|",
               f"| likelihood (needle-extract, all classes, {ml['events']} events) | {fmt(ml['A'])} ± {fmt(ml['A_se'])} | "
               f"{fmt(ml['p'])} ± {fmt(ml['p_se'])} | {fmt(ml['c'])} ± {fmt(ml['c_se'])} | |"]
+    no_fit = []
     for r in READINGS:
         f = fits[r]
-        lines.append(f"| paper's method, reading `{r}` (AR 6-10) | {fmt(f['A'])} ± {fmt(f['A_se'])} | {fmt(f['p'])} ± {fmt(f['p_se'])} | "
+        power = (f"{fmt(f['A'])} ± {fmt(f['A_se'])} | {fmt(f['p'])} ± {fmt(f['p_se'])}" if f.get("converged", True)
+                 else "no fit¹ | no fit¹")
+        if not f.get("converged", True):
+            no_fit.append(f"¹ reading `{r}`: " + "; ".join(x for x in f.get("flags", []) if "power-law" in x) + ".")
+        lines.append(f"| paper's method, reading `{r}` (AR 6-10) | {power} | "
                      f"{fmt(f['c'])} ± {fmt(f['c_se'])} | {f['cells']} ({f['positive_cells']}) |")
+    if no_fit:
+        lines += [""] + no_fit
     d = first["daughters"]
     lines += ["", f"Daughters (truncated Gaussian, maximum likelihood): mean {fmt(d['mean'])} ± {fmt(d['mean_se'])}, "
               f"sd {fmt(d['sd'])} ± {fmt(d['sd_se'])}.", "", f"![methods]({stem}-methods.svg)", "",

@@ -477,8 +477,9 @@ def kernel_sources(results):
 def seed_summary(src, name):
     """(mean, sd, n) of one quantity over a kernel_study file's seeds, or None with fewer than 3."""
     for row_ in src.data().get("summary") or []:
-        if row_[0] == name and len(row_[3]) >= 3:
-            return row_[1], row_[2], len(row_[3])
+        values = [v for v in row_[3] if v is not None]  # None: that run's fit failed
+        if row_[0] == name and len(values) >= 3:
+            return row_[1], row_[2], len(values)
     return None
 
 

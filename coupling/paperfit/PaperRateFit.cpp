@@ -143,6 +143,18 @@ int powerJacobian(const gsl_vector* x, void* u, gsl_matrix* J) {
   return GSL_SUCCESS;
 }
 
+// A least-squares optimum where A W^p is below a thousandth of the largest collapsed value at every
+// cell (a huge p where every W < 1): values scattered about zero are best fitted by the zero
+// curve, which the power law approaches without reaching; its Jacobian is then singular.
+bool powerCurveVanishes(const PaperRateFit& f) {
+  double curve = 0, data = 0;
+  for (const PaperCell& c : f.cells) {
+    curve = std::max(curve, std::abs(f.A * std::pow(c.W, f.p)));
+    data = std::max(data, std::abs(c.S * std::exp(-f.c * c.ar)));
+  }
+  return !(curve > 1e-3 * data);
+}
+
 // Step 2: the power curve through the collapsed cells, started from step 1.
 void powerFit(PaperRateFit& f) {
   PowerData d{&f};
@@ -177,6 +189,17 @@ void powerFit(PaperRateFit& f) {
   gsl_vector_free(x);
   gsl_multifit_nlinear_free(w);
   if (!f.converged) f.flags.push_back("the power-law least squares did not converge");
+  if (f.A < 0) {  // a class gaining particles on balance (net reading): a curve, not a breakage rate
+    f.converged = false;
+    f.flags.push_back("the power-law fit gives A = " + std::to_string(f.A) + " < 0, which is no breakage rate");
+  } else if (powerCurveVanishes(f)) {
+    f.converged = false;
+    f.flags.push_back("the power-law fit degenerates: A W^p vanishes over the cells' W (p = " + std::to_string(f.p) +
+                      "), so no power law fits the collapsed values (they scatter about zero, as the net reading's can)");
+  } else if (!(std::isfinite(f.p_se) && f.p_se > 0)) {
+    f.converged = false;
+    f.flags.push_back("the power-law fit has no finite standard error for p (a singular Jacobian at the optimum)");
+  }
 }
 
 }  // namespace

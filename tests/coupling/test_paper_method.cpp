@@ -5,7 +5,9 @@
 // A W^(p+1) / ((p+1) ΔW), whatever the sign of p: the analytic oracle for a steady class.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <filesystem>
 
 #include "coupling/extraction/Extraction.hpp"
@@ -112,6 +114,28 @@ TEST_CASE("the paper method per interval is biased where classes fill with daugh
   CHECK(std::abs(x.rate.p - truth.p) < 3 * x.rate.p_se);
   CHECK(std::abs(x.rate.c - truth.c) < 3 * x.rate.c_se);
   CHECK(truth.p - f.p > 3 * f.p_se);  // the paper method's exponent comes out low
+}
+
+// Read as net loss, classes 6-10 of a Gaussian AR 12/2 bed gain daughters faster than they lose
+// parents, so most cells' S is negative and the rest scatter about zero. Least squares then runs
+// A W^p towards the zero curve (A to 0, or p in the hundreds where every W < 1): that must be flagged as no
+// fit, not written as an exponent.
+TEST_CASE("the paper method flags a power fit that degenerates to the zero curve", "[coupling][paper]") {
+  synthetic::Kernel truth;
+  truth.A = 0.02;
+  truth.p = -0.5;
+  truth.c = 0.3;
+  synthetic::Experiment e = experiment(40000, 12, 2, 2.0, 30, 11);
+  const DemBreakageLog log = DemBreakageLog::read(demFile("net", e, truth));
+  PaperFitOptions net, interval;
+  net.reading = PaperReading::net;
+  const PaperRateFit fn = fitPaperEq12(log, net), fi = fitPaperEq12(log, interval);
+  INFO("net: A " << std::setprecision(17) << fn.A << ", p " << fn.p << ", " << fn.positive_cells << " of " << fn.cells.size()
+                 << " cells S > 0; interval: p " << fi.p << " +- " << fi.p_se);
+  CHECK_FALSE(fn.converged);
+  CHECK(std::any_of(fn.flags.begin(), fn.flags.end(),
+                  [](const std::string& s) { return s.find("degenerates") != std::string::npos; }));
+  CHECK(fi.converged);  // the same file read per interval fits
 }
 
 TEST_CASE("the paper method refuses a range without classes, naming the file", "[coupling][paper]") {
