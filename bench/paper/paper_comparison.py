@@ -806,53 +806,75 @@ def fig19(fam):
     return ours
 
 
+def fig9_runs(doc):
+    """The runs of a Fig. 9 results file: its seeds (bench/paper/fig9_seeds.py), or the file itself."""
+    return doc.get("seeds") or [doc]
+
+
+def seeds_note(runs):
+    return f"{len(runs)} seeds" if len(runs) > 1 else "one run"
+
+
 def fig9(what, name="paper-fig9.json", label="default scene, half-size cell"):
-    """Fig. 9's claims from bench/results/NAME (bench/paper/fig9_maps.py, lower slab)."""
+    """Fig. 9's claims from bench/results/NAME (bench/paper/fig9_maps.py, lower slab), in every seed."""
     def ours(ctx):
         path = ctx.results / name
-        maps = [m for m in read_json(path)["maps"] if m["height_D"] == 4.0]
+        runs = fig9_runs(read_json(path))
+        lower = [[m for m in r["maps"] if m["height_D"] == 4.0] for r in runs]
+        mean = lambda key, k, maps: sum(m[k][key] for m in maps) / len(maps)  # noqa: E731  over the seeds, map k
         if what == "ar":
-            ar = [m for m in maps if m["quantity"] == "mean_aspect_ratio"]
-            front = ", ".join(f"{m['mean_ar_front']:.1f} / {m['mean_ar_not_front']:.1f}" for m in ar)
-            ok = all(m["mean_ar_front"] < m["mean_ar_not_front"] for m in ar)
-            revs = ", ".join(f"{m['revolution']:g}" for m in ar)
+            ar = [[m for m in maps if m["quantity"] == "mean_aspect_ratio"] for maps in lower]
+            front = ", ".join(f"{mean('mean_ar_front', k, ar):.1f} / {mean('mean_ar_not_front', k, ar):.1f}"
+                              for k in range(len(ar[0])))
+            ok = all(m["mean_ar_front"] < m["mean_ar_not_front"] for maps in ar for m in maps)
+            revs = ", ".join(f"{m['revolution']:g}" for m in ar[0])
             text = f"4 D above the base, mean AR in front of a blade / elsewhere, revolutions {revs}: {front}"
         else:
-            ev = [m for m in maps if m["quantity"] != "mean_aspect_ratio"]
-            front = ", ".join(f"{100 * m['front_fraction']:.0f} %" for m in ev)
-            wall = ", ".join(f"{100 * m['wall_fraction']:.0f} %" for m in ev)
+            ev = [[m for m in maps if m["quantity"] != "mean_aspect_ratio"] for maps in lower]
+            front = ", ".join(f"{100 * mean('front_fraction', k, ev):.0f} %" for k in range(len(ev[0])))
+            wall = ", ".join(f"{100 * mean('wall_fraction', k, ev):.0f} %" for k in range(len(ev[0])))
             # Maps of a dozen breaks or fewer say nothing either way (a binomial z below 2 there).
-            told = [m for m in ev if m["events"] > 12]
+            told = [m for maps in ev for m in maps if m["events"] > 12]
             ok = all(m["front_fraction"] > 2 * m["front_fraction_uniform"] and m["wall_fraction"] > m["wall_fraction_uniform"]
                      for m in told)
             text = f"4 D above the base, breaks within 30° in front of a blade {front} (17 % if uniform), near the wall {wall} (33 %)"
-        return row(text + f" ({label})", "agrees" if ok else "disagrees", path.with_suffix(".md"),
-                   "" if ok else "not where the paper sees it")
+        where = f"{label}; mean of {len(runs)} seeds, the verdict in every seed" if len(runs) > 1 else label
+        return row(text + f" ({where})", "agrees" if ok else "disagrees", path.with_suffix(".md"),
+                   "" if ok else "not where the paper sees it" + (" in every seed" if len(runs) > 1 else ""))
     return ours
 
 
 def fig9_slabs(ctx):
-    """Breaks in the slab at 20 D against the one at 4 D, per revolution (full-size run)."""
+    """Breaks in the slab at 20 D against the one at 4 D, per revolution (full-size run), each seed."""
     path = ctx.results / "paper-fig9-full.json"
-    per = read_json(path)["breaks_per_revolution"]
-    up, low = per["slabs"][per["heights_D"].index(20.0)], per["slabs"][per["heights_D"].index(4.0)]
-    later_up, later_low = sum(up[1:]), sum(low[1:])
-    z = (later_up - later_low) / math.sqrt(later_up + later_low)
-    verdict = "agrees" if up[0] > low[0] and later_up > later_low else "partly" if later_up > later_low else "disagrees"
-    return row(f"breaks in the slabs at 20 D / 4 D: revolution 1 {up[0]} / {low[0]}, revolutions 2-{len(up)} "
-               f"{later_up} / {later_low} (Poisson z {z:.1f}; full-size section 5.5 case, one run)", verdict,
-               path.with_suffix(".md"),
+    runs = fig9_runs(read_json(path))
+    first, later, zs = [], [], []
+    for r in runs:
+        per = r["breaks_per_revolution"]
+        up, low = per["slabs"][per["heights_D"].index(20.0)], per["slabs"][per["heights_D"].index(4.0)]
+        first.append((up[0], low[0]))
+        later.append((sum(up[1:]), sum(low[1:])))
+        zs.append((sum(up[1:]) - sum(low[1:])) / math.sqrt(max(1, sum(up[1:]) + sum(low[1:]))))
+    n = len(runs[0]["breaks_per_revolution"]["all"])
+    upper_later = all(z > 2 for z in zs)  # each seed's excess beyond its Poisson noise
+    verdict = "agrees" if upper_later and all(u > lo for u, lo in first) else "partly" if upper_later else "disagrees"
+    text = (f"breaks in the slabs at 20 D / 4 D: revolution 1 " + ", ".join(f"{u} / {lo}" for u, lo in first)
+            + f"; revolutions 2-{n} " + ", ".join(f"{u} / {lo}" for u, lo in later)
+            + f" (Poisson z {', '.join(f'{z:.1f}' for z in zs)}; full-size section 5.5 case, {seeds_note(runs)})")
+    return row(text, verdict, path.with_suffix(".md"),
                "" if verdict == "agrees" else "the first revolution's burst, when breakage is switched on in a loaded bed, "
                "falls at the base where the blades press it; after it the upper slab breaks more, as in the paper")
 
 
 def first_revolution(ctx):
     path = ctx.results / "paper-fig9-full.json"
-    per = read_json(path)["breaks_per_revolution"]["all"]
-    share = per[0] / sum(per)
-    ok = share == max(p / sum(per) for p in per)
-    return row(f"{100 * share:.0f} % of the breaks of {len(per)} revolutions in the first; then "
-               + ", ".join(f"{n:,}" for n in per[1:]) + " (full-size section 5.5 case)", "agrees" if ok else "disagrees",
+    runs = fig9_runs(read_json(path))
+    per = [r["breaks_per_revolution"]["all"] for r in runs]
+    ok = all(p[0] == max(p) for p in per)
+    shares = ", ".join(f"{100 * p[0] / sum(p):.0f} %" for p in per)
+    then = "; ".join(", ".join(f"{x:,}" for x in p[1:]) for p in per)
+    return row(f"{shares} of the breaks of {len(per[0])} revolutions in the first; then {then} "
+               f"(full-size section 5.5 case, {seeds_note(runs)})", "agrees" if ok else "disagrees",
                path.with_suffix(".md"), "")
 
 

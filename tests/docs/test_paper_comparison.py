@@ -120,6 +120,21 @@ class PaperComparison(unittest.TestCase):
         self.assertEqual(by["far"]["verdict"], "disagrees")
         self.assertIn("0.046, 0.060 (mean 0.053)", by["far"]["ours"])
 
+    def test_fig9_slabs_judged_in_every_seed(self):
+        """Fig. 9c's upper slab against the lower after the first revolution: each seed's excess
+        must pass its Poisson noise (z > 2). Seeds with z 8.5 and 0.6 are "disagrees", not an average."""
+        one = json.loads((RESULTS / "paper-fig9-full.json").read_text())
+
+        def seed(up_later, low_later):
+            per = dict(one["breaks_per_revolution"])
+            per["slabs"] = [[267] + [up_later // 9] * 9, [410] + [low_later // 9] * 9]
+            return {"run": "r", "command": "c", "breaks_per_revolution": per, "maps": one["maps"]}
+        for seeds, verdict in (([seed(387, 180), seed(405, 198)], "partly"), ([seed(387, 180), seed(198, 180)], "disagrees")):
+            (self.results / "paper-fig9-full.json").write_text(json.dumps({**one, "seeds": seeds}))
+            row = self.rows_of(self.run_generator(), "Fig. 9c", "more breaks at 20D")[0]
+            self.assertEqual(row["verdict"], verdict, row["ours"])
+            self.assertIn("2 seeds", row["ours"])
+
     def test_empty_results(self):
         shutil.rmtree(self.results)
         self.results.mkdir()
