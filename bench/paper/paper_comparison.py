@@ -352,10 +352,13 @@ def fig20_sd_seeds(ctx):
         raise Missing("no runs at the recommended time step")
     m, sd = stats(vals)
     verdict = compare(m, 0.11, sd)
+    full = ctx.results / "paper-kernels-full-gaussian.json"
+    sd_full = next((r for r in (read_json(full).get("summary") or []) if r[0] == "daughter sd"), None) \
+        if full.is_file() else None
+    there = (f"; the full-size 12/2 case gives {pm(sd_full[1], sd_full[2], f'sd over {len(sd_full[3])} seeds')} "
+             "(paper-kernels-full-gaussian.md)") if sd_full and sd_full[2] is not None else ""
     return row(pm(m, sd, f"sd over {len(vals)} seeds, default scene"), verdict, path,
-               "" if verdict == "agrees" else
-               "wider on the half-size AR 10 scene; the full-size 12/2 case gives 0.107 ± 0.002 over two seeds "
-               "(paper-kernels-full-gaussian.md)")
+               "" if verdict == "agrees" else "wider on the half-size AR 10 scene" + there)
 
 
 def planes_over(ctx):
@@ -511,9 +514,27 @@ def likelihood_param(key, paper, why):
     return ours
 
 
-C_WHY = ("c falls as that ratio rises (half-size cell, mono and Gaussian: 3.1 and 0.93, c −0.03 and 0.29; full size: "
-         "0.12 and 0.30, c 0.67 and 0.42): one exp(c AR) fitted over classes that hold originals and daughters measures "
-         "how soon daughters break again, far sooner in the half-size cell (paper-kernels-causes.md, item 2)")
+def summary_mean(path, name):
+    """The mean over seeds of one kernel_study.py summary row, or None."""
+    rows = read_json(path).get("summary") or [] if path.is_file() else []
+    return next((r[1] for r in rows if r[0] == name), None)
+
+
+def c_why(ctx):
+    """Why c differs: each bed's daughters' rate against its originals' and its c, from the kernel studies."""
+    beds = {}
+    for name in ("default", "half-gaussian", "full-mono", "full-gaussian"):
+        path = ctx.results / f"paper-kernels-{name}.json"
+        beds[name] = (summary_mean(path, "daughters' rate / originals' rate"), summary_mean(path, "likelihood c"))
+    if any(v is None for pair in beds.values() for v in pair):
+        return ("one exp(c AR) fitted over classes that hold originals and daughters measures how soon daughters "
+                "break again (paper-kernels-causes.md, item 2)")
+    ratio = lambda x: f"{x:.2f}" if x < 1 else f"{x:.1f}"  # noqa: E731
+    pair = lambda a, b: f"{ratio(beds[a][0])} and {ratio(beds[b][0])}, c {beds[a][1]:.2f} and {beds[b][1]:.2f}"  # noqa: E731
+    return (f"c falls as that ratio rises (half-size cell, mono and Gaussian: {pair('default', 'half-gaussian')}; "
+            f"full size: {pair('full-mono', 'full-gaussian')}): one exp(c AR) fitted over classes that hold originals "
+            "and daughters measures how soon daughters break again, far sooner in the half-size cell "
+            "(paper-kernels-causes.md, item 2)")
 
 
 def c_param(ctx, src):
@@ -528,7 +549,7 @@ def c_param(ctx, src):
         except (KeyError, TypeError, ZeroDivisionError):
             ratio = None
     here = f"daughters (AR 6–10) break at {ratio:.2g}× the originals' rate here; " if ratio is not None else ""
-    return likelihood_param("c", 0.5, here + C_WHY)(ctx, src)
+    return likelihood_param("c", 0.5, here + c_why(ctx))(ctx, src)
 
 
 def rate_rises_with_ar(ctx, src):
