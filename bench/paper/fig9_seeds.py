@@ -29,8 +29,10 @@ def summary(m):
 def read(path):
     try:
         d = json.loads(pathlib.Path(path).read_text())
-        return {"run": d["run"], "command": d["command_line"], "breaks_per_revolution": d["breaks_per_revolution"],
-                "maps": [summary(m) for m in d["maps"]]}
+        scene = pathlib.Path(d["run"]) / "scene.json"  # the run's own copy of its scene names its seed
+        seed = json.loads(scene.read_text()).get("seed") if scene.is_file() else None
+        return {"run": d["run"], "seed": seed, "command": d["command_line"],
+                "breaks_per_revolution": d["breaks_per_revolution"], "maps": [summary(m) for m in d["maps"]]}
     except (OSError, ValueError, KeyError, TypeError) as e:
         print(f"{path}: not a fig9.json of bench/paper/fig9_maps.py ({type(e).__name__}: {e})", file=sys.stderr)
         sys.exit(2)
@@ -53,7 +55,7 @@ def markdown(seeds, label, command, stem):
              "Each seed's maps: `bench/paper/fig9_maps.py --ar-source frames` on that seed's run (its command below). "
              "The figure is the first seed's. Slabs 20 D and 4 D above the base, 2 D thick, of equal volume.", ""]
     for k, s in enumerate(seeds, 1):
-        lines.append(f"- seed {k}: `{s['command']}`")
+        lines.append(f"- seed {s['seed'] or k}: `{s['command']}`")
     lines += ["", "## Mean AR in front of a blade / elsewhere, and where the breaks fall", "",
               "| seed | slab, revolution | mean AR front / elsewhere | breaks in the revolution before | "
               "in front of a blade (17 % if uniform) | at the wall (33 %) |", "|---|---|---|---|---|---|"]
@@ -61,7 +63,7 @@ def markdown(seeds, label, command, stem):
         ar = {(m["height_D"], m["revolution"]): m for m in s["maps"] if m["quantity"] == "mean_aspect_ratio"}
         for m in (m for m in s["maps"] if m["quantity"] != "mean_aspect_ratio"):
             a = ar[(m["height_D"], m["revolution"])]
-            lines.append(f"| {k} | {m['height_D']:g} D, {m['revolution']:g} | {a['mean_ar_front']:.2f} / "
+            lines.append(f"| {s['seed'] or k} | {m['height_D']:g} D, {m['revolution']:g} | {a['mean_ar_front']:.2f} / "
                          f"{a['mean_ar_not_front']:.2f} | {m['events']} | {100 * m['front_fraction']:.0f} % | "
                          f"{100 * m['wall_fraction']:.0f} % |")
     n = len(seeds[0]["breaks_per_revolution"]["all"])
@@ -70,7 +72,7 @@ def markdown(seeds, label, command, stem):
     for k, s in enumerate(seeds, 1):
         up, low = slab_counts(s)
         for name, row in (("whole cell", s["breaks_per_revolution"]["all"]), ("slab at 20 D", up), ("slab at 4 D", low)):
-            lines.append(f"| {k}, {name} | " + " | ".join(f"{x:,}" for x in row) + " |")
+            lines.append(f"| {s['seed'] or k}, {name} | " + " | ".join(f"{x:,}" for x in row) + " |")
     ratios = [sum(up[1:]) / max(1, sum(low[1:])) for up, low in map(slab_counts, seeds)]
     first = [s["breaks_per_revolution"]["all"][0] / sum(s["breaks_per_revolution"]["all"]) for s in seeds]
     r_m, r_sd = mean_sd(ratios)
