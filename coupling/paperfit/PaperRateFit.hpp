@@ -49,7 +49,7 @@ struct PaperRateFit {
   // Step 2, the power fit (Fig. 18b): S e^{-c AR} = A W^p by nonlinear least squares (GSL,
   // unweighted, every cell), c from step 1. Errors from the residual scatter.
   double A = 0, p = 0, A_se = 0, p_se = 0, rms = 0;
-  bool converged = false;  // false too where the optimum is the vanishing curve (huge p): no power law fits
+  bool converged = false;  // false too where the optimum is no power law: A < 0, a vanishing curve, no SE (flags)
   std::vector<std::string> flags;
 };
 
