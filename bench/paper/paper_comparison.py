@@ -352,9 +352,7 @@ def fig20_sd_seeds(ctx):
         raise Missing("no runs at the recommended time step")
     m, sd = stats(vals)
     verdict = compare(m, 0.11, sd)
-    full = ctx.results / "paper-kernels-full-gaussian.json"
-    sd_full = next((r for r in (read_json(full).get("summary") or []) if r[0] == "daughter sd"), None) \
-        if full.is_file() else None
+    sd_full = summary_row(ctx.results / "paper-kernels-full-gaussian.json", "daughter sd")
     there = (f"; the full-size 12/2 case gives {pm(sd_full[1], sd_full[2], f'sd over {len(sd_full[3])} seeds')} "
              "(paper-kernels-full-gaussian.md)") if sd_full and sd_full[2] is not None else ""
     return row(pm(m, sd, f"sd over {len(vals)} seeds, default scene"), verdict, path,
@@ -514,10 +512,16 @@ def likelihood_param(key, paper, why):
     return ours
 
 
+def summary_row(path, name):
+    """One row (name, mean, sd, per-run values) of a kernel_study.py file's summary, or None."""
+    rows = read_json(path).get("summary") or [] if path.is_file() else []
+    return next((r for r in rows if r[0] == name), None)
+
+
 def summary_mean(path, name):
     """The mean over seeds of one kernel_study.py summary row, or None."""
-    rows = read_json(path).get("summary") or [] if path.is_file() else []
-    return next((r[1] for r in rows if r[0] == name), None)
+    r = summary_row(path, name)
+    return r[1] if r else None
 
 
 def c_why(ctx):
@@ -874,8 +878,9 @@ def fig9_slabs(ctx):
         per = r["breaks_per_revolution"]
         up, low = per["slabs"][per["heights_D"].index(20.0)], per["slabs"][per["heights_D"].index(4.0)]
         first.append((up[0], low[0]))
-        later.append((sum(up[1:]), sum(low[1:])))
-        zs.append((sum(up[1:]) - sum(low[1:])) / math.sqrt(max(1, sum(up[1:]) + sum(low[1:]))))
+        u, lo = sum(up[1:]), sum(low[1:])
+        later.append((u, lo))
+        zs.append((u - lo) / math.sqrt(max(1, u + lo)))
     n = len(runs[0]["breaks_per_revolution"]["all"])
     upper_later = all(z > 2 for z in zs)  # each seed's excess beyond its Poisson noise
     verdict = "agrees" if upper_later and all(u > lo for u, lo in first) else "partly" if upper_later else "disagrees"
