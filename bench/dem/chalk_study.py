@@ -35,18 +35,19 @@ BINS = np.linspace(0.0, 1.0, 11)
 DISPLACEMENTS = [0.010, 0.020, 0.030, 0.040, 0.050, 0.060, 0.070]
 
 
-def run_one(build, scene, spacing, seed, work):
+def run_one(build, scene, spacing, seed, work, breakage=None, tag=None):
+    """One run; `breakage` adds keys to the scene's breakage block, `tag` names its folder."""
     s = copy.deepcopy(scene)
     s["seed"] = seed
     if spacing > 0:
-        s["breakage"] = {"plane_spacing_radii": spacing}
+        s["breakage"] = {"plane_spacing_radii": spacing, **(breakage or {})}
     else:  # unbreakable sticks: the scene without the breakage effect
         s["effects"] = [e for e in s["effects"] if e != "breakage"]
         s.pop("breakage", None)
         for p in s["phases"]:
             p.pop("breakage", None)
     s["output"] = dict(s["output"], folder="run", frames_every=0)
-    tag = f"sp{spacing}-seed{seed}"
+    tag = tag or f"sp{spacing}-seed{seed}"
     path = os.path.join(work, tag + ".json")
     json.dump(s, open(path, "w"), indent=1)
     out = os.path.join(work, "out-" + tag)
@@ -72,7 +73,8 @@ def run_one(build, scene, spacing, seed, work):
     frac = L[gen >= 1] / L0
     hist = np.histogram(frac, bins=BINS)[0].astype(float)
     return {"load": at, "hist": hist / max(hist.sum(), 1), "fragments": int((gen >= 1).sum()),
-            "unbroken": int((gen == 0).sum()), "wall": wall, "final_disp": float(disp[-1]), "command": " ".join(cmd)}
+            "unbroken": int((gen == 0).sum()), "wall": wall, "final_disp": float(disp[-1]), "command": " ".join(cmd),
+            "out": out}
 
 
 def main():

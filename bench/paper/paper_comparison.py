@@ -268,6 +268,7 @@ def fig3(ctx):
 # ---------------------------------------------------------------- Figs. 5-7 (chalk compression)
 
 CHALK = "dem-chalk-compression.md"
+CHALK_SAMPLING = "dem-chalk-plane-sampling.json"
 BREAKABLE = ("2D", "D", "R", "R/2")
 
 
@@ -298,9 +299,36 @@ def fig5a_spacing(ctx):
             worst = (spread / sd, c, spread, (hi, means[hi][0]), (lo, means[lo][0]))
     ratio, col, spread, hi, lo = worst
     ours = f"means of spacings 2D–R/2 span at most {g(ratio, 2)} seed sd ({g(spread)} N at {col})"
+    why = "" if ratio <= K else (f"the load moves with the plane spacing by more than the seeds: at {col} "
+                                 f"spacing {hi[0]} {g(hi[1])} N, {lo[0]} {g(lo[1])} N")
     return row(ours, "agrees" if ratio <= K else "disagrees", ctx.results / CHALK,
-               "" if ratio <= K else f"the load moves with the plane spacing by more than the seeds: at {col} "
-               f"spacing {hi[0]} {g(hi[1])} N, {lo[0]} {g(lo[1])} N")
+               "; ".join(w for w in (why, plane_sampling(ctx)) if w))
+
+
+def plane_sampling(ctx):
+    """Why the mean load still falls as the planes get finer, from bench/dem/chalk_plane_sampling.py:
+    the seed-paired load gap to R/2, what each spacing reads of the stress, and how much of the gap
+    R/2 planes with the strength raised to match close (all of it where what is left is within
+    twice its standard error)."""
+    path = ctx.results / CHALK_SAMPLING
+    if not path.exists():
+        return ""
+    d = json.loads(path.read_text())
+    load, read, closed = d["load_70mm"], d["readings"], d["gap_closed"]
+
+    def paired(a, b):
+        m, sd = stats([x - y for x, y in zip(a, b)])
+        return m, sd / math.sqrt(len(a))
+
+    def share(sp):
+        left, se = paired(load[f"R/2 raised to {sp}"], load[sp])
+        return f"all of {sp}'s" if abs(left) <= K * se else f"{100 * closed[sp]:.0f} % of {sp}'s"
+    gap, se = paired(load["R/2"], load["2D"])
+    return (f"yet the mean load falls as the planes get finer, seed by seed (R/2 less 2D at 70 mm: "
+            f"{g(gap)} ± {g(se, 2)} N): a stick is tested only at its planes, and 2D planes read "
+            f"{g(stats(read['2D']['mean'])[0], 2)} of its largest stress, R/2 planes {g(stats(read['R/2']['mean'])[0], 2)}; "
+            f"R/2 planes with the strength raised to match give {share('2D')} extra load, {share('D')} and {share('R')} "
+            f"([{path.with_suffix('.md').name}](../bench/results/{path.with_suffix('.md').name}))")
 
 
 def fig5b(ctx):
@@ -967,8 +995,23 @@ def fig12_gap(ctx):
     why = "" if verdict == "agrees" else (
         f"the means coincide (spread {max(fam['final_mean_ar'].values()) - min(fam['final_mean_ar'].values()):.2f}) but the "
         f"sd of AR spreads {max(fam['final_sd_ar'].values()) - min(fam['final_sd_ar'].values()):.2f} against "
-        f"{fam['tolerance_sd']:.2f}")
+        f"{fam['tolerance_sd']:.2f}" + still_fixed(fam))
     return row(fig12_cell(fam) + "; " + breaks_gap(g), verdict, path.with_suffix(".md"), why)
+
+
+def still_fixed(fam):
+    """The sd of AR's step from the smallest size to the largest, and the cell's lengths that stay
+    fixed in mm along Table 5's family once the floor gap scales (not yet tested)."""
+    sizes = list(fam["final_sd_ar_seeds"])
+    lo, hi = fam["final_sd_ar_seeds"][sizes[0]], fam["final_sd_ar_seeds"][sizes[-1]]
+    (m_lo, s_lo), (m_hi, s_hi) = stats(lo), stats(hi)
+    step, se = m_hi - m_lo, math.sqrt(s_lo ** 2 / len(lo) + s_hi ** 2 / len(hi))
+    cells = [fam["causes"][s][0] for s in sizes]
+    return (f": from the smallest needles to the largest it grows by {step:.3f} ± {se:.3f} ({100 * step / m_lo:.1f} % of it); "
+            "still fixed in mm along the family, so not scaled with the needles: the cell (D_c/L "
+            + ", ".join(f"{c['cell_diameter_over_L']:.1f}" for c in cells) + "), which the paper's analysis sets aside "
+            "as large, and the blades' height (B/L " + ", ".join(f"{c['blade_height_over_L']:.2f}" for c in cells)
+            + "); not yet tested")
 
 
 def fig11b_cell(d, cell):

@@ -135,6 +135,27 @@ class PaperComparison(unittest.TestCase):
             self.assertEqual(row["verdict"], verdict, row["ours"])
             self.assertIn("2 seeds", row["ours"])
 
+    def test_chalk_plane_sampling_explains_the_falling_load(self):
+        """Fig. 5a's spacing row says why the mean load falls with finer planes when
+        dem-chalk-plane-sampling.json is there: the seed-paired R/2 less 2D load (-350 ± 50 from
+        these made-up seeds), the readings, and the gap each raised-strength run closes: all of it
+        where what is left is within twice its standard error (D: +10 ± 10), else the share (2D:
+        -200 ± 0, 43 %). Without the file the row says nothing of it."""
+        made_up = {"load_70mm": {"R/2": [600.0, 700.0], "2D": [1000.0, 1000.0], "D": [700.0, 700.0], "R": [650.0, 650.0],
+                                 "R/2 raised to 2D": [800.0, 800.0], "R/2 raised to D": [700.0, 720.0],
+                                 "R/2 raised to R": [640.0, 660.0]},
+                   "readings": {"2D": {"mean": [0.79, 0.81]}, "R/2": {"mean": [0.96, 0.98]}},
+                   "gap_closed": {"2D": 0.43, "D": 1.1, "R": 1.0}}
+        path = self.results / "dem-chalk-plane-sampling.json"
+        path.write_text(json.dumps(made_up))
+        row = self.rows_of(self.run_generator(), "Fig. 5a", "breakable loads insensitive")[0]
+        self.assertIn("R/2 less 2D at 70 mm: -350 ± 50 N", row["explanation"])
+        self.assertIn("2D planes read 0.8 of its largest stress, R/2 planes 0.97", row["explanation"])
+        self.assertIn("give 43 % of 2D's extra load, all of D's and all of R's", row["explanation"])
+        path.unlink()
+        row = self.rows_of(self.run_generator(), "Fig. 5a", "breakable loads insensitive")[0]
+        self.assertNotIn("planes read", row["explanation"])
+
     def test_empty_results(self):
         shutil.rmtree(self.results)
         self.results.mkdir()
