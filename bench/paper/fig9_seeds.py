@@ -45,15 +45,24 @@ def mean_sd(v):
 
 
 def slab_counts(seed):
+    """The breaks per revolution in the upper slab and the lower one (fig9_maps.py --heights, upper first)."""
     per = seed["breaks_per_revolution"]
-    up, low = (per["slabs"][per["heights_D"].index(h)] for h in (20.0, 4.0))
-    return up, low
+    return per["slabs"][0], per["slabs"][1]
+
+
+def heights(seed):
+    return [f"{h:g} D" for h in seed["breaks_per_revolution"]["heights_D"]]
+
+
+def percent(x):
+    return "–" if x is None else f"{100 * x:.0f} %"  # None: no break in that map
 
 
 def markdown(seeds, label, command, stem):
-    lines = [f"# Paper Fig. 9 over {len(seeds)} seeds: {label}", "", f"`{command}`", "",
+    over = f"over {len(seeds)} seeds" if len(seeds) > 1 else "in one run"
+    lines = [f"# Paper Fig. 9 {over}: {label}", "", f"`{command}`", "",
              "Each seed's maps: `bench/paper/fig9_maps.py --ar-source frames` on that seed's run (its command below). "
-             "The figure is the first seed's. Slabs 20 D and 4 D above the base, 2 D thick, of equal volume.", ""]
+             f"The figure is the first seed's. Slabs {' and '.join(heights(seeds[0]))} above the base, 2 D thick, of equal volume.", ""]
     for k, s in enumerate(seeds, 1):
         lines.append(f"- seed {s['seed'] or k}: `{s['command']}`")
     lines += ["", "## Mean AR in front of a blade / elsewhere, and where the breaks fall", "",
@@ -64,25 +73,27 @@ def markdown(seeds, label, command, stem):
         for m in (m for m in s["maps"] if m["quantity"] != "mean_aspect_ratio"):
             a = ar[(m["height_D"], m["revolution"])]
             lines.append(f"| {s['seed'] or k} | {m['height_D']:g} D, {m['revolution']:g} | {a['mean_ar_front']:.2f} / "
-                         f"{a['mean_ar_not_front']:.2f} | {m['events']} | {100 * m['front_fraction']:.0f} % | "
-                         f"{100 * m['wall_fraction']:.0f} % |")
+                         f"{a['mean_ar_not_front']:.2f} | {m['events']} | {percent(m['front_fraction'])} | "
+                         f"{percent(m['wall_fraction'])} |")
     n = len(seeds[0]["breaks_per_revolution"]["all"])
     lines += ["", "## Breaks in each revolution of the breakage phase", "",
               "| seed, where | " + " | ".join(str(r) for r in range(1, n + 1)) + " |", "|---|" + "---|" * n]
     for k, s in enumerate(seeds, 1):
         up, low = slab_counts(s)
-        for name, row in (("whole cell", s["breaks_per_revolution"]["all"]), ("slab at 20 D", up), ("slab at 4 D", low)):
+        upper, lower = heights(s)
+        for name, row in (("whole cell", s["breaks_per_revolution"]["all"]), (f"slab at {upper}", up), (f"slab at {lower}", low)):
             lines.append(f"| {s['seed'] or k}, {name} | " + " | ".join(f"{x:,}" for x in row) + " |")
     ratios = [sum(up[1:]) / max(1, sum(low[1:])) for up, low in map(slab_counts, seeds)]
     first = [s["breaks_per_revolution"]["all"][0] / sum(s["breaks_per_revolution"]["all"]) for s in seeds]
     r_m, r_sd = mean_sd(ratios)
     f_m, f_sd = mean_sd(first)
-    lines += ["", "## Over the seeds", "",
-              f"- Breaks at 20 D over breaks at 4 D, revolutions 2-{n}: " + ", ".join(f"{r:.2f}" for r in ratios)
-              + f" (mean {r_m:.2f} ± {r_sd:.2f}); in revolution 1: "
+    several = len(seeds) > 1
+    lines += ["", "## Over the seeds" if several else "## In sum", "",
+              f"- Breaks at {heights(seeds[0])[0]} over breaks at {heights(seeds[0])[1]}, revolutions 2-{n}: " + ", ".join(f"{r:.2f}" for r in ratios)
+              + (f" (mean {r_m:.2f} ± {r_sd:.2f})" if several else "") + "; in revolution 1: "
               + ", ".join(f"{u[0]} / {lo[0]}" for u, lo in map(slab_counts, seeds)) + ".",
               f"- Share of the breaks in the first revolution: " + ", ".join(f"{100 * f:.0f} %" for f in first)
-              + f" (mean {100 * f_m:.0f} ± {100 * f_sd:.0f} %).", "",
+              + (f" (mean {100 * f_m:.0f} ± {100 * f_sd:.0f} %)" if several else "") + ".", "",
               f"![Fig. 9, first seed]({stem}.png)", ""]
     return "\n".join(lines)
 
