@@ -146,19 +146,17 @@ def main():
           "coarse spacing's (N, mean ± sd of the mean over the seeds).", "",
           "| spacing | plain R/2 less it | R/2 with the raised strength less it | of the gap, closed by the raised strength |",
           "|---|---|---|---|"]
-    closed = {}
-    for sp in COARSE:
-        gap, left = paired(plain[FINE], plain[sp]), paired(raised[sp], plain[sp])
-        closed[sp] = 1 - left[0] / gap[0]
+    # Per coarse spacing: (plain R/2 less it, raised R/2 less it), each (mean, sd of the mean).
+    pairs = {sp: (paired(plain[FINE], plain[sp]), paired(raised[sp], plain[sp])) for sp in COARSE}
+    closed = {sp: 1 - left[0] / gap[0] for sp, (gap, left) in pairs.items()}
+    for sp, (gap, left) in pairs.items():
         L.append(f"| {NAMES[sp]} | {gap[0]:+.0f} ± {gap[1]:.0f} | {left[0]:+.0f} ± {left[1]:.0f} | {100 * closed[sp]:.0f} % |")
     L += ["", "Where the raised runs' difference is within twice its sd of the mean, reading less of the stress is the whole "
           "of that spacing's extra load; where it is not, it is the part closed."]
-    for sp in COARSE:
-        left = paired(raised[sp], plain[sp])
-        whole = abs(left[0]) <= 2 * left[1]
-        if whole:
+    for sp, (gap, left) in pairs.items():
+        if abs(left[0]) <= 2 * left[1]:
             said = "the whole of it"
-        elif left[0] * paired(plain[FINE], plain[sp])[0] > 0:
+        elif left[0] * gap[0] > 0:
             said = f"{100 * closed[sp]:.0f} % of it; {left[0]:+.0f} ± {left[1]:.0f} N is left"
         else:
             said = f"more than the whole: the raised runs overshoot by {left[0]:+.0f} ± {left[1]:.0f} N"
