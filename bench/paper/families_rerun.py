@@ -4,7 +4,7 @@ paper-families.json was made from: each variant's breaks and final mean and sd o
 after, the change over the sd of a difference of two runs (sqrt 2 times the families' pooled seed
 sd), and the claims judged again with the rerun seed in place of the old one. If the change only
 redraws the runs, those ratios are standard normal: their squares summed over the variants follow
-χ² with one degree of freedom each. It says whether a change moves the families beyond their
+χ² with one degree of freedom each (roughly: a run's mean and sd of AR are not independent). It says whether a change moves the families beyond their
 seed spread without rerunning every seed.
 
   /usr/bin/python3 bench/paper/families_rerun.py --families bench/results/paper-families.json \
@@ -58,7 +58,8 @@ def main():
     if z:
         chi2 = float(np.sum(np.square(z)))
         p = chi2_sf(chi2, len(z))
-        lines += ["", f"χ² = {chi2:.1f} on {len(z)} degrees of freedom (p = {p:.2f}); the largest change is "
+        lines += ["", f"χ² = {chi2:.1f} on {len(z)} degrees of freedom (p = {p:.2f}; a rough test: a run's mean and sd of "
+                  f"AR are not independent); the largest change is "
                   f"{max(abs(x) for x in z):.1f} sd. " +
                   ("Together the reruns are one more draw of the same families." if p >= 0.05 else
                    "The families move with " + a.what + " beyond their seed spread.")]
