@@ -14,7 +14,8 @@ less than its largest stress, and the stick breaks under a larger load. Two part
    r(R/2)/r(spacing) (the mean's r): they break when their largest stress reaches what the
    coarse spacing needs. If under-reading makes the coarse spacings' load, their load at 70 mm
    is reached with R/2 planes too; the same seeds start from the same deposited bed, so the
-   runs are compared seed by seed.
+   runs are compared seed by seed. 2.1D, nearly 2D but with a plane at mid-length (where 2D
+   has none), tells whether that missing plane is what under-reading leaves of 2D's load.
 
 Needs python3-h5py. Usage (from the repository root, built):
   /usr/bin/python3 bench/dem/chalk_plane_sampling.py --build build [--seeds 10] [--jobs 2]
@@ -36,8 +37,10 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from chalk_study import DISPLACEMENTS, run_one  # noqa: E402
 
-NAMES = {4.0: "2D", 2.0: "D", 1.0: "R", 0.5: "R/2", 0.125: "R/8"}
-COARSE = (4.0, 2.0, 1.0)
+NAMES = {4.2: "2.1D", 4.0: "2D", 2.0: "D", 1.0: "R", 0.5: "R/2", 0.125: "R/8"}
+# 2.1D: three planes, one at mid-length (0, ±21 mm on the chalk sticks); 2D: four, none there
+# (±10, ±30 mm). Between them, what the plane at mid-length is worth beyond the spacing.
+COARSE = (4.2, 4.0, 2.0, 1.0)
 REFERENCE, FINE = 0.125, 0.5
 STRESS_EVERY = 200
 WINDOW = (0.5, 2.0)  # of the strength, read at R/8

@@ -324,11 +324,16 @@ def plane_sampling(ctx):
         left, se = paired(load[f"R/2 raised to {sp}"], load[sp])
         return f"all of {sp}'s" if abs(left) <= K * se else f"{100 * closed[sp]:.0f} % of {sp}'s"
     gap, se = paired(load["R/2"], load["2D"])
+    mid = ""
+    if "2.1D" in load:  # nearly 2D, with the plane at mid-length that 2D lacks
+        m, s = paired(load["2.1D"], load["2D"])
+        mid = (f"; with a plane at mid-length, which 2D lacks, 2.1D planes read {g(stats(read['2.1D']['mean'])[0], 2)} "
+               f"of it and carry {g(-m)} ± {g(s, 2)} N less than 2D, and the raised strength gives {share('2.1D')}")
     return (f"yet the mean load falls as the planes get finer, seed by seed (R/2 less 2D at 70 mm: "
             f"{g(gap)} ± {g(se, 2)} N): a stick is tested only at its planes, and 2D planes read "
             f"{g(stats(read['2D']['mean'])[0], 2)} of its largest stress, R/2 planes {g(stats(read['R/2']['mean'])[0], 2)}; "
-            f"R/2 planes with the strength raised to match give {share('2D')} extra load, {share('D')} and {share('R')} "
-            f"([{path.with_suffix('.md').name}](../bench/results/{path.with_suffix('.md').name}))")
+            f"R/2 planes with the strength raised to match give {share('2D')} extra load, {share('D')} and {share('R')}"
+            f"{mid} ([{path.with_suffix('.md').name}](../bench/results/{path.with_suffix('.md').name}))")
 
 
 def fig5b(ctx):

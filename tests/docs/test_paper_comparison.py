@@ -140,18 +140,21 @@ class PaperComparison(unittest.TestCase):
         dem-chalk-plane-sampling.json is there: the seed-paired R/2 less 2D load (-350 ± 50 from
         these made-up seeds), the readings, and the gap each raised-strength run closes: all of it
         where what is left is within twice its standard error (D: +10 ± 10), else the share (2D:
-        -200 ± 0, 43 %). Without the file the row says nothing of it."""
+        -200 ± 0, 43 %); with 2.1D planes (a plane at mid-length), how much less than 2D they carry.
+        Without the file the row says nothing of it."""
         made_up = {"load_70mm": {"R/2": [600.0, 700.0], "2D": [1000.0, 1000.0], "D": [700.0, 700.0], "R": [650.0, 650.0],
                                  "R/2 raised to 2D": [800.0, 800.0], "R/2 raised to D": [700.0, 720.0],
-                                 "R/2 raised to R": [640.0, 660.0]},
-                   "readings": {"2D": {"mean": [0.79, 0.81]}, "R/2": {"mean": [0.96, 0.98]}},
-                   "gap_closed": {"2D": 0.43, "D": 1.1, "R": 1.0}}
+                                 "R/2 raised to R": [640.0, 660.0], "2.1D": [800.0, 780.0], "R/2 raised to 2.1D": [790.0, 790.0]},
+                   "readings": {"2D": {"mean": [0.79, 0.81]}, "R/2": {"mean": [0.96, 0.98]}, "2.1D": {"mean": [0.78, 0.80]}},
+                   "gap_closed": {"2D": 0.43, "D": 1.1, "R": 1.0, "2.1D": 1.0}}
         path = self.results / "dem-chalk-plane-sampling.json"
         path.write_text(json.dumps(made_up))
         row = self.rows_of(self.run_generator(), "Fig. 5a", "breakable loads insensitive")[0]
         self.assertIn("R/2 less 2D at 70 mm: -350 ± 50 N", row["explanation"])
         self.assertIn("2D planes read 0.8 of its largest stress, R/2 planes 0.97", row["explanation"])
         self.assertIn("give 43 % of 2D's extra load, all of D's and all of R's", row["explanation"])
+        self.assertIn("2.1D planes read 0.79 of it and carry 210 ± 10 N less than 2D, and the raised strength gives "
+                      "all of 2.1D's", row["explanation"])
         path.unlink()
         row = self.rows_of(self.run_generator(), "Fig. 5a", "breakable loads insensitive")[0]
         self.assertNotIn("planes read", row["explanation"])
