@@ -314,7 +314,7 @@ def plane_sampling(ctx):
     if not path.exists():
         return ""
     d = json.loads(path.read_text())
-    load, read, closed = d["load_70mm"], d["readings"], d["gap_closed"]
+    load, read = d["load_70mm"], d["readings"]
 
     def paired(a, b):
         m, sd = stats([x - y for x, y in zip(a, b)])
@@ -322,7 +322,9 @@ def plane_sampling(ctx):
 
     def share(sp):
         left, se = paired(load[f"R/2 raised to {sp}"], load[sp])
-        return f"all of {sp}'s" if abs(left) <= K * se else f"{100 * closed[sp]:.0f} % of {sp}'s"
+        if abs(left) <= K * se:
+            return f"all of {sp}'s"
+        return f"{100 * (1 - left / paired(load['R/2'], load[sp])[0]):.0f} % of {sp}'s"  # of the plain R/2 gap
     gap, se = paired(load["R/2"], load["2D"])
     mid = ""
     if "2.1D" in load:  # nearly 2D, with the plane at mid-length that 2D lacks

@@ -145,8 +145,7 @@ class PaperComparison(unittest.TestCase):
         made_up = {"load_70mm": {"R/2": [600.0, 700.0], "2D": [1000.0, 1000.0], "D": [700.0, 700.0], "R": [650.0, 650.0],
                                  "R/2 raised to 2D": [800.0, 800.0], "R/2 raised to D": [700.0, 720.0],
                                  "R/2 raised to R": [640.0, 660.0], "2.1D": [800.0, 780.0], "R/2 raised to 2.1D": [790.0, 790.0]},
-                   "readings": {"2D": {"mean": [0.79, 0.81]}, "R/2": {"mean": [0.96, 0.98]}, "2.1D": {"mean": [0.78, 0.80]}},
-                   "gap_closed": {"2D": 0.43, "D": 1.1, "R": 1.0, "2.1D": 1.0}}
+                   "readings": {"2D": {"mean": [0.79, 0.81]}, "R/2": {"mean": [0.96, 0.98]}, "2.1D": {"mean": [0.78, 0.80]}}}
         path = self.results / "dem-chalk-plane-sampling.json"
         path.write_text(json.dumps(made_up))
         row = self.rows_of(self.run_generator(), "Fig. 5a", "breakable loads insensitive")[0]
