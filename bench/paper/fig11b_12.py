@@ -241,6 +241,14 @@ def gap_folders(gap_sweeps, size_sweeps):
     return out
 
 
+def fig12_verdict(means, sds, tol_m, tol_s):
+    """Fig. 12's verdict on the sizes' final means and sds of AR: agrees if both spreads are within
+    the yardsticks (twice the sd of a difference), partly within 1.5 times, else disagrees."""
+    spread_m, spread_s = max(means) - min(means), max(sds) - min(sds)
+    return ("agrees" if spread_m <= tol_m and spread_s <= tol_s else
+            "partly" if spread_m <= 1.5 * tol_m and spread_s <= 1.5 * tol_s else "disagrees")
+
+
 def family(seed_folders, seed_runs=(), yardstick=None):
     """One cell's family over its seeds (each a dict of size → run folder): each size's final mean
     and sd of AR, the yardstick (twice the sd of a difference, from the seeds, else `yardstick`),
@@ -260,8 +268,7 @@ def family(seed_folders, seed_runs=(), yardstick=None):
     fm, fs = finals(runs_by_seed, "mean_ar"), finals(runs_by_seed, "sd_ar")
     m = [float(np.mean(v)) for v in fm.values()]
     s = [float(np.mean(v)) for v in fs.values()]
-    verdict12 = ("agrees" if max(m) - min(m) <= tol_m and max(s) - min(s) <= tol_s else
-                 "partly" if max(m) - min(m) <= 1.5 * tol_m and max(s) - min(s) <= 1.5 * tol_s else "disagrees")
+    verdict12 = fig12_verdict(m, s, tol_m, tol_s)
     names = common_sizes(runs_by_seed)
     recorded = [n for n in names if all("counts" in rs[n] for rs in runs_by_seed)]
     means_seeds = {n: [stress_means(rs[n]) for rs in runs_by_seed] for n in recorded}
