@@ -145,7 +145,7 @@ def main():
             swept = e["planes_swept"] / e["planes_evaluated"]
         pairs = side_by_side(a, scene, work) if a.side_by_side else None
     off = rows[0]
-    lines = [f"# Breakage bookkeeping cost on an agitated needle bed",
+    lines = ["# Breakage bookkeeping cost on an agitated needle bed",
              "",
              f"{datetime.date.today()}, {platform.node()}, {os.cpu_count()} cores, {a.threads} thread(s); "
              f"scene {a.scene}, measured phase {a.revolutions} revolution(s) after 0.25 to steady.",

@@ -106,7 +106,7 @@ def main():
         d = 0.5 * np.abs(r["cut"] - ref[r["seed"]]["cut"]).sum()
         lines.append(f"| {r['seed']} | {r['every']} | {r['events']} | {r['ratio_mean']:.4f} | {r['ratio_p90']:.4f} | "
                      f"{r['cut_mean']:.3f} | {d:.3f} | {r['mean_ar']:.3f} | {r['fines']:.2e} | {r['wall']:.1f} |")
-    lines += ["", f"Distance between seeds at k = 1 (the same measure): "
+    lines += ["", "Distance between seeds at k = 1 (the same measure): "
               + ", ".join(f"{x:.3f}" for x in spread) + ".", "",
               "distance: total variation between the distributions of the shorter daughter's share of the parent's "
               "length (five classes of 0.1 from 0 to 0.5), ½ Σ|p − q|. The stress at break over the strength is "

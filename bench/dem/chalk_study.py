@@ -100,7 +100,7 @@ def main():
     finest = min(sp for sp in spacings if sp > 0)
     mean_hist = {sp: np.mean([r["hist"] for r in rs], axis=0) for sp, rs in results.items()}
 
-    L = [f"# Uni-axial compression of chalk sticks (paper section 3.3, Figs. 5-7)", "",
+    L = ["# Uni-axial compression of chalk sticks (paper section 3.3, Figs. 5-7)", "",
          f"{datetime.date.today()}, {platform.node()}, {os.cpu_count()} cores, one thread per run, {a.jobs} run(s) at once. Scene `{a.scene}` "
          f"(300 sticks L = 80 mm, D = 10 mm, 0.2 m cylinder, lid at 0.05 m/s after first contact), seeds 1-{a.seeds}.",
          f"Command: `/usr/bin/python3 bench/dem/chalk_study.py --build {a.build} --seeds {a.seeds} --spacings {a.spacings} --jobs {a.jobs}`",

@@ -153,7 +153,7 @@ def main():
     for f in ("in.bench", "gen_init.py"):
         shutil.copy(os.path.join(src, f), work)
     os.makedirs(os.path.join(work, "runs"))
-    rows, lines = [], []
+    rows = []
     for n in [int(x) for x in args.ns.split(",") if x]:
         subprocess.run([sys.executable, "gen_init.py", "-n", str(n), "-o", "runs"], cwd=work, check=True,
                        stdout=subprocess.DEVNULL)

@@ -78,7 +78,7 @@ def main():
     lines += [
         "",
         "What it shows:",
-        f"- No reading of Eq. 13 in aspect ratio gives a = 3.60: that log-normal has its median at e^3.6 = 36.6, "
+        "- No reading of Eq. 13 in aspect ratio gives a = 3.60: that log-normal has its median at e^3.6 = 36.6, "
         "three times the initial mean AR of 12, in a process that only breaks particles.",
         f"- With omega in rad/s the distribution at 750 s has mean AR {min(r['mean'] for r in rad):.2f}-"
         f"{max(r['mean'] for r in rad):.2f} and b = {min(r['b'] for r in rad):.2f}-{max(r['b'] for r in rad):.2f}.",

@@ -92,7 +92,7 @@ def markdown(seeds, label, command, stem):
               f"- Breaks at {heights(seeds[0])[0]} over breaks at {heights(seeds[0])[1]}, revolutions 2-{n}: " + ", ".join(f"{r:.2f}" for r in ratios)
               + (f" (mean {r_m:.2f} ± {r_sd:.2f})" if several else "") + "; in revolution 1: "
               + ", ".join(f"{u[0]} / {lo[0]}" for u, lo in map(slab_counts, seeds)) + ".",
-              f"- Share of the breaks in the first revolution: " + ", ".join(f"{100 * f:.0f} %" for f in first)
+              "- Share of the breaks in the first revolution: " + ", ".join(f"{100 * f:.0f} %" for f in first)
               + (f" (mean {100 * f_m:.0f} ± {100 * f_sd:.0f} %)" if several else "") + ".", "",
               f"![Fig. 9, first seed]({stem}.png)", ""]
     return "\n".join(lines)

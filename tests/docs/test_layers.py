@@ -4,7 +4,6 @@ states (its line "layers: ..."); a known wrong-way include would be listed in KN
 the test fails when a new one appears or when a listed one has gone (so that the list stays true)."""
 import pathlib
 import re
-import sys
 import unittest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]

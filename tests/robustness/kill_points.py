@@ -9,7 +9,6 @@ before its N-th output is renamed into place) and a few kills at seeded random t
     kill_points.py --build BUILD [--points 20] [--timed 3]
 """
 import argparse
-import pathlib
 import random
 import signal
 import subprocess
