@@ -6,6 +6,7 @@ floor?") comes from.
 
   /usr/bin/python3 bench/paper/fig12_scaled_cell.py \\
       --similar-cell run/sweep-sizes-similar-cell run/sweep-sizes-similar-cell-s2 run/sweep-sizes-similar-cell-s3 \\
+      --heavy-cell run/sweep-sizes-heavy-cell run/sweep-sizes-heavy-cell-s2 run/sweep-sizes-heavy-cell-s3 \\
       --scaled-cell run/sweep-sizes-scaled-cell run/sweep-sizes-scaled-cell-s2 run/sweep-sizes-scaled-cell-s3 \\
       --out bench/results
 
@@ -14,10 +15,12 @@ speed too, so that every dimensionless group of the paper's Table 3 is D 2 mm's:
 similarity, which must give D 2 mm's distributions, and which leaves out of the gap-scaled family
 only the lengths still fixed in mm. --scaled-cell (sweep-sizes-scaled-cell.yaml) keeps g and
 45 RPM, so it changes the Froude number and the lid's force against the bed's weight, two groups
-the paper sets aside. The references, D 2 mm in the full-size cell and D 3 mm there with only the
-floor gap scaled, are the per-seed final values in --reference (the committed paper-fig11b-12.json,
-from fig11b_12.py --full-gap); their runs are not needed. Give each family's sweeps in the
-reference's seed order (1, 2, 3). Writes paper-fig12-scaled-cell.md, .json and .svg into --out.
+the paper sets aside; --heavy-cell (sweep-sizes-heavy-cell.yaml) keeps g and the Froude number
+(36.7 RPM), so it changes the second alone. The references, D 2 mm in the full-size cell and
+D 3 mm there with only the floor gap scaled, are the per-seed final values in --reference (the
+committed paper-fig11b-12.json, from fig11b_12.py --full-gap); their runs are not needed. Give
+each family's sweeps in the reference's seed order (1, 2, 3). Writes paper-fig12-scaled-cell.md,
+.json and .svg into --out.
 """
 import argparse
 import json
@@ -39,7 +42,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 REFERENCE_SCENE = ROOT / "data" / "workflows" / "sizes-full-scene.json"  # the references' base scene
 LABELS = {"d20": "D 2 mm, the full-size cell", "d30_gap": "D 3 mm, the floor gap scaled",
-          "d30_similar": "D 3 mm, cell ×1.5, g and RPM scaled", "d30_cell": "D 3 mm, cell ×1.5, g and 45 RPM"}
+          "d30_similar": "D 3 mm, cell ×1.5, g and RPM scaled", "d30_heavy": "D 3 mm, cell ×1.5, g kept, 36.7 RPM",
+          "d30_cell": "D 3 mm, cell ×1.5, g and 45 RPM"}
+FAMILIES = (("d30_similar", "similar-cell"), ("d30_heavy", "heavy-cell"), ("d30_cell", "scaled-cell"))
+# What each pair of scaled families tells apart: the groups of Table 3 that differ between them.
+EFFECTS = (("lid_over_weight", "d30_similar", "d30_heavy", "the lid's force against the bed's weight alone"),
+           ("froude", "d30_heavy", "d30_cell", "the Froude number alone"),
+           ("both", "d30_similar", "d30_cell", "both groups"))
 
 
 def reference(path):
@@ -74,6 +83,20 @@ def family(sweeps, n_seeds, what):
     scene = json.loads((sweeps[0] / "d30" / "scene.json").read_text())
     return {"mean_ar": [float(r["mean_ar"][-1]) for r in runs], "sd_ar": [float(r["sd_ar"][-1]) for r in runs],
             "causes": causes, "groups": groups(scene), "histories": runs}
+
+
+def rerun(folder, settings):
+    """A reference run made again with this code (D 2 mm in the full-size cell, one seed): its
+    history, for the figure, and its finals against the committed ones of its seed."""
+    dem = folder / "dem.h5"
+    if not dem.is_file():
+        sys.exit(f"fig12_scaled_cell.py: {dem}: no such file (run data/workflows/sweep-sizes-full.yaml for D 2 mm)")
+    h, seed = read(dem), scene_seed(folder)
+    if not 1 <= seed <= len(settings["d20"]["mean_ar"]):
+        sys.exit(f"fig12_scaled_cell.py: {dem} is seed {seed}; the reference has seeds 1-{len(settings['d20']['mean_ar'])}")
+    return {"folder": str(folder), "seed": seed, "history": h,
+            "mean_ar": float(h["mean_ar"][-1]), "committed_mean_ar": settings["d20"]["mean_ar"][seed - 1],
+            "sd_ar": float(h["sd_ar"][-1]), "committed_sd_ar": settings["d20"]["sd_ar"][seed - 1]}
 
 
 def groups(scene):
@@ -137,13 +160,17 @@ def fig12(settings, key):
             "verdict": fig12_verdict(means, sds, tol_m, tol_s)}
 
 
-def gravity_effect(settings):
-    """What keeping g and 45 RPM in the scaled cell does (the Froude number up, the lid's force
-    against the bed's weight down): the scaled cell less the similar one, and whether any of the
-    three differs by more than twice its sd from the seeds."""
-    d = steps(settings["d30_similar"], settings["d30_cell"])
-    d["differs"] = any(se is not None and abs(v) > 2 * se for v, se in d.values())
-    return d
+def group_effects(settings):
+    """What changing the lid's force against the bed's weight, the Froude number, or both does to
+    D 3 mm in the scaled cell: each pair of scaled families given, the second less the first, and
+    whether any of the three differs by more than twice its sd from the seeds."""
+    out = {}
+    for name, a, b, what in EFFECTS:
+        if a in settings and b in settings:
+            d = steps(settings[a], settings[b])
+            d["differs"] = any(se is not None and abs(v) > 2 * se for v, se in d.values())
+            out[name] = {"what": what, "from": a, "to": b, **d}
+    return out
 
 
 def signed(gs, d=3):
@@ -166,6 +193,7 @@ def table_lines(settings):
 def verdict_lines(result):
     out = []
     for key, what in (("d30_similar", "with every group of Table 3 kept (g and RPM scaled)"),
+                      ("d30_heavy", "with the cell scaled, g kept and the Froude number kept (36.7 RPM)"),
                       ("d30_cell", "with the cell scaled and g and 45 RPM kept")):
         if key not in result["fig12"]:
             continue
@@ -181,12 +209,12 @@ def verdict_lines(result):
         out.append(f"- The complete similarity moves D 3 mm's sd of AR by {signed(c['change'])} from the gap-scaled run: the "
                    f"lengths still fixed in mm there (the cell and the blades' height against the needle, D_c/L and B/L, and "
                    f"with them the number of needles) are **{c['verdict']}** of the sd step.")
-    if "gravity" in result:
-        d = result["gravity"]
-        out.append(f"- Keeping g and 45 RPM in the scaled cell, against the similar one: mean AR {signed(d['mean_ar'], 2)}, sd of AR "
-                   f"{signed(d['sd_ar'])}, breaks per original {signed(d['breaks'])}: the Froude number and the lid's force against "
-                   f"the bed's weight, which the paper sets aside, "
-                   + ("**matter**." if d["differs"] else "make **no difference** within the seeds."))
+    for e in result.get("groups", {}).values():
+        g0, g1 = result["group_values"][e["from"]], result["group_values"][e["to"]]
+        out.append(f"- {LABELS[e['to']]} against {LABELS[e['from']]} (Fr {g0['froude']:.2f} → {g1['froude']:.2f}, "
+                   f"σ_lid D_c²/(M_p g) {g0['lid_over_weight']:.2f} → {g1['lid_over_weight']:.2f}): mean AR "
+                   f"{signed(e['mean_ar'], 2)}, sd of AR {signed(e['sd_ar'])}, breaks per original {signed(e['breaks'])}: "
+                   f"{e['what']} " + ("**matters**." if e["differs"] else "makes **no difference** within the seeds."))
     return out
 
 
@@ -202,18 +230,34 @@ def lines_for(settings, result, command):
            "distributions, and which differs from the gap-scaled run only in the lengths fixed in mm;",
            "- with g and 45 RPM kept (data/workflows/sweep-sizes-scaled-cell.yaml), the Froude number rises 1.5× and the "
            "lid's force against the bed's weight falls 1.5×: two groups the paper sets aside (Fr as small, the lid's against "
-           "the weight as ≫ 1 in real operations).", "",
+           "the weight as ≫ 1 in real operations);",
+           "- with g kept and the impeller slowed to 36.7 RPM (data/workflows/sweep-sizes-heavy-cell.yaml), the Froude "
+           "number is D 2 mm's and only the lid's force against the bed's weight falls: set beside the other two, it tells "
+           "the two groups apart.", "",
            "The references are the per-seed final values of paper-fig11b-12.json (seeds 1-3); the rows' groups are computed "
            "from each run's scene.", "",
            "![Fig. 12, every length scaled](paper-fig12-scaled-cell.svg)", ""]
-    return out + table_lines(settings) + [""] + verdict_lines(result) + [""]
+    out += table_lines(settings) + [""] + verdict_lines(result) + [""]
+    r = result.get("reference_rerun")
+    if r:
+        same = r["mean_ar"] == r["committed_mean_ar"] and r["sd_ar"] == r["committed_sd_ar"]
+        out += [f"D 2 mm seed {r['seed']} made again with this code ({r['folder']}, dashed in the figure): final mean AR "
+                f"{r['mean_ar']:.4f}, sd {r['sd_ar']:.4f}, against the committed {r['committed_mean_ar']:.4f}, "
+                f"{r['committed_sd_ar']:.4f}: " + ("the same to the last bit, so the references and the scaled runs come "
+                                                   "from the same code." if same else "not the same bits."), ""]
+    return out
 
 
-def figure(settings, path):
+def figure(settings, again, path):
     """The scaled families' mean and sd of AR against W (every seed), the references' final values
-    as dots at the end of the work, and every setting's final mean and sd of AR per seed."""
+    as dots at the end of the work (and the history of a reference run made again, dashed), and
+    every setting's final mean and sd of AR per seed."""
     fig, axes = plt.subplots(1, 4, figsize=(17, 4))
     w_end = max(float(h["work"][-1]) for v in settings.values() for h in v.get("histories", []))
+    if again:
+        for ax, q in ((axes[0], "mean_ar"), (axes[1], "sd_ar")):
+            ax.plot(again["history"]["work"], again["history"][q], "--", color="C0", lw=1.0,
+                    label=f"{LABELS['d20']}, seed {again['seed']} rerun")
     for k, (key, v) in enumerate(settings.items()):
         colour = f"C{k}"
         for ax, q, col in ((axes[0], "mean_ar", axes[2]), (axes[1], "sd_ar", axes[3])):
@@ -244,23 +288,29 @@ def figure(settings, path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--similar-cell", nargs="+", default=[], help="sweep-sizes-similar-cell.yaml's sweeps, in seed order")
+    ap.add_argument("--heavy-cell", nargs="+", default=[], help="sweep-sizes-heavy-cell.yaml's sweeps, in seed order")
     ap.add_argument("--scaled-cell", nargs="+", default=[], help="sweep-sizes-scaled-cell.yaml's sweeps, in seed order")
     ap.add_argument("--reference", default="bench/results/paper-fig11b-12.json", help="fig11b_12.py --full-gap's JSON")
+    ap.add_argument("--reference-rerun", help="a D 2 mm run folder of sweep-sizes-full.yaml made again with this code: "
+                    "drawn, and its finals set beside the committed ones")
     ap.add_argument("--out", default="bench/results")
     args = ap.parse_args()
-    if not args.similar_cell and not args.scaled_cell:
-        sys.exit("fig12_scaled_cell.py: give --similar-cell, --scaled-cell or both")
+    given = {key: getattr(args, what.replace("-", "_")) for key, what in FAMILIES}
+    if not any(given.values()):
+        sys.exit("fig12_scaled_cell.py: give at least one of --similar-cell, --heavy-cell, --scaled-cell")
     settings, out = reference(pathlib.Path(args.reference)), pathlib.Path(args.out)
     n = len(settings["d20"]["mean_ar"])
-    for key, given, what in (("d30_similar", args.similar_cell, "similar-cell"), ("d30_cell", args.scaled_cell, "scaled-cell")):
-        if given:
-            settings[key] = family([pathlib.Path(x) for x in given], n, what)
-    scaled = [k for k in ("d30_similar", "d30_cell") if k in settings]
-    result = {"fig12": {k: fig12(settings, k) for k in scaled}, "sd_step": {k: sd_step_cause(settings, k) for k in scaled}}
-    if len(scaled) == 2:
-        result["gravity"] = gravity_effect(settings)
+    for key, what in FAMILIES:
+        if given[key]:
+            settings[key] = family([pathlib.Path(x) for x in given[key]], n, what)
+    scaled = [k for k, _ in FAMILIES if k in settings]
+    result = {"fig12": {k: fig12(settings, k) for k in scaled}, "sd_step": {k: sd_step_cause(settings, k) for k in scaled},
+              "groups": group_effects(settings), "group_values": {k: v["groups"] for k, v in settings.items()}}
+    again = rerun(pathlib.Path(args.reference_rerun), settings) if args.reference_rerun else None
+    if again:
+        result["reference_rerun"] = {k: v for k, v in again.items() if k != "history"}
     command = "/usr/bin/python3 " + shlex.join(sys.argv)
-    figure(settings, out / "paper-fig12-scaled-cell.svg")
+    figure(settings, again, out / "paper-fig12-scaled-cell.svg")
     lines = lines_for(settings, result, command)
     plain = {k: {q: x for q, x in v.items() if q != "histories"} for k, v in settings.items()}
     (out / "paper-fig12-scaled-cell.json").write_text(json.dumps({"command": command, "settings": plain, **result}, indent=1) + "\n")

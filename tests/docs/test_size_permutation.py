@@ -5,7 +5,7 @@ p-values under "the size does not matter" (rejected at about the rate a 5 % test
 sizes whose distributions differ (all three: the smallest p the test can give; one: under 0.05,
 as small as nine runs allow). The floor-gap test's verdict (a size gap removed, halved, kept; one
 seed). The whole-cell test's verdict on the sd step (gone, kept, too spread to tell; one seed),
-its Fig. 12 yardstick, gravity's effect, and the two groups of Table 3 it computes."""
+its Fig. 12 yardstick, the groups' effects, and the two groups of Table 3 it computes."""
 import json
 import math
 import pathlib
@@ -134,12 +134,13 @@ class ScaledCellVerdict(unittest.TestCase):
         self.assertAlmostEqual(f["tolerance_sd"], 2 * math.sqrt(2 / 3) * 0.01)
         self.assertEqual(f["verdict"], "disagrees")
 
-    def test_gravity_matters_only_past_the_seeds(self):
-        same = fig12_scaled_cell.gravity_effect(settings(self.D20, self.GAP, self.D20, [7.79, 7.80, 7.81]))
-        self.assertFalse(same["differs"])
-        lower = fig12_scaled_cell.gravity_effect(settings(self.D20, self.GAP, self.D20, [7.0, 7.05, 6.95]))
-        self.assertTrue(lower["differs"])
-        self.assertAlmostEqual(lower["mean_ar"][0], -0.8)
+    def test_a_group_matters_only_past_the_seeds(self):
+        same = fig12_scaled_cell.group_effects(settings(self.D20, self.GAP, self.D20, [7.79, 7.80, 7.81]))
+        self.assertEqual(list(same), ["both"])  # only the similar and the scaled cell given
+        self.assertFalse(same["both"]["differs"])
+        lower = fig12_scaled_cell.group_effects(settings(self.D20, self.GAP, self.D20, [7.0, 7.05, 6.95]))
+        self.assertTrue(lower["both"]["differs"])
+        self.assertAlmostEqual(lower["both"]["mean_ar"][0], -0.8)
 
 
 class WholeCellGroups(unittest.TestCase):
