@@ -85,20 +85,6 @@ def family(sweeps, n_seeds, what):
             "causes": causes, "groups": groups(scene), "histories": runs}
 
 
-def rerun(folder, settings):
-    """A reference run made again with this code (D 2 mm in the full-size cell, one seed): its
-    history, for the figure, and its finals against the committed ones of its seed."""
-    dem = folder / "dem.h5"
-    if not dem.is_file():
-        sys.exit(f"fig12_scaled_cell.py: {dem}: no such file (run data/workflows/sweep-sizes-full.yaml for D 2 mm)")
-    h, seed = read(dem), scene_seed(folder)
-    if not 1 <= seed <= len(settings["d20"]["mean_ar"]):
-        sys.exit(f"fig12_scaled_cell.py: {dem} is seed {seed}; the reference has seeds 1-{len(settings['d20']['mean_ar'])}")
-    return {"folder": str(folder), "seed": seed, "history": h,
-            "mean_ar": float(h["mean_ar"][-1]), "committed_mean_ar": settings["d20"]["mean_ar"][seed - 1],
-            "sd_ar": float(h["sd_ar"][-1]), "committed_sd_ar": settings["d20"]["sd_ar"][seed - 1]}
-
-
 def groups(scene):
     """The two groups of the paper's Table 3 that a whole-cell scaling may change: the Froude number
     ω² D_c/g (ω of the first rotating phase) and the lid's force against the bed's weight,
@@ -237,27 +223,15 @@ def lines_for(settings, result, command):
            "The references are the per-seed final values of paper-fig11b-12.json (seeds 1-3); the rows' groups are computed "
            "from each run's scene.", "",
            "![Fig. 12, every length scaled](paper-fig12-scaled-cell.svg)", ""]
-    out += table_lines(settings) + [""] + verdict_lines(result) + [""]
-    r = result.get("reference_rerun")
-    if r:
-        same = r["mean_ar"] == r["committed_mean_ar"] and r["sd_ar"] == r["committed_sd_ar"]
-        out += [f"D 2 mm seed {r['seed']} made again with this code ({r['folder']}, dashed in the figure): final mean AR "
-                f"{r['mean_ar']:.4f}, sd {r['sd_ar']:.4f}, against the committed {r['committed_mean_ar']:.4f}, "
-                f"{r['committed_sd_ar']:.4f}: " + ("the same to the last bit, so the references and the scaled runs come "
-                                                   "from the same code." if same else "not the same bits."), ""]
-    return out
+    return out + table_lines(settings) + [""] + verdict_lines(result) + [""]
 
 
-def figure(settings, again, path):
+def figure(settings, path):
     """The scaled families' mean and sd of AR against W (every seed), the references' final values
-    as dots at the end of the work (and the history of a reference run made again, dashed), and
-    every setting's final mean and sd of AR per seed."""
+    as dots at the end of the work (their histories are in paper-fig11b-12.svg), and every
+    setting's final mean and sd of AR per seed."""
     fig, axes = plt.subplots(1, 4, figsize=(17, 4))
     w_end = max(float(h["work"][-1]) for v in settings.values() for h in v.get("histories", []))
-    if again:
-        for ax, q in ((axes[0], "mean_ar"), (axes[1], "sd_ar")):
-            ax.plot(again["history"]["work"], again["history"][q], "--", color="C0", lw=1.0,
-                    label=f"{LABELS['d20']}, seed {again['seed']} rerun")
     for k, (key, v) in enumerate(settings.items()):
         colour = f"C{k}"
         for ax, q, col in ((axes[0], "mean_ar", axes[2]), (axes[1], "sd_ar", axes[3])):
@@ -291,8 +265,6 @@ def main():
     ap.add_argument("--heavy-cell", nargs="+", default=[], help="sweep-sizes-heavy-cell.yaml's sweeps, in seed order")
     ap.add_argument("--scaled-cell", nargs="+", default=[], help="sweep-sizes-scaled-cell.yaml's sweeps, in seed order")
     ap.add_argument("--reference", default="bench/results/paper-fig11b-12.json", help="fig11b_12.py --full-gap's JSON")
-    ap.add_argument("--reference-rerun", help="a D 2 mm run folder of sweep-sizes-full.yaml made again with this code: "
-                    "drawn, and its finals set beside the committed ones")
     ap.add_argument("--out", default="bench/results")
     args = ap.parse_args()
     given = {key: getattr(args, what.replace("-", "_")) for key, what in FAMILIES}
@@ -306,11 +278,8 @@ def main():
     scaled = [k for k, _ in FAMILIES if k in settings]
     result = {"fig12": {k: fig12(settings, k) for k in scaled}, "sd_step": {k: sd_step_cause(settings, k) for k in scaled},
               "groups": group_effects(settings), "group_values": {k: v["groups"] for k, v in settings.items()}}
-    again = rerun(pathlib.Path(args.reference_rerun), settings) if args.reference_rerun else None
-    if again:
-        result["reference_rerun"] = {k: v for k, v in again.items() if k != "history"}
     command = "/usr/bin/python3 " + shlex.join(sys.argv)
-    figure(settings, again, out / "paper-fig12-scaled-cell.svg")
+    figure(settings, out / "paper-fig12-scaled-cell.svg")
     lines = lines_for(settings, result, command)
     plain = {k: {q: x for q, x in v.items() if q != "histories"} for k, v in settings.items()}
     (out / "paper-fig12-scaled-cell.json").write_text(json.dumps({"command": command, "settings": plain, **result}, indent=1) + "\n")
