@@ -200,7 +200,8 @@ def verdict_lines(result):
         out.append(f"- {LABELS[e['to']]} against {LABELS[e['from']]} (Fr {g0['froude']:.2f} → {g1['froude']:.2f}, "
                    f"σ_lid D_c²/(M_p g) {g0['lid_over_weight']:.2f} → {g1['lid_over_weight']:.2f}): mean AR "
                    f"{signed(e['mean_ar'], 2)}, sd of AR {signed(e['sd_ar'])}, breaks per original {signed(e['breaks'])}: "
-                   f"{e['what']} " + ("**matters**." if e["differs"] else "makes **no difference** within the seeds."))
+                   f"changing {e['what']} " + ("**changes the breakage**." if e["differs"]
+                                               else "makes **no difference** within the seeds."))
     return out
 
 

@@ -919,7 +919,7 @@ def fig9_slabs(ctx):
     n = len(runs[0]["breaks_per_revolution"]["all"])
     upper_later = all(z > 2 for z in zs)  # each seed's excess beyond its Poisson noise
     verdict = "agrees" if upper_later and all(u > lo for u, lo in first) else "partly" if upper_later else "disagrees"
-    text = (f"breaks in the slabs at 20 D / 4 D: revolution 1 " + ", ".join(f"{u} / {lo}" for u, lo in first)
+    text = ("breaks in the slabs at 20 D / 4 D: revolution 1 " + ", ".join(f"{u} / {lo}" for u, lo in first)
             + f"; revolutions 2-{n} " + ", ".join(f"{u} / {lo}" for u, lo in later)
             + f" (Poisson z {', '.join(f'{z:.1f}' for z in zs)}; full-size section 5.5 case, {seeds_note(runs)})")
     return row(text, verdict, path.with_suffix(".md"),
@@ -1002,13 +1002,71 @@ def fig12_gap(ctx):
     why = "" if verdict == "agrees" else (
         f"the means coincide (spread {max(fam['final_mean_ar'].values()) - min(fam['final_mean_ar'].values()):.2f}) but the "
         f"sd of AR spreads {max(fam['final_sd_ar'].values()) - min(fam['final_sd_ar'].values()):.2f} against "
-        f"{fam['tolerance_sd']:.2f}" + still_fixed(fam))
+        f"{fam['tolerance_sd']:.2f}" + still_fixed(fam) + scaled_cell_test(ctx))
     return row(fig12_cell(fam) + "; " + breaks_gap(g), verdict, path.with_suffix(".md"), why)
+
+
+SCALED_CELL = "paper-fig12-scaled-cell.json"
+
+
+def signed(gs, d=3):
+    """A difference and its sd from the seeds, signed."""
+    return f"{gs[0]:+.{d}f}" + (f" ± {gs[1]:.{d}f}" if gs[1] is not None else "")
+
+
+def scaled_cell_test(ctx):
+    """What D 3 mm in the full-size cell scaled 1.5x under complete similarity says of the lengths
+    still fixed in mm (fig12_scaled_cell.py --similar-cell), or that it has not run."""
+    path = ctx.results / SCALED_CELL
+    if not path.is_file() or "d30_similar" not in read_json(path)["sd_step"]:
+        return "; not yet tested"
+    c = read_json(path)["sd_step"]["d30_similar"]
+    return (f"; D 3 mm in the cell scaled 1.5× with every group of Table 3 kept gives a step of {signed(c['scaled']['sd_ar'])}: "
+            f"those lengths are {c['verdict']} (rows below)")
+
+
+def fig12_similar_cell(ctx):
+    """Fig. 12 under complete similarity: D 2 mm in the full-size cell against D 3 mm in that cell
+    scaled 1.5x with g and the impeller's speed scaled, every group of Table 3 kept."""
+    path = ctx.results / SCALED_CELL
+    sc = read_json(path)
+    f, c = sc["fig12"]["d30_similar"], sc["sd_step"]["d30_similar"]
+    text = (f"final mean AR {f['final_mean_ar'][0]:.2f}, {f['final_mean_ar'][1]:.2f}, sd {f['final_sd_ar'][0]:.3f}, "
+            f"{f['final_sd_ar'][1]:.3f} for D 2 mm and D 3 mm; twice the seed sd of a difference {f['tolerance_mean']:.2f}, "
+            f"{f['tolerance_sd']:.3f} (mean of {len(sc['settings']['d20']['sd_ar'])} seeds); sd of AR, D 3 mm less D 2 mm: "
+            f"{signed(c['scaled']['sd_ar'])}, against {signed(c['gap_scaled']['sd_ar'])} with only the floor gap scaled")
+    if f["verdict"] == "agrees" and c["verdict"] == "the cause":
+        why = ("the sd step of the row above goes once the cell and the blades scale with the needle too: it came from the "
+               "lengths fixed in mm along Table 5's family")
+    elif f["verdict"] == "agrees":
+        why = f"the lengths fixed in mm as the cause of the sd step above: {c['verdict']}"
+    else:
+        why = "a complete similarity should reproduce D 2 mm: a length or time in mm or s that the scene does not scale"
+    return row(text, f["verdict"], path.with_suffix(".md"), why)
+
+
+def table3_group(name, paper_reason):
+    """One group of Table 3 the paper sets aside, changed alone between two whole-cell scalings of
+    D 3 mm (fig12_scaled_cell.py): its values, what the change does, and the verdict against
+    twice the seeds' sd."""
+    def claim(ctx):
+        path = ctx.results / SCALED_CELL
+        sc = read_json(path)
+        e, gs = sc["groups"][name], sc["group_values"]
+        g0, g1 = gs[e["from"]], gs[e["to"]]
+        text = (f"Table 4 cell: Fr {gs['d20']['froude']:.2f}, σ_lid D_c²/(M_p g) {gs['d20']['lid_over_weight']:.2f}; D 3 mm in "
+                f"the cell ×1.5 with {e['what']} changed ({g0[name]:.2f} → {g1[name]:.2f}): final mean AR "
+                f"{signed(e['mean_ar'], 2)}, sd {signed(e['sd_ar'])}, breaks per original {signed(e['breaks'])} "
+                f"({len(sc['settings']['d20']['sd_ar'])} seeds each)")
+        if not e["differs"]:
+            return row(text, "agrees", path.with_suffix(".md"))
+        return row(text, "disagrees", path.with_suffix(".md"), paper_reason(gs["d20"]))
+    return claim
 
 
 def still_fixed(fam):
     """The sd of AR's step from the smallest size to the largest, and the cell's lengths that stay
-    fixed in mm along Table 5's family once the floor gap scales (not yet tested)."""
+    fixed in mm along Table 5's family once the floor gap scales."""
     sizes = list(fam["final_sd_ar_seeds"])
     lo, hi = fam["final_sd_ar_seeds"][sizes[0]], fam["final_sd_ar_seeds"][sizes[-1]]
     (m_lo, s_lo), (m_hi, s_hi) = stats(lo), stats(hi)
@@ -1018,7 +1076,7 @@ def still_fixed(fam):
             "still fixed in mm along the family, so not scaled with the needles: the cell (D_c/L "
             + ", ".join(f"{c['cell_diameter_over_L']:.1f}" for c in cells) + "), which the paper's analysis sets aside "
             "as large, and the blades' height (B/L " + ", ".join(f"{c['blade_height_over_L']:.2f}" for c in cells)
-            + "); not yet tested")
+            + ")")
 
 
 def fig11b_cell(d, cell):
@@ -1175,6 +1233,18 @@ CLAIMS = [
     dict(where="Fig. 12", claim="the sizes coincide once the blades' gap to the floor scales with D too (full-size cell)",
          paper="identical (Table 2 lists no such gap)", ours=fig12_gap,
          needs="needs bench/paper/fig11b_12.py --full-gap on data/workflows/sweep-sizes-full-gap.yaml"),
+    dict(where="Fig. 12", claim="the sizes coincide under complete similarity (D 3 mm: cell ×1.5, g / 1.5, 30 RPM)",
+         paper="identical (the dimensional analysis)", ours=fig12_similar_cell,
+         needs="needs bench/paper/fig12_scaled_cell.py --similar-cell on data/workflows/sweep-sizes-similar-cell.yaml"),
+    dict(where="§4, Table 3", claim="the lid's force against the bed's weight does not matter",
+         paper="set aside (σ_lid D_c²/(M_p g) ≫ 1)", needs="needs bench/paper/fig12_scaled_cell.py --similar-cell and --heavy-cell",
+         ours=table3_group("lid_over_weight", lambda g: f"in the Table 4 cell the lid's force is {g['lid_over_weight']:.2f} of "
+                           "the bed's weight, not ≫ 1: the bed's own weight loads the needles too, so the lid stress alone "
+                           "does not set the breakage")),
+    dict(where="§4, Table 3", claim="the Froude number does not matter", paper="set aside (small in an agitation cell)",
+         needs="needs bench/paper/fig12_scaled_cell.py --heavy-cell and --scaled-cell",
+         ours=table3_group("froude", lambda g: f"Fr is {g['froude']:.2f} in the Table 4 cell at 45 RPM, not small: the blades' "
+                           "speed against gravity changes the breakage")),
     dict(where="Fig. 13", claim="AR 6, 8, 10 beds reach the same mean and sd of AR", paper="collapse", ours=family("initial_ar"),
          needs="needs the initial-AR family (data/workflows/sweep-paper.yaml) run and committed"),
     dict(where="Fig. 14a", claim="Gaussian starts mean 8, 10, 12 (sd 2) end the same, log-normal", paper="collapse",
