@@ -250,7 +250,7 @@ def figure(settings, path):
         ax.set_ylabel(name)
         ax.legend(fontsize=6)
     for ax, name in ((axes[2], "final mean AR"), (axes[3], "final sd of AR")):
-        ax.set_xticks(range(len(settings)), [LABELS[k].replace(", ", ",\n", 1) for k in settings], fontsize=6, rotation=20)
+        ax.set_xticks(range(len(settings)), [LABELS[k].replace(", ", ",\n", 1) for k in settings], fontsize=6, rotation=30, ha="right")
         ax.set_ylabel(name)
         ax.set_title(f"{name}: seeds (dots), mean ± 2 sd of the mean", fontsize=8)
     axes[0].set_title("Fig. 12: mean AR, every length scaled (lines: seeds)", fontsize=8)
