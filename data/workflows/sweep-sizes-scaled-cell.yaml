@@ -1,18 +1,17 @@
-# Is the sd step of data/workflows/sweep-sizes-full-gap.yaml (D 3 mm against D 2 mm, the blades'
-# floor gap scaled; bench/results/paper-fig11b-12.md) made by the lengths still fixed in mm, the
-# cell and the blades' height? D 3 mm needles in the full-size cell of Table 4 scaled 1.5x as a
-# whole: cell radius 150 mm, shaft 15 mm, impeller.stl scaled 1.5 (blades 37.5 mm high, 3 mm above
-# the floor), lid at 930 mm, and 16,200 needles, so D_c/L = 10, B/L = 1.25 and gap/D = 1 as for
-# D 2 mm in the full-size cell. The lid carries the same stress (its servo area and load scale with
-# the cell); the fill's end scales as in a bed 1.5x larger under gravity (kinetic energy 1.5^4,
-# times 1.5^0.5); the impeller turns at the same 45 RPM. What stays different from D 2 mm is only
-# what the dimensional analysis sets aside: gravity and inertia against the fixed strength and
-# stiffness. Seeds 2 and 3 with data/workflows/sizes-scaled-cell-seed2.yaml, -seed3.yaml:
+# D 3 mm needles in the full-size cell of Table 4 scaled 1.5x as a whole: cell radius 150 mm,
+# shaft 15 mm, impeller.stl scaled 1.5 (blades 37.5 mm high, 3 mm above the floor), lid at 930 mm,
+# and 16,200 needles, so D_c/L = 10, B/L = 1.25 and gap/D = 1 as for D 2 mm in the full-size cell
+# (data/workflows/sweep-sizes-full.yaml). The lid carries the same stress (its servo area and load
+# scale with the cell); the fill's end scales as in a bed 1.5x larger under gravity (kinetic
+# energy 1.5^4, times 1.5^0.5); g and the impeller's 45 RPM are kept. Of the paper's Table 3 groups
+# two differ from D 2 mm's: the Froude number omega^2 D_c / g (0.45 -> 0.68) and the lid's force
+# against the bed's weight, sigma_lid D_c^2 / (M_p g) (0.66 -> 0.44); sweep-sizes-similar-cell.yaml
+# and sweep-sizes-heavy-cell.yaml keep both or one (bench/paper/fig12_scaled_cell.py). Seeds 2 and
+# 3 with data/workflows/sizes-scaled-cell-seed2.yaml, -seed3.yaml:
 #   snakemake -s workflows/Snakefile --cores 2 --configfile data/workflows/sweep-sizes-scaled-cell.yaml \
 #       -- run/sweep-sizes-scaled-cell/d30/dem.h5
-# then bench/paper/fig11b_12.py ... --scaled-cell run/sweep-sizes-scaled-cell ... About 25 minutes a
-# seed on 2 cores.
-description: "Fig. 12 in the full-size cell scaled 1.5x: D 3 mm needles with every length scaled"
+# About 13 minutes a seed on 2 cores.
+description: "Fig. 12: D 3 mm in the full-size cell scaled 1.5x, g and 45 RPM kept"
 base_scene: data/workflows/sizes-full-scene.json
 out: run/sweep-sizes-scaled-cell
 threads: 2

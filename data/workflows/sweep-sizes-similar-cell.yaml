@@ -9,7 +9,7 @@
 # data/workflows/sizes-similar-cell-seed2.yaml, -seed3.yaml:
 #   snakemake -s workflows/Snakefile --cores 2 --configfile data/workflows/sweep-sizes-similar-cell.yaml \
 #       -- run/sweep-sizes-similar-cell/d30/dem.h5
-# About 15 minutes a seed on 2 cores.
+# About 17 minutes a seed on 2 cores.
 description: "Fig. 12, complete similarity: D 3 mm in the full-size cell scaled 1.5x, g and RPM scaled"
 base_scene: data/workflows/sizes-full-scene.json
 out: run/sweep-sizes-similar-cell
