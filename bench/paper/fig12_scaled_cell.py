@@ -29,6 +29,7 @@ import pathlib
 import shlex
 import sys
 
+import h5py
 import matplotlib
 import numpy as np
 
@@ -80,7 +81,9 @@ def family(sweeps, n_seeds, what):
             sys.exit(f"fig12_scaled_cell.py: {dem} is seed {scene_seed(sw / 'd30')}, expected {k}: give the sweeps in seed order")
         runs.append(read(dem))
         causes.append(cause_row(sw / "d30"))
-    scene = json.loads((sweeps[0] / "d30" / "scene.json").read_text())
+    with h5py.File(sweeps[0] / "d30" / "dem.h5", "r") as f:  # the scene the run was made with
+        raw = f["scene"]["json"][()]
+    scene = json.loads(raw.decode() if isinstance(raw, bytes) else raw)
     return {"mean_ar": [float(r["mean_ar"][-1]) for r in runs], "sd_ar": [float(r["sd_ar"][-1]) for r in runs],
             "causes": causes, "groups": groups(scene), "histories": runs}
 
