@@ -118,6 +118,11 @@ def row(ours, verdict, link, why=""):
     return {"ours": ours, "verdict": verdict, "link": link, "why": why}
 
 
+def signed(gs, d=3):
+    """A difference and its sd from the seeds, signed."""
+    return f"{gs[0]:+.{d}f}" + (f" ± {gs[1]:.{d}f}" if gs[1] is not None else "")
+
+
 def stats(values):
     n = len(values)
     m = sum(values) / n
@@ -962,15 +967,14 @@ def fig12(ctx):
                    f"the larger needles break less per original ({bpp(d)} for D 2, 2.5, 3 mm) under the same stresses; "
                    "left: the cell against the needle (the full-size family would tell)")
     gap = d["cells"]["size_gap"]
-    fmt = lambda g, s: f"{g:+.2f}" + (f" ± {s:.2f}" if s is not None else "")  # noqa: E731
     floor = lambda s: f"{100 * s['floor'] / s['all']:.0f} %"  # noqa: E731
     text = f"full-size cell: {fig12_cell(full)}; half-size cell: {fig12_cell(d)}"
     if full["verdict_fig12"] == "agrees":
         why = ""
     else:
         why = (f"the size does not drop out in either cell, and the small cell does not stand in for the full one: D 3 mm "
-               f"ends {fmt(gap['full'], gap['full_sd'])} in mean AR against D 2 mm in the full-size cell, "
-               f"{fmt(gap['half'], gap['half_sd'])} in the half-size one (breaks per original {bpp(full)} full, {bpp(d)} "
+               f"ends {signed((gap['full'], gap['full_sd']), 2)} in mean AR against D 2 mm in the full-size cell, "
+               f"{signed((gap['half'], gap['half_sd']), 2)} in the half-size one (breaks per original {bpp(full)} full, {bpp(d)} "
                "half); most of that difference in breaks lies within 5 mm of the floor "
                f"({floor(d['cells']['floor_share_full-size'])} full-size, {floor(d['cells']['floor_share_half-size'])} "
                "half-size), under the blades, whose gap to the floor is fixed in mm, so that its ratio to D varies along "
@@ -1007,11 +1011,6 @@ def fig12_gap(ctx):
 
 
 SCALED_CELL = "paper-fig12-scaled-cell.json"
-
-
-def signed(gs, d=3):
-    """A difference and its sd from the seeds, signed."""
-    return f"{gs[0]:+.{d}f}" + (f" ± {gs[1]:.{d}f}" if gs[1] is not None else "")
 
 
 def scaled_cell_test(ctx):
