@@ -1017,9 +1017,9 @@ def scaled_cell_test(ctx):
     """What D 3 mm in the full-size cell scaled 1.5x under complete similarity says of the lengths
     still fixed in mm (fig12_scaled_cell.py --similar-cell), or that it has not run."""
     path = ctx.results / SCALED_CELL
-    if not path.is_file() or "d30_similar" not in read_json(path)["sd_step"]:
+    c = read_json(path)["sd_step"].get("d30_similar") if path.is_file() else None
+    if c is None:
         return "; not yet tested"
-    c = read_json(path)["sd_step"]["d30_similar"]
     return (f"; D 3 mm in the cell scaled 1.5× with every group of Table 3 kept gives a step of {signed(c['scaled']['sd_ar'])}: "
             f"those lengths are {c['verdict']} (rows below)")
 
