@@ -4,8 +4,8 @@ paper-families.json was made from: each variant's breaks and final mean and sd o
 after, the change over the sd of a difference of two runs (sqrt 2 times the families' pooled seed
 sd), and the claims judged again with the rerun seed in place of the old one. If the change only
 redraws the runs, those ratios are standard normal: their squares summed over the variants follow
-χ² with one degree of freedom each (roughly: a run's mean and sd of AR are not independent). It says whether a change moves the families beyond their
-seed spread without rerunning every seed.
+χ² with one degree of freedom each (roughly: a run's mean and sd of AR are not independent). It
+says whether a change moves the families beyond their seed spread without rerunning every seed.
 
   /usr/bin/python3 bench/paper/families_rerun.py --families bench/results/paper-families.json \
       --rerun 1 run/sweep-paper [--rerun 2 run/sweep-paper-s2 ...] --what "the handover fix" \
