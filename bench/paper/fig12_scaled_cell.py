@@ -23,9 +23,12 @@ each family's sweeps in the reference's seed order (1, 2, 3). Writes paper-fig12
 .json and .svg into --out.
 """
 import argparse
+import datetime
 import json
 import math
+import os
 import pathlib
+import platform
 import shlex
 import sys
 
@@ -210,6 +213,8 @@ def verdict_lines(result):
 
 def lines_for(settings, result, command):
     out = ["# Paper Fig. 12 with every length scaled with the needle", "", f"`{command}`", "",
+           f"{datetime.date.today()}, {platform.node()}, {os.cpu_count()} cores. Each scaled run took 13-17 min on 2 threads "
+           "(the sweeps' comments); their commands are the sweeps' own (data/workflows/sweep-sizes-*-cell.yaml).", "",
            "With the blades' floor gap scaled with D, the sizes of the full-size cell end at the same mean AR, but the sd of "
            "AR still grows from D 2 mm to D 3 mm ([paper-fig11b-12.md](paper-fig11b-12.md)). The cell and the blades' height "
            "stay fixed in mm along Table 5's family. Here D 3 mm needles run in the full-size cell scaled 1.5× as a whole "
